@@ -1,0 +1,3 @@
+"""nurbscli: a command-line trajectory compiler for robot manipulators."""
+
+__version__ = "0.1.0"

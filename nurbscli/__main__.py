@@ -1,0 +1,3 @@
+from nurbscli.cli import main
+
+main()

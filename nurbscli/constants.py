@@ -1,0 +1,38 @@
+"""Numeric tolerances and constants, each with the reason for its value."""
+
+# Interpolation of waypoints must hold to round-off of the path's size.
+FIT_RESIDUAL_REL = 1e-9
+
+# Gauss-Legendre nodes per knot sub-interval: 8 nodes integrate a degree-15
+# polynomial exactly, far beyond what |C'(u)| of a cubic needs at our splits.
+GAUSS_NODES = 8
+
+# Sub-intervals per knot span for the arc-length table; the table is refined
+# further by the scheduler's grid, this is only the coarse skeleton.
+ARC_TABLE_SUBDIV = 16
+
+# Newton iterations for s -> u: quadratic convergence from a Hermite guess
+# reaches machine precision in two or three steps.
+ARC_NEWTON_ITERS = 3
+
+# Largest number of nodes a YAML document may expand to (alias bombs).
+YAML_MAX_NODES = 2_000_000
+
+# Planning margin on the chord tolerance (issue: tol' = tol*(1 - 1e-3)), so
+# that round-off and the discrete grid never push the true error over tol.
+CHORD_TOL_MARGIN = 1e-3
+
+# Verification slack on limits measured by finite differences of samples.
+LIMIT_CHECK_SLACK = 0.01
+
+# Re-planning rounds after a chord-error violation before giving up (exit 1).
+REPLAN_ROUNDS = 6
+
+# Edges of the inscribed polygon that turns |a| <= amax (tangential and
+# centripetal together) into linear (s'', s'^2) bounds; vertices sit on the
+# pure-tangential and pure-centripetal axes, so the loss elsewhere is at most
+# 1 - cos(pi / (2*16)) = 0.5 %.
+ACCEL_POLYGON_EDGES = 16
+
+# The feed below which a joint-limited path counts as singular.
+SINGULAR_FEED_FRACTION = 1e-3

@@ -1,0 +1,118 @@
+"""The setpoint CSV: ``# key: value`` metadata lines, one header, SI columns.
+
+Metadata values are JSON (numbers, strings, lists, null), so limits, the
+waypoints and the job name travel with the data and plots can show them.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+
+import numpy as np
+
+from nurbscli.errors import InputError
+from nurbscli.io.atomic import read_text, write_text
+from nurbscli.setpoints import Setpoints
+
+SETPOINTS_FORMAT = "nurbs-setpoints/1"
+
+# (column, printf format): t and u round-trip; positions resolve 1e-11 m;
+# derived quantities carry 9 significant digits.
+_BASE_COLUMNS = [
+    ("t", "%.17g"),
+    ("u", "%.17g"),
+    ("s", "%.11f"),
+    ("x", "%.11f"),
+    ("y", "%.11f"),
+    ("z", "%.11f"),
+    ("feed", "%.9g"),
+    ("accel", "%.9g"),
+    ("accel_normal", "%.9g"),
+    ("jerk", "%.9g"),
+    ("chord_error", "%.9g"),
+]
+_CHUNK = 50_000  # rows formatted per bulk % operation: bounds peak memory
+
+
+def setpoint_table(sp: Setpoints) -> tuple[list[str], list[str], np.ndarray]:
+    """Column names, formats and the (N, ncol) data matrix."""
+    names = [c for c, _ in _BASE_COLUMNS]
+    fmts = [f for _, f in _BASE_COLUMNS]
+    cols = [sp.t, sp.u, sp.s, sp.xyz[:, 0], sp.xyz[:, 1], sp.xyz[:, 2], sp.feed, sp.accel, sp.accel_normal, sp.jerk, sp.chord_error]
+    if sp.q is not None:
+        n = sp.q.shape[1]
+        for prefix, arr, fmt in (("q", sp.q, "%.11f"), ("dq", sp.dq, "%.9g"), ("ddq", sp.ddq, "%.9g")):
+            names += [f"{prefix}{j + 1}" for j in range(n)]
+            fmts += [fmt] * n
+            cols += [arr[:, j] for j in range(n)]
+    return names, fmts, np.column_stack(cols)
+
+
+def format_setpoints(sp: Setpoints, meta: dict) -> str:
+    """The whole CSV as text; rows are formatted in bulk, not one by one."""
+    names, fmts, data = setpoint_table(sp)
+    head = [f"# format: {SETPOINTS_FORMAT}"]
+    for key, value in meta.items():
+        if key == "format":
+            continue
+        head.append(f"# {key}: {json.dumps(value, separators=(',', ':'))}")
+    if sp.q is not None:
+        head.append(f"# joint_names: {json.dumps(list(sp.joint_names))}")
+        head.append(f"# joint_units: {json.dumps(list(sp.joint_units))}")
+    parts = ["\n".join(head), "\n", ",".join(names), "\n"]
+    row = ",".join(fmts) + "\n"
+    for start in range(0, len(data), _CHUNK):
+        block = data[start : start + _CHUNK]
+        parts.append((row * len(block)) % tuple(block.ravel().tolist()))
+    return "".join(parts)
+
+
+def write_setpoints(path: str | None, sp: Setpoints, meta: dict) -> None:
+    write_text(path, format_setpoints(sp, meta))
+
+
+def parse_metadata(lines: list[str]) -> dict:
+    meta: dict = {}
+    for line in lines:
+        body = line[1:].strip()
+        key, sep, value = body.partition(":")
+        if not sep or not key.strip() or " " in key.strip():
+            continue
+        value = value.strip()
+        try:
+            meta[key.strip()] = json.loads(value)
+        except json.JSONDecodeError:
+            meta[key.strip()] = value
+    return meta
+
+
+def read_setpoints(path: str) -> tuple[dict[str, np.ndarray], dict]:
+    """Read a setpoint CSV: ({column: (N,) array}, metadata)."""
+    text, name = read_text(path)
+    lines = text.splitlines()
+    i = 0
+    comments = []
+    while i < len(lines) and (not lines[i].strip() or lines[i].lstrip().startswith("#")):
+        comments.append(lines[i])
+        i += 1
+    if i >= len(lines):
+        raise InputError("no header row", expected="a setpoint CSV from nurbs interpolate", file=name)
+    header = [h.strip() for h in lines[i].split(",")]
+    meta = parse_metadata([c for c in comments if c.strip()])
+    fmt = meta.get("format", SETPOINTS_FORMAT)
+    if fmt != SETPOINTS_FORMAT:
+        raise InputError(f"format {fmt!r}", expected=SETPOINTS_FORMAT, file=name)
+    for col in ("t", "x", "y", "z"):
+        if col not in header:
+            raise InputError(f"header lacks column {col!r}", expected="t,u,s,x,y,z,feed,... columns", file=name, line=i + 1)
+    body = "\n".join(lines[i + 1 :])
+    try:
+        data = np.loadtxt(io.StringIO(body), delimiter=",", ndmin=2, comments="#")
+    except ValueError as exc:
+        raise InputError(f"malformed row: {exc}", expected=f"{len(header)} numbers per row", file=name) from None
+    if data.shape[0] < 2 or data.shape[1] != len(header):
+        raise InputError(f"{data.shape[0]} rows of {data.shape[1]} columns", expected=f"at least 2 rows of {len(header)}", file=name)
+    if not np.all(np.isfinite(data)):
+        raise InputError("a value is not finite", expected="finite numbers", file=name)
+    return {h: data[:, k] for k, h in enumerate(header)}, meta

@@ -1,0 +1,150 @@
+"""Waypoint files: YAML ``{units: mm, points: [[x, y, z], ...]}`` or CSV with an x,y,z header."""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from pathlib import Path
+
+import numpy as np
+
+from nurbscli.errors import InputError
+from nurbscli.io.atomic import read_text
+from nurbscli.io.yamlsafe import check_keys, load_yaml
+from nurbscli.units import parse_quantity, parse_unit
+
+
+def _looks_like_csv(text: str) -> bool:
+    for line in text.splitlines():
+        stripped = line.strip()
+        if not stripped or stripped.startswith("#"):
+            continue
+        tokens = [t.strip().lower() for t in stripped.split(",")]
+        return len(tokens) >= 3 and {"x", "y", "z"} <= set(tokens)
+    return False
+
+
+def load_waypoints(path: str, units: str | None = None) -> tuple[np.ndarray, str]:
+    """Read waypoints.
+
+    Parameters
+    ----------
+    path : str
+        A ``.yaml``/``.yml``/``.csv`` file or ``-`` (stdin; format told by content).
+    units : str, optional
+        Length unit of CSV coordinates (default m). For YAML, the file's own
+        ``units`` key rules; a disagreeing ``units`` argument is an error.
+
+    Returns
+    -------
+    points : (m, 3) array [m]
+    name : str, the display name of the source
+    """
+    text, name = read_text(path)
+    suffix = Path(path).suffix.lower() if path != "-" else ""
+    if suffix == ".csv" or (suffix not in (".yaml", ".yml", ".json") and _looks_like_csv(text)):
+        points = _parse_csv(text, name, units or "m")
+    else:
+        points = _parse_yaml(text, name, units)
+    validate_waypoints(points, name)
+    return points, name
+
+
+def _parse_csv(text: str, name: str, units: str) -> np.ndarray:
+    try:
+        scale = parse_unit(units, "length", what="--units")
+    except InputError as exc:
+        raise exc.located(file=name) from None
+    header: list[str] | None = None
+    cols: list[int] = []
+    rows: list[list[float]] = []
+    for lineno, line in enumerate(text.splitlines(), start=1):
+        stripped = line.strip()
+        if not stripped or stripped.startswith("#"):
+            continue
+        cells = next(csv.reader(io.StringIO(stripped)))
+        cells = [c.strip() for c in cells]
+        if header is None:
+            header = [c.lower() for c in cells]
+            missing = [c for c in ("x", "y", "z") if c not in header]
+            if missing:
+                raise InputError(
+                    f"header {stripped!r} lacks column(s) {', '.join(missing)}",
+                    expected="a header row naming x,y,z",
+                    file=name,
+                    line=lineno,
+                )
+            cols = [header.index(c) for c in ("x", "y", "z")]
+            continue
+        if len(cells) != len(header):
+            raise InputError(
+                f"row has {len(cells)} cells, the header has {len(header)}", expected="rows as long as the header", file=name, line=lineno
+            )
+        row = []
+        for axis, c in zip("xyz", cols, strict=True):
+            try:
+                value = float(cells[c])
+            except ValueError:
+                raise InputError(f"{axis} = {cells[c]!r} is not a number", expected="a number", file=name, line=lineno) from None
+            if not math.isfinite(value):
+                raise InputError(f"{axis} = {cells[c]!r} is not finite", expected="a finite number", file=name, line=lineno)
+            row.append(value * scale)
+        rows.append(row)
+    if header is None:
+        raise InputError("no header row and no points", expected="a header row x,y,z and at least 2 points", file=name)
+    if len(rows) < 2:
+        raise InputError(f"{len(rows)} point(s)", expected="at least 2 waypoints", file=name)
+    return np.array(rows, dtype=float)
+
+
+def _parse_yaml(text: str, name: str, units: str | None) -> np.ndarray:
+    doc = load_yaml(text, name)
+    if not isinstance(doc, dict):
+        raise InputError(
+            f"the document is a {type(doc).__name__}", expected="a mapping {units: mm, points: [[x, y, z], ...]}", file=name
+        )
+    check_keys(doc, {"format", "units", "points", "name"}, name)
+    fmt = doc.get("format", "nurbs-waypoints/1")
+    if fmt != "nurbs-waypoints/1":
+        raise InputError(f"format {fmt!r}", expected="nurbs-waypoints/1", file=name)
+    file_units = doc.get("units", "m")
+    try:
+        parse_unit(file_units, "length", what="units")
+    except InputError as exc:
+        raise exc.located(file=name) from None
+    if units is not None and units != file_units and "units" in doc:
+        raise InputError(
+            f"--units {units} disagrees with the file's units {file_units}", expected="the same units or no --units", file=name
+        )
+    pts = doc.get("points")
+    if not isinstance(pts, list):
+        raise InputError("'points' is missing or not a list", expected="points: [[x, y, z], ...]", file=name)
+    if len(pts) < 2:
+        raise InputError(f"{len(pts)} point(s)", expected="at least 2 waypoints", file=name)
+    out = np.empty((len(pts), 3))
+    for i, p in enumerate(pts):
+        if not isinstance(p, list) or len(p) != 3:
+            raise InputError(f"points[{i}] is {p!r}", expected="a list of 3 coordinates [x, y, z]", file=name)
+        for j, v in enumerate(p):
+            try:
+                out[i, j] = parse_quantity(v, "length", what=f"points[{i}][{j}]", default_unit=file_units)
+            except InputError as exc:
+                raise exc.located(file=name) from None
+    return out
+
+
+def validate_waypoints(points: np.ndarray, name: str) -> None:
+    """At least 2 finite 3-D points, no two consecutive ones identical."""
+    if points.ndim != 2 or points.shape[1] != 3 or len(points) < 2:
+        raise InputError(f"waypoints have shape {points.shape}", expected="at least 2 points of 3 coordinates", file=name)
+    bad = np.flatnonzero(~np.isfinite(points).all(axis=1))
+    if bad.size:
+        raise InputError(f"point {int(bad[0])} is not finite", expected="finite coordinates", file=name)
+    scale = max(1.0, float(np.abs(points).max()))
+    if not np.isfinite(np.diff(points, axis=0)).all() or not np.isfinite(np.sum(np.diff(points, axis=0) ** 2)):
+        raise InputError("coordinates too large: distances overflow", expected="coordinates below 1e150", file=name)
+    same = np.flatnonzero(np.linalg.norm(np.diff(points, axis=0), axis=1) <= 1e-12 * scale)
+    if same.size:
+        i = int(same[0])
+        raise InputError(f"waypoints {i} and {i + 1} are the same point", expected="distinct consecutive waypoints", file=name)

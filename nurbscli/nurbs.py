@@ -1,0 +1,238 @@
+"""The NURBS curve model: an immutable value with vectorized evaluation.
+
+Evaluation is rational via homogeneous coordinates on
+``scipy.interpolate.BSpline`` (The NURBS Book, eq. 4.8 and A4.2): the
+weighted control points (w*P, w) form a 4-D B-spline A(u); C(u) = A_xyz / w.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+from math import comb
+
+import numpy as np
+from scipy.interpolate import BSpline
+
+from nurbscli.constants import ARC_NEWTON_ITERS, ARC_TABLE_SUBDIV, GAUSS_NODES
+from nurbscli.errors import InputError
+
+
+def _as_array(name: str, value, ndim: int) -> np.ndarray:
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} is not numeric", expected=f"a {ndim}-D array of numbers") from None
+    if arr.ndim != ndim:
+        raise InputError(f"{name} has shape {arr.shape}", expected=f"a {ndim}-D array")
+    if not np.all(np.isfinite(arr)):
+        bad = int(np.flatnonzero(~np.isfinite(arr.reshape(len(arr), -1)).any(axis=1))[0])
+        raise InputError(f"{name}[{bad}] is not finite", expected="finite numbers")
+    arr.setflags(write=False)
+    return arr
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class NurbsCurve:
+    """A NURBS curve in 3-D.
+
+    Parameters
+    ----------
+    degree : int
+        Polynomial degree p >= 1.
+    knots : (n+p+2,) array
+        Non-decreasing knot vector.
+    control_points : (n+1, 3) array [m]
+        Control points.
+    weights : (n+1,) array
+        Positive weights.
+    """
+
+    degree: int
+    knots: np.ndarray
+    control_points: np.ndarray
+    weights: np.ndarray
+    _cache: dict = field(default_factory=dict, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if isinstance(self.degree, bool) or not isinstance(self.degree, int | np.integer) or self.degree < 1:
+            raise InputError(f"degree is {self.degree!r}", expected="an integer >= 1")
+        object.__setattr__(self, "degree", int(self.degree))
+        knots = _as_array("knots", self.knots, 1)
+        cps = _as_array("control_points", self.control_points, 2)
+        weights = _as_array("weights", self.weights, 1)
+        p = self.degree
+        if cps.shape[1] != 3:
+            raise InputError(f"control_points have {cps.shape[1]} columns", expected="3 (x, y, z)")
+        n1 = len(cps)
+        if n1 < p + 1:
+            raise InputError(f"{n1} control points for degree {p}", expected=f"at least {p + 1}")
+        if len(weights) != n1:
+            raise InputError(f"{len(weights)} weights for {n1} control points", expected="one weight per control point")
+        if len(knots) != n1 + p + 1:
+            raise InputError(
+                f"{len(knots)} knots for {n1} control points of degree {p}",
+                expected=f"{n1 + p + 1} knots (control points + degree + 1)",
+            )
+        drops = np.flatnonzero(np.diff(knots) < 0)
+        if drops.size:
+            i = int(drops[0])
+            raise InputError(f"knots[{i + 1}] = {knots[i + 1]!r} < knots[{i}] = {knots[i]!r}", expected="a non-decreasing knot vector")
+        bad_w = np.flatnonzero(weights <= 0)
+        if bad_w.size:
+            i = int(bad_w[0])
+            raise InputError(f"weights[{i}] = {weights[i]!r}", expected="weights > 0")
+        if not knots[p] < knots[-p - 1]:
+            raise InputError("the knot vector spans an empty domain", expected="knots[degree] < knots[-degree-1]")
+        interior = knots[p + 1 : -p - 1]
+        if interior.size:
+            _, counts = np.unique(interior, return_counts=True)
+            if counts.max() > p:
+                raise InputError(f"an interior knot repeats {int(counts.max())} times", expected=f"at most {p} (the degree)")
+        object.__setattr__(self, "knots", knots)
+        object.__setattr__(self, "control_points", cps)
+        object.__setattr__(self, "weights", weights)
+
+    # -- basic properties -------------------------------------------------
+    @property
+    def domain(self) -> tuple[float, float]:
+        """The parameter interval [u_start, u_end]."""
+        p = self.degree
+        return float(self.knots[p]), float(self.knots[-p - 1])
+
+    @property
+    def is_rational(self) -> bool:
+        return bool(np.ptp(self.weights) > 0)
+
+    @cached_property
+    def _spline(self) -> BSpline:
+        w = self.weights[:, None]
+        coeffs = np.hstack([self.control_points * w, w])
+        return BSpline(self.knots, coeffs, self.degree, extrapolate=True)
+
+    def _clip(self, u) -> np.ndarray:
+        lo, hi = self.domain
+        return np.clip(np.asarray(u, dtype=float), lo, hi)
+
+    # -- evaluation ---------------------------------------------------------
+    def derivatives(self, u, order: int = 1) -> list[np.ndarray]:
+        """C(u) and its derivatives up to ``order`` (<= 3).
+
+        Parameters
+        ----------
+        u : (N,) array
+            Parameters in the domain (clipped to it).
+        order : int
+            Highest derivative, 0 to 3.
+
+        Returns
+        -------
+        list of (N, 3) arrays
+            [C, C', ..., C^(order)] [m, m, ...] per unit parameter. The rational
+            quotient rule is NURBS Book eq. (4.8).
+        """
+        if not 0 <= order <= 3:
+            raise ValueError("order must be 0..3")
+        uu = self._clip(u).ravel()
+        spl = self._spline
+        homog = [spl(uu, nu=k) for k in range(order + 1)]
+        w = [h[:, 3:4] for h in homog]
+        out: list[np.ndarray] = []
+        for k in range(order + 1):
+            v = homog[k][:, :3].copy()
+            for i in range(1, k + 1):
+                v -= comb(k, i) * w[i] * out[k - i]
+            out.append(v / w[0])
+        return out
+
+    def __call__(self, u) -> np.ndarray:
+        """Points C(u), (N, 3) [m]."""
+        return self.derivatives(u, 0)[0]
+
+    def curvature(self, u) -> np.ndarray:
+        """Curvature kappa = |C' x C''| / |C'|^3, (N,) [1/m]."""
+        _, d1, d2 = self.derivatives(u, 2)
+        return curvature_from_derivatives(d1, d2)
+
+    def radius_of_curvature(self, u) -> np.ndarray:
+        """Radius of curvature 1/kappa, (N,) [m]; inf on straight stretches (paper eq. 18)."""
+        kappa = self.curvature(u)
+        with np.errstate(divide="ignore"):
+            return np.where(kappa > 0, 1.0 / kappa, np.inf)
+
+    def speed(self, u) -> np.ndarray:
+        """|C'(u)|, (N,) [m per unit parameter]."""
+        return np.linalg.norm(self.derivatives(u, 1)[1], axis=1)
+
+    # -- arc length -------------------------------------------------------
+    @cached_property
+    def breakpoints(self) -> np.ndarray:
+        """Distinct knots inside the domain, including its ends."""
+        lo, hi = self.domain
+        k = np.unique(self.knots)
+        return k[(k >= lo) & (k <= hi)]
+
+    @cached_property
+    def _arc_table(self) -> tuple[np.ndarray, np.ndarray]:
+        bp = self.breakpoints
+        frac = np.linspace(0.0, 1.0, ARC_TABLE_SUBDIV + 1)[:-1]
+        u_tab = np.append((bp[:-1, None] + np.diff(bp)[:, None] * frac).ravel(), bp[-1])
+        pieces = gauss_arc_lengths(self, u_tab[:-1], u_tab[1:])
+        s_tab = np.concatenate([[0.0], np.cumsum(pieces)])
+        return u_tab, s_tab
+
+    @property
+    def length(self) -> float:
+        """Total arc length [m]."""
+        return float(self._arc_table[1][-1])
+
+    def arc_length(self, u) -> np.ndarray:
+        """Arc length from the start to C(u), (N,) [m] (Gauss-Legendre per sub-span)."""
+        uu = self._clip(u).ravel()
+        u_tab, s_tab = self._arc_table
+        j = np.clip(np.searchsorted(u_tab, uu, side="right") - 1, 0, len(u_tab) - 2)
+        return s_tab[j] + gauss_arc_lengths(self, u_tab[j], uu)
+
+    def param_at_length(self, s) -> np.ndarray:
+        """Inverse of :meth:`arc_length`: u such that arc_length(u) = s, (N,).
+
+        A linear guess from the table, then Newton steps du = -(s(u) - s)/|C'(u)|.
+        """
+        ss = np.clip(np.asarray(s, dtype=float).ravel(), 0.0, self.length)
+        u_tab, s_tab = self._arc_table
+        u = np.interp(ss, s_tab, u_tab)
+        lo, hi = self.domain
+        for _ in range(ARC_NEWTON_ITERS):
+            u = np.clip(u - (self.arc_length(u) - ss) / np.maximum(self.speed(u), 1e-300), lo, hi)
+        return u
+
+
+def curvature_from_derivatives(d1: np.ndarray, d2: np.ndarray) -> np.ndarray:
+    """Curvature |C' x C''| / |C'|^3 from (N, 3) derivative arrays, (N,) [1/m]."""
+    speed = np.linalg.norm(d1, axis=1)
+    cross = np.linalg.norm(np.cross(d1, d2), axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        kappa = cross / speed**3
+    return np.where(speed > 0, kappa, 0.0)
+
+
+_GL_CACHE: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+
+def gauss_legendre(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Nodes on [0, 1] and weights (summing to 1) of n-point Gauss-Legendre."""
+    if n not in _GL_CACHE:
+        x, w = np.polynomial.legendre.leggauss(n)
+        _GL_CACHE[n] = (0.5 * (x + 1.0), 0.5 * w)
+    return _GL_CACHE[n]
+
+
+def gauss_arc_lengths(curve: NurbsCurve, u0, u1, nodes: int = GAUSS_NODES) -> np.ndarray:
+    """Arc lengths of C over [u0_i, u1_i], (N,) [m], by Gauss-Legendre quadrature."""
+    u0 = np.asarray(u0, dtype=float).ravel()
+    u1 = np.asarray(u1, dtype=float).ravel()
+    x, w = gauss_legendre(nodes)
+    du = u1 - u0
+    uq = u0[:, None] + du[:, None] * x
+    speed = curve.speed(uq.ravel()).reshape(uq.shape)
+    return (speed @ w) * du
