@@ -14,6 +14,7 @@ from typer._click import exceptions as click_exceptions
 
 from nurbscli import __version__
 from nurbscli.errors import InputError, NurbsError
+from nurbscli.units import parse_quantity
 
 app = typer.Typer(
     name="nurbs",
@@ -91,6 +92,84 @@ def fit_command(
     except InputError as exc:
         raise exc.located(file=name) from None
     write_curve(fit, output)
+
+
+@app.command("interpolate")
+def interpolate_command(
+    curve: Annotated[str, typer.Argument(help="Curve file from 'nurbs fit', or '-' for stdin.")],
+    output: OutOpt = None,
+    period: Annotated[str, typer.Option("--period", help="Servo period T, e.g. 2ms.")] = "2ms",
+    tol: Annotated[str, typer.Option("--tol", help="Chord tolerance, e.g. 2um.")] = "2um",
+    vmax: Annotated[str, typer.Option("--vmax", help="Path speed limit, e.g. 500mm/s.")] = "500mm/s",
+    amax: Annotated[str | None, typer.Option("--amax", help="Bound on |tool acceleration| (tangential and centripetal), e.g. 5m/s^2. Off unless given.")] = None,
+    jmax: Annotated[str | None, typer.Option("--jmax", help="Bound on the tangential jerk, e.g. 200m/s^3; needs --amax.")] = None,
+    scheduler: Annotated[str, typer.Option("--scheduler", help="lookahead (default: time-optimal, chord error guaranteed) or paper (the seed paper's baseline).")] = "lookahead",
+    no_adapt: Annotated[bool, typer.Option("--no-adapt", help="Paper scheduler at constant feed (Fig. 7's comparison).")] = False,
+    vstep: Annotated[str | None, typer.Option("--vstep", help="Paper scheduler's velocity decrement (default 1% of vmax).")] = None,
+    robot: Annotated[str | None, typer.Option("--robot", help="Robot file (D-H): add joint setpoints and honour joint limits.")] = None,
+    joint_limits: Annotated[str, typer.Option("--joint-limits", help="slow (lower the feed where a joint needs it) or error (exit 1 at the first violation).")] = "slow",
+    summary: Annotated[str | None, typer.Option("--summary", help="Write the summary as JSON to this file.")] = None,
+    name: Annotated[str | None, typer.Option("--name", help="Job name written into the metadata (titles of plots).")] = None,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No summary line on stderr.")] = False,
+) -> None:
+    """Sample the curve at the servo period with an adaptive feed (paper sections 2.3, 3).
+
+    Example: nurbs fit pts.csv | nurbs interpolate - --amax 5m/s^2 --jmax 200m/s^3 > sp.csv
+    """
+    import json
+    from pathlib import Path
+
+    from nurbscli.io.atomic import write_text
+    from nurbscli.io.curvefile import load_curve
+    from nurbscli.io.setpoints import write_setpoints
+    from nurbscli.pipeline import interpolate
+    from nurbscli.summary import human_line
+
+    limits = parse_limits(period=period, tol=tol, vmax=vmax, amax=amax, jmax=jmax)
+    vstep_value = None if vstep is None else parse_quantity(vstep, "speed", what="--vstep", positive=True)
+    if joint_limits not in ("slow", "error"):
+        raise InputError(f"--joint-limits {joint_limits!r}", expected="slow or error")
+    if robot is None and joint_limits != "slow":
+        raise InputError("--joint-limits without --robot", expected="--robot ROBOT.yaml")
+    from nurbscli.pipeline import check_scheduler_options
+
+    check_scheduler_options(scheduler, limits, adapt=not no_adapt, vstep=vstep_value)
+    fit = load_curve(curve)
+    robot_model = None
+    if robot is not None:
+        from nurbscli.io.robotfile import load_robot
+
+        robot_model = load_robot(robot)
+    job = name or (Path(curve).stem if curve != "-" else "stdin")
+    result = interpolate(
+        fit,
+        limits,
+        scheduler=scheduler,
+        adapt=not no_adapt,
+        vstep=vstep_value,
+        source=curve,
+        name=job,
+        robot=robot_model,
+        joint_limits=joint_limits,
+    )
+    if summary is not None:
+        write_text(summary, json.dumps(result.summary, indent=2) + "\n")
+    write_setpoints(output, result.setpoints, result.meta)
+    if not quiet:
+        print(human_line(result.summary), file=sys.stderr)
+
+
+def parse_limits(*, period, tol, vmax, amax=None, jmax=None):
+    """The Cartesian limits from option strings, through the one unit parser."""
+    from nurbscli.feedrate import Limits
+
+    return Limits(
+        period=parse_quantity(period, "time", what="--period", positive=True),
+        tol=parse_quantity(tol, "length", what="--tol", positive=True),
+        vmax=parse_quantity(vmax, "speed", what="--vmax", positive=True),
+        amax=None if amax is None else parse_quantity(amax, "accel", what="--amax", positive=True),
+        jmax=None if jmax is None else parse_quantity(jmax, "jerk", what="--jmax", positive=True),
+    )
 
 
 def _register_subapps() -> None:

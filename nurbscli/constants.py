@@ -36,3 +36,29 @@ ACCEL_POLYGON_EDGES = 16
 
 # The feed below which a joint-limited path counts as singular.
 SINGULAR_FEED_FRACTION = 1e-3
+
+# Planning grid: nodes per radius of curvature, so a quintic Hermite map
+# s -> u between nodes is exact to ~1e-12 of the step (error ~ (h*kappa)^6).
+GRID_PER_RADIUS = 4.0
+
+# Gauss nodes per grid interval: intervals are tiny, 5 nodes are exact to
+# degree 9, far below round-off there.
+GRID_GAUSS_NODES = 5
+
+# Memory guard: the grid and its constraint rows grow linearly with nodes.
+GRID_MAX_NODES = 4_000_000
+
+# Grid spacing relative to the servo step vmax*T: finer spacing gains
+# nothing for the time-optimal profile and costs time.
+GRID_STEPS_PER_NODE = 2.0
+
+# Fixed-point rounds of the vectorized forward/backward scans when the
+# acceleration bounds depend on the speed (centripetal, joint terms).
+SCAN_ROUNDS = 12
+
+# A limit "binds" at a setpoint when the value is within this fraction of it.
+BIND_FRACTION = 0.01
+
+# The lower-bound planner's grid is this many times finer than the planning
+# grid, so its discretization error sits below the 1 % optimality figure.
+BOUND_GRID_REFINE = 2.0

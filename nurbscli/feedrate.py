@@ -1,0 +1,329 @@
+"""Time-optimal, jerk-limited look-ahead feed planning on a geometric grid.
+
+The planner is a time-optimal path parametrization (TOPP) in the phase plane
+(s, b = s'^2). Constraints come through one interface: a speed limit per
+node and linear bounds  A*s'' + B*s'^2 <= C  per node. Cartesian |a| <= amax
+(tangential s'' and centripetal kappa*s'^2 together), joint velocity and
+acceleration limits (q' = q_s*s', q'' = q_s*s'' + q_ss*s'^2) all become
+such bounds. The forward and backward passes are min-plus scans done with
+``np.minimum.accumulate``; speed-dependent bounds are resolved by a few
+fixed-point rounds of whole-path scans, never by a loop over nodes.
+
+Jerk is limited by a moving-average filter of length Tj on the velocity of
+the acceleration-limited profile (Biagiotti & Melchiorri, FIR trajectory
+filters): the filtered jerk is (a(t) - a(t - Tj))/Tj, so choosing
+Tj >= max|a(t) - a(t - Tj)|/jmax bounds it, and on a straight line the
+result is exactly the 7-phase S-curve. Speed limits are eroded and
+curvature dilated by the filter's reach (v*Tj) before planning, so the
+averaged profile still respects them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.ndimage import minimum_filter1d
+
+from nurbscli.constants import ACCEL_POLYGON_EDGES, SCAN_ROUNDS
+from nurbscli.errors import InputError
+
+
+@dataclass(frozen=True, kw_only=True)
+class Limits:
+    """Cartesian limits of the tool point.
+
+    Attributes
+    ----------
+    period : float [s]   servo period T
+    tol : float [m]      chord tolerance
+    vmax : float [m/s]   path speed limit
+    amax : float [m/s^2] or None, bound on |tool acceleration| (tangential and centripetal)
+    jmax : float [m/s^3] or None, bound on the tangential jerk d3s/dt3
+    """
+
+    period: float
+    tol: float
+    vmax: float
+    amax: float | None = None
+    jmax: float | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("period", "tol", "vmax", "amax", "jmax"):
+            value = getattr(self, name)
+            if value is None and name in ("amax", "jmax"):
+                continue
+            if not (isinstance(value, int | float) and np.isfinite(value) and value > 0):
+                raise InputError(f"--{name} is {value!r}", expected="a finite value > 0")
+        if self.jmax is not None and self.amax is None:
+            raise InputError("--jmax given without --amax", expected="--amax as well: the jerk-limited profile needs an acceleration bound")
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class LinearBounds:
+    """Rows  a*s'' + b*s'^2 <= c  at every node; arrays broadcast to (M, R)."""
+
+    a: np.ndarray
+    b: np.ndarray
+    c: np.ndarray
+    name: str = "accel"
+
+    def take(self, idx: np.ndarray) -> LinearBounds:
+        pick = [x if np.ndim(x) < 2 or x.shape[0] == 1 else x[idx] for x in (self.a, self.b, self.c)]
+        return LinearBounds(a=pick[0], b=pick[1], c=pick[2], name=self.name)
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class PathConstraints:
+    """What the planner honours on the grid.
+
+    Attributes
+    ----------
+    speed_limit : (M,) [m/s]   upper bound on s' (vmax, chord, joint speeds)
+    bounds : list of LinearBounds, rows in (s'', s'^2)
+    speed_sources : dict name -> (M,) [m/s], the individual speed limits (for reports)
+    """
+
+    speed_limit: np.ndarray
+    bounds: tuple[LinearBounds, ...] = ()
+    speed_sources: dict | None = None
+
+
+def accel_polygon(kappa: np.ndarray, amax: float, edges: int = ACCEL_POLYGON_EDGES, *, inscribed: bool = True) -> LinearBounds:
+    """|(s'', kappa*s'^2)| <= amax as a polygon of linear rows.
+
+    Inscribed (the planner's, conservative): vertices on the circle at angles
+    k*pi/edges, so pure tangential (+-amax) and pure centripetal (amax)
+    accelerations are exact. Circumscribed (a relaxation, for lower bounds):
+    edges tangent to the circle.
+    """
+    phi = (np.arange(edges) + 0.5) * np.pi / edges  # edge normals
+    reach = amax * np.cos(0.5 * np.pi / edges) if inscribed else amax
+    return LinearBounds(a=np.cos(phi)[None, :], b=kappa[:, None] * np.sin(phi)[None, :], c=np.full((1, edges), reach), name="amax")
+
+
+def joint_bounds(q_s: np.ndarray, q_ss: np.ndarray, amax: np.ndarray) -> LinearBounds:
+    """|q_s*s'' + q_ss*s'^2| <= amax_j per joint, (M, 2n) rows; joints without amax are dropped."""
+    keep = np.isfinite(amax)
+    qs, qss, am = q_s[:, keep], q_ss[:, keep], amax[keep]
+    return LinearBounds(a=np.hstack([qs, -qs]), b=np.hstack([qss, -qss]), c=np.concatenate([am, am])[None, :], name="joint_amax")
+
+
+def accel_interval(bounds, b: np.ndarray, idx: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Feasible s'' interval [lo, hi] at each node for squared speed b, (M,) each."""
+    m = len(b)
+    lo = np.full(m, -np.inf)
+    hi = np.full(m, np.inf)
+    for group in bounds:
+        g = group if idx is None else group.take(idx)
+        a = np.broadcast_to(g.a, (m, np.shape(g.a)[-1]))
+        num = g.c - g.b * b[:, None]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = num / a
+        hi = np.minimum(hi, np.where(a > 0, ratio, np.inf).min(axis=1))
+        lo = np.maximum(lo, np.where(a < 0, ratio, -np.inf).max(axis=1))
+        # rows with a == 0 bound the speed alone: infeasible if violated
+        bad = ((a == 0) & (num < 0)).any(axis=1)
+        hi = np.where(bad, -np.inf, hi)
+    return lo, hi
+
+
+def max_velocity_curve(bounds, b_lim: np.ndarray, iters: int = 50) -> np.ndarray:
+    """Lower b where the acceleration bounds leave no feasible s'' (bisection on those nodes only)."""
+    if not bounds:
+        return b_lim
+    lo, hi = accel_interval(bounds, b_lim)
+    bad = np.flatnonzero(lo > hi)
+    if bad.size == 0:
+        return b_lim
+    low = np.zeros(bad.size)
+    high = b_lim[bad].copy()
+    for _ in range(iters):
+        mid = 0.5 * (low + high)
+        lo_m, hi_m = accel_interval(bounds, mid, bad)
+        ok = lo_m <= hi_m
+        low = np.where(ok, mid, low)
+        high = np.where(ok, high, mid)
+    out = b_lim.copy()
+    out[bad] = low
+    return out
+
+
+def _scan(limit: np.ndarray, inc: np.ndarray) -> np.ndarray:
+    """b[0] = limit[0]; b[j+1] = min(limit[j+1], b[j] + inc[j]), as a min-plus prefix scan."""
+    offset = np.concatenate([[0.0], np.cumsum(inc)])
+    return offset + np.minimum.accumulate(limit - offset)
+
+
+def _pass(limit: np.ndarray, h: np.ndarray, bounds, forward: bool) -> np.ndarray:
+    """One direction of TOPP: the fixed point of whole-path scans.
+
+    Odd rounds use bounds evaluated at an upper estimate of the speed, so
+    for bounds that tighten with speed the returned profile is feasible.
+    """
+    if not bounds:
+        return limit
+    est = limit
+    best = limit
+    for k in range(SCAN_ROUNDS):
+        lo, hi = accel_interval(bounds, est)
+        if forward:
+            step = np.maximum(np.minimum(hi[:-1], hi[1:]), 0.0)
+            new = _scan(limit, 2.0 * h * step)
+        else:
+            step = np.maximum(np.minimum(-lo[:-1], -lo[1:]), 0.0)
+            new = _scan(limit[::-1], (2.0 * h * step)[::-1])[::-1]
+        if k % 2 == 0:
+            converged = np.max(np.abs(new - best)) <= 1e-12 * max(float(limit.max()), 1e-300)
+            best = new
+            if converged:
+                break
+        est = new
+    return best
+
+
+def plan_speed(grid_s: np.ndarray, cons: PathConstraints, *, rest_ends: bool) -> np.ndarray:
+    """Time-optimal squared speed b = s'^2 at the nodes, (M,) [m^2/s^2].
+
+    Parameters
+    ----------
+    grid_s : (M,) [m]
+    cons : PathConstraints
+    rest_ends : bool
+        Start and end at rest (when accelerations are bounded).
+    """
+    b_lim = np.square(cons.speed_limit)
+    b_lim = max_velocity_curve(cons.bounds, b_lim)
+    if rest_ends:
+        b_lim = b_lim.copy()
+        b_lim[0] = 0.0
+        b_lim[-1] = 0.0
+    h = np.diff(grid_s)
+    fwd = _pass(b_lim, h, cons.bounds, forward=True)
+    return np.maximum(_pass(fwd, h, cons.bounds, forward=False), 0.0)
+
+
+# -- profiles in time ---------------------------------------------------------
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class Profile:
+    """s(t) with piecewise-constant acceleration, optionally moving-averaged.
+
+    Attributes
+    ----------
+    tau : (M,) [s]  node times of the raw profile
+    s, v : (M,)     node positions [m] and speeds [m/s]
+    acc : (M-1,)    constant acceleration on each interval [m/s^2]
+    tj : float [s]  moving-average length (0: no jerk filter)
+    """
+
+    tau: np.ndarray
+    s: np.ndarray
+    v: np.ndarray
+    acc: np.ndarray
+    tj: float = 0.0
+
+    @property
+    def duration(self) -> float:
+        return float(self.tau[-1]) + self.tj
+
+    def _raw(self, t: np.ndarray):
+        """Raw s, v, a and the running integral of s at times t (clamped outside)."""
+        tau, s, v, acc = self.tau, self.s, self.v, self.acc
+        j = np.clip(np.searchsorted(tau, t, side="right") - 1, 0, len(acc) - 1)
+        dt = np.clip(t, 0.0, tau[-1]) - tau[j]
+        a = acc[j]
+        pos = s[j] + v[j] * dt + 0.5 * a * dt * dt
+        vel = v[j] + a * dt
+        inside = (t >= 0.0) & (t <= tau[-1])
+        return pos, np.where(inside, vel, 0.0), np.where(inside, a, 0.0), j, dt
+
+    @property
+    def _integral_table(self) -> np.ndarray:
+        # Extended precision: the running integral of s grows to L*duration,
+        # and the filtered position is a difference of two such values.
+        cache = self.__dict__.get("_itab")
+        if cache is None:
+            dt = np.diff(self.tau).astype(np.longdouble)
+            s, v, a = (x.astype(np.longdouble) for x in (self.s[:-1], self.v[:-1], self.acc))
+            pieces = s * dt + v * dt**2 / 2 + a * dt**3 / 6
+            cache = np.concatenate([[np.longdouble(0)], np.cumsum(pieces)])
+            object.__setattr__(self, "_itab", cache)
+        return cache
+
+    def _integral(self, t: np.ndarray) -> np.ndarray:
+        table = self._integral_table
+        tt = np.clip(t, 0.0, self.tau[-1])
+        _, _, _, j, dt = self._raw(tt)
+        dt = dt.astype(np.longdouble)
+        s, v, a = (x.astype(np.longdouble) for x in (self.s[j], self.v[j], self.acc[j]))
+        inner = table[j] + s * dt + v * dt**2 / 2 + a * dt**3 / 6
+        after = np.maximum(t - self.tau[-1], 0.0).astype(np.longdouble) * np.longdouble(self.s[-1])
+        return np.where(t <= 0.0, np.longdouble(0), inner + after)
+
+    def evaluate(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """s [m], v [m/s], a [m/s^2], jerk [m/s^3] at times t, (N,) each."""
+        t = np.asarray(t, dtype=float)
+        if self.tj <= 0.0:
+            pos, vel, a, _, _ = self._raw(t)
+            return pos, vel, a, np.zeros_like(t)
+        tj = self.tj
+        pos = ((self._integral(t) - self._integral(t - tj)) / np.longdouble(tj)).astype(float)
+        p1, v1, a1, _, _ = self._raw(t)
+        p0, v0, a0, _, _ = self._raw(t - tj)
+        p0 = np.where(t - tj < 0.0, 0.0, p0)
+        return pos, (p1 - p0) / tj, (v1 - v0) / tj, (a1 - a0) / tj
+
+
+def profile_from_speed(grid_s: np.ndarray, b: np.ndarray, tj: float = 0.0) -> Profile:
+    """Node times of a phase-plane profile with constant acceleration per interval."""
+    v = np.sqrt(np.maximum(b, 0.0))
+    h = np.diff(grid_s)
+    vsum = v[:-1] + v[1:]
+    if np.any(vsum <= 0):
+        k = int(np.flatnonzero(vsum <= 0)[0])
+        from nurbscli.errors import InfeasibleError
+
+        raise InfeasibleError(f"the feed falls to zero at s = {grid_s[k] * 1e3:.3f} mm", expected="a path the limits allow to traverse")
+    dt = 2.0 * h / vsum
+    tau = np.concatenate([[0.0], np.cumsum(dt)])
+    acc = (v[1:] - v[:-1]) / dt
+    return Profile(tau=tau, s=grid_s, v=v, acc=acc, tj=tj)
+
+
+def accel_jump(profile: Profile, tj: float) -> float:
+    """max over t of |a(t) - a(t - tj)| for the raw piecewise-constant acceleration."""
+    tau = profile.tau
+    eps = 1e-12 * max(float(tau[-1]), 1.0)
+    probes = np.concatenate([tau + eps, tau + tj + eps])
+    _, _, a1, _, _ = profile._raw(probes)
+    _, _, a0, _, _ = profile._raw(probes - tj)
+    return float(np.max(np.abs(a1 - a0)))
+
+
+def variable_min_filter(values: np.ndarray, s: np.ndarray, radius: np.ndarray) -> np.ndarray:
+    """out[i] = min{values[j] : |s[i] - s[j]| <= radius[j]} (conservatively), vectorized.
+
+    Each node covers the nodes within its own radius; radii are bucketed in
+    powers of two and every bucket is one ``minimum_filter1d`` pass.
+    """
+    h = np.diff(s)
+    if h.size == 0:
+        return values.copy()
+    hmin = max(float(h.min()), 1e-15)
+    steps = np.ceil(np.maximum(radius, 0.0) / hmin).astype(np.int64)
+    out = values.copy()
+    top = int(steps.max()) if steps.size else 0
+    if top == 0:
+        return out
+    level = 1
+    prev = 0
+    while prev < top:
+        sel = (steps > prev) & (steps <= level)
+        if sel.any():
+            arr = np.where(sel, values, np.inf)
+            out = np.minimum(out, minimum_filter1d(arr, size=2 * level + 1, mode="nearest"))
+        prev = level
+        level *= 2
+    return out

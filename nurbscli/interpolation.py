@@ -1,0 +1,233 @@
+"""The look-ahead interpolator: plan on the grid, sample at the servo period, verify.
+
+Data flow: curve -> grid -> constraints -> time-optimal (jerk-filtered)
+profile -> period-locked samples -> u(s) -> true chord check -> re-plan the
+few places that need it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from nurbscli.constants import BOUND_GRID_REFINE, CHORD_TOL_MARGIN, GRID_STEPS_PER_NODE, REPLAN_ROUNDS
+from nurbscli.errors import InfeasibleError
+from nurbscli.feedrate import (
+    Limits,
+    LinearBounds,
+    PathConstraints,
+    Profile,
+    accel_jump,
+    accel_polygon,
+    plan_speed,
+    profile_from_speed,
+    variable_min_filter,
+)
+from nurbscli.nurbs import NurbsCurve
+from nurbscli.pathgrid import PathGrid, build_grid
+from nurbscli.sampling import chord_errors, param_from_length
+from nurbscli.setpoints import Setpoints
+
+# A hook that adds constraints for a grid: returns (speed limit (M,), bounds).
+ExtraConstraints = Callable[[PathGrid], tuple[np.ndarray, list[LinearBounds]]]
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class Plan:
+    """Everything the look-ahead produced, for the summary and for IK."""
+
+    setpoints: Setpoints
+    grid: PathGrid
+    profile: Profile
+    time_scale: float
+    chord_speed: np.ndarray
+    speed_limit: np.ndarray
+    rounds: int
+    extra: dict = field(default_factory=dict)
+
+
+def chord_speed_limit(kappa_window: np.ndarray, tol: float, period: float) -> np.ndarray:
+    """Speed with chord error exactly tol on a circle of curvature kappa, (M,) [m/s].
+
+    v = 2*rho*acos(1 - tol/rho)/T, written 4*rho*asin(sqrt(tol/(2*rho)))/T
+    to keep its precision on large radii; unbounded where 2*rho <= tol.
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rho = 1.0 / kappa_window
+        x = np.clip(tol / (2.0 * rho), 0.0, 1.0)
+        v = 4.0 * rho * np.arcsin(np.sqrt(x)) / period
+    return np.where((kappa_window > 0) & (x < 1.0), v, np.inf)
+
+
+def _window_max(values: np.ndarray, s: np.ndarray, radius: np.ndarray) -> np.ndarray:
+    return -variable_min_filter(-values, s, radius)
+
+
+def grid_spacing(curve_length: float, limits: Limits) -> float:
+    """Grid spacing [m]: a couple of servo steps, and at least ~400 nodes a path."""
+    return min(GRID_STEPS_PER_NODE * limits.vmax * limits.period, curve_length / 400.0)
+
+
+def interpolate_lookahead(
+    curve: NurbsCurve,
+    limits: Limits,
+    *,
+    extra_constraints: ExtraConstraints | None = None,
+    grid: PathGrid | None = None,
+) -> Plan:
+    """Servo setpoints along the curve, time-optimal under the limits.
+
+    Parameters
+    ----------
+    curve : NurbsCurve
+    limits : Limits
+    extra_constraints : callable, optional
+        Adds speed limits and (s'', s'^2) bounds on the grid (joint limits).
+
+    Returns
+    -------
+    Plan
+        The setpoints (t = k*T; first row u = u_start, last row exactly the
+        curve's end) with the TRUE chord error of every segment <= tol.
+
+    Raises
+    ------
+    InfeasibleError
+        When the chord tolerance cannot be met after re-planning.
+    """
+    T, tol = limits.period, limits.tol
+    if grid is None:
+        grid = build_grid(curve, grid_spacing(curve.length, limits))
+    s = grid.s
+    step = limits.vmax * T
+    kappa_win = _window_max(grid.kappa, s, np.full(len(s), step + np.max(np.diff(s))))
+    v_chord = chord_speed_limit(kappa_win, tol * (1.0 - CHORD_TOL_MARGIN), T)
+    speed = np.minimum(limits.vmax, v_chord)
+    sources = {"vmax": np.full(len(s), limits.vmax), "chord": v_chord}
+    extra_bounds: list[LinearBounds] = []
+    if extra_constraints is not None:
+        extra_speed, extra_bounds = extra_constraints(grid)
+        speed = np.minimum(speed, extra_speed)
+        sources["joint_vmax"] = extra_speed
+    if limits.jmax is not None and limits.amax is None:
+        raise InfeasibleError("jmax needs amax")
+
+    scale = np.ones(len(s))  # chord re-planning factors on the speed limit
+    for rounds in range(1, REPLAN_ROUNDS + 1):
+        limit = speed * scale
+        profile = _plan_profile(grid, limit, limits, extra_bounds)
+        sp, lam = _sample(curve, grid, profile, limits)
+        err = sp.chord_error
+        over = np.flatnonzero(err > tol)
+        if over.size == 0:
+            break
+        # lower the geometric limit around each offending segment, re-plan all
+        ratio = np.sqrt(tol * (1.0 - CHORD_TOL_MARGIN) / err[over])
+        lo = np.searchsorted(s, sp.s[over - 1], side="right") - 1
+        hi = np.searchsorted(s, sp.s[over], side="left")
+        for a, b, r in zip(lo, hi, ratio, strict=True):  # a few segments per round
+            scale[max(a - 1, 0) : b + 2] = np.minimum(scale[max(a - 1, 0) : b + 2], r)
+    else:
+        k = int(over[0])
+        raise InfeasibleError(
+            f"chord error {err[k] * 1e6:.3f} um > tol {tol * 1e6:.3f} um at t = {sp.t[k]:.4f} s after {REPLAN_ROUNDS} re-plans",
+            expected="a larger tolerance or a smoother path",
+        )
+    return Plan(
+        setpoints=sp,
+        grid=grid,
+        profile=profile,
+        time_scale=lam,
+        chord_speed=v_chord,
+        speed_limit=speed * scale,
+        rounds=rounds,
+        extra={"sources": sources},
+    )
+
+
+def _plan_profile(grid: PathGrid, speed: np.ndarray, limits: Limits, extra_bounds: list[LinearBounds]) -> Profile:
+    s = grid.s
+    rest = limits.amax is not None
+    if limits.jmax is None:
+        bounds = [accel_polygon(grid.kappa, limits.amax)] if rest else []
+        b = plan_speed(s, PathConstraints(speed_limit=speed, bounds=tuple(bounds + extra_bounds)), rest_ends=rest)
+        return profile_from_speed(s, b)
+    # jerk: the moving-average length must cover the largest acceleration
+    # jump of the raw profile within one window (see feedrate's docstring)
+    tj = limits.amax / limits.jmax
+    for _ in range(4):
+        reach = speed * tj
+        eroded = variable_min_filter(speed, s, reach)
+        kappa = _window_max(grid.kappa, s, reach)
+        cons = PathConstraints(speed_limit=eroded, bounds=tuple([accel_polygon(kappa, limits.amax)] + extra_bounds))
+        raw = profile_from_speed(s, plan_speed(s, cons, rest_ends=True))
+        need = accel_jump(raw, tj) / limits.jmax
+        if need <= tj * (1.0 + 1e-9):
+            return Profile(tau=raw.tau, s=raw.s, v=raw.v, acc=raw.acc, tj=tj)
+        tj = need
+    # the jump of a bounded acceleration never exceeds twice its bound
+    tj = 2.0 * limits.amax / limits.jmax
+    reach = speed * tj
+    cons = PathConstraints(
+        speed_limit=variable_min_filter(speed, s, reach),
+        bounds=tuple([accel_polygon(_window_max(grid.kappa, s, reach), limits.amax)] + extra_bounds),
+    )
+    raw = profile_from_speed(s, plan_speed(s, cons, rest_ends=True))
+    return Profile(tau=raw.tau, s=raw.s, v=raw.v, acc=raw.acc, tj=tj)
+
+
+def _sample(curve: NurbsCurve, grid: PathGrid, profile: Profile, limits: Limits) -> tuple[Setpoints, float]:
+    """Period-locked samples: stretch time by lam >= 1 so the end lands on k*T."""
+    T = limits.period
+    duration = profile.duration
+    n = max(int(np.ceil(duration / T - 1e-9)), 1)
+    lam = n * T / duration
+    k = np.arange(n + 1)
+    t = k * T
+    pos, vel, acc, jerk = profile.evaluate(t / lam)
+    length = grid.length
+    pos = np.clip(pos, 0.0, length)
+    pos[0], pos[-1] = 0.0, length
+    pos = np.maximum.accumulate(pos)
+    u = param_from_length(grid, pos)
+    u[0], u[-1] = grid.u[0], grid.u[-1]
+    xyz, d1, d2 = curve.derivatives(u, 2)
+    from nurbscli.nurbs import curvature_from_derivatives
+
+    kappa = curvature_from_derivatives(d1, d2)
+    feed = vel / lam
+    sp = Setpoints(
+        t=t,
+        u=u,
+        s=pos,
+        xyz=xyz,
+        feed=feed,
+        accel=acc / lam**2,
+        accel_normal=feed**2 * kappa,
+        jerk=jerk / lam**3,
+        chord_error=chord_errors(curve, u, xyz),
+    )
+    return sp, lam
+
+
+def time_optimal_bound(curve: NurbsCurve, limits: Limits, *, extra_constraints: ExtraConstraints | None = None) -> float:
+    """The tool's own fine-grid lower bound on the traversal time [s].
+
+    A relaxation of what the look-ahead plans: the chord limit from the
+    curvature at each node (no window, full tol), |a| <= amax as a
+    circumscribed polygon, no jerk limit, no period lock; on a grid
+    BOUND_GRID_REFINE times finer.
+    """
+    grid = build_grid(curve, grid_spacing(curve.length, limits) / BOUND_GRID_REFINE)
+    speed = np.minimum(limits.vmax, chord_speed_limit(grid.kappa, limits.tol, limits.period))
+    bounds: list[LinearBounds] = []
+    if extra_constraints is not None:
+        extra_speed, bounds = extra_constraints(grid)
+        speed = np.minimum(speed, extra_speed)
+    rest = limits.amax is not None
+    if rest:
+        bounds = [accel_polygon(grid.kappa, limits.amax, inscribed=False)] + list(bounds)
+    b = plan_speed(grid.s, PathConstraints(speed_limit=speed, bounds=tuple(bounds)), rest_ends=rest)
+    return profile_from_speed(grid.s, b).duration

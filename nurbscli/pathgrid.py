@@ -1,0 +1,102 @@
+"""The geometric grid in arc length on which feed profiles are planned.
+
+The grid depends only on the curve (not on the schedule): nodes are uniform
+in u within each knot span, dense enough in arc length and relative to the
+local radius of curvature, with their arc lengths integrated exactly.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from nurbscli.constants import GRID_GAUSS_NODES, GRID_MAX_NODES, GRID_PER_RADIUS
+from nurbscli.errors import InfeasibleError
+from nurbscli.nurbs import NurbsCurve, curvature_from_derivatives, gauss_arc_lengths
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class PathGrid:
+    """Nodes along the curve.
+
+    Attributes
+    ----------
+    s : (M,) [m]        arc length of each node, s[0] = 0, s[-1] = length
+    u : (M,)            curve parameter
+    point : (M, 3) [m]  C(u)
+    d1, d2 : (M, 3)     C'(u), C''(u) per unit parameter
+    kappa : (M,) [1/m]  curvature
+    """
+
+    s: np.ndarray
+    u: np.ndarray
+    point: np.ndarray
+    d1: np.ndarray
+    d2: np.ndarray
+    kappa: np.ndarray
+
+    @property
+    def length(self) -> float:
+        return float(self.s[-1])
+
+    @property
+    def speed(self) -> np.ndarray:
+        """|C'(u)| at the nodes, (M,) [m per unit parameter]."""
+        return np.linalg.norm(self.d1, axis=1)
+
+    @property
+    def u_s(self) -> np.ndarray:
+        """du/ds, (M,)."""
+        return 1.0 / self.speed
+
+    @property
+    def u_ss(self) -> np.ndarray:
+        """d2u/ds2 = -(C'.C'')/|C'|^4, (M,)."""
+        sp = self.speed
+        return -np.einsum("ij,ij->i", self.d1, self.d2) / sp**4
+
+    @property
+    def tangent(self) -> np.ndarray:
+        """dC/ds, (M, 3)."""
+        return self.d1 * self.u_s[:, None]
+
+    @property
+    def normal_curvature_vector(self) -> np.ndarray:
+        """d2C/ds2 = kappa * N, (M, 3) [1/m]."""
+        us, uss = self.u_s, self.u_ss
+        return self.d2 * (us**2)[:, None] + self.d1 * uss[:, None]
+
+
+def build_grid(curve: NurbsCurve, spacing: float) -> PathGrid:
+    """Build the planning grid.
+
+    Parameters
+    ----------
+    curve : NurbsCurve
+    spacing : float [m]
+        Largest node spacing in arc length; it is also kept below
+        1/(GRID_PER_RADIUS*kappa) so that u(s) interpolates to round-off.
+    """
+    bp = curve.breakpoints
+    probe = np.linspace(0.0, 1.0, 33)
+    u_probe = (bp[:-1, None] + np.diff(bp)[:, None] * probe).ravel()
+    kappa_probe = curve.curvature(u_probe).reshape(len(bp) - 1, -1).max(axis=1)
+    span_len = gauss_arc_lengths(curve, bp[:-1], bp[1:])
+    pieces = np.maximum(np.ceil(span_len / spacing), np.ceil(span_len * kappa_probe * GRID_PER_RADIUS))
+    pieces = np.maximum(pieces, 1).astype(np.int64)
+    total = int(pieces.sum()) + 1
+    if total > GRID_MAX_NODES:
+        raise InfeasibleError(
+            f"the path needs {total} planning nodes",
+            expected=f"at most {GRID_MAX_NODES}: a shorter path, a larger period or fewer sharp corners",
+        )
+    span_of = np.repeat(np.arange(len(pieces)), pieces)
+    first = np.concatenate([[0], np.cumsum(pieces)[:-1]])
+    local = np.arange(total - 1) - np.repeat(first, pieces)
+    u = bp[span_of] + np.diff(bp)[span_of] * (local / pieces[span_of])
+    u = np.append(u, bp[-1])
+    ds = gauss_arc_lengths(curve, u[:-1], u[1:], nodes=GRID_GAUSS_NODES)
+    s = np.concatenate([[0.0], np.cumsum(ds)])
+    point, d1, d2 = curve.derivatives(u, 2)
+    return PathGrid(s=s, u=u, point=point, d1=d1, d2=d2, kappa=curvature_from_derivatives(d1, d2))
