@@ -305,25 +305,25 @@ def accel_jump(profile: Profile, tj: float) -> float:
 def variable_min_filter(values: np.ndarray, s: np.ndarray, radius: np.ndarray) -> np.ndarray:
     """out[i] = min{values[j] : |s[i] - s[j]| <= radius[j]} (conservatively), vectorized.
 
-    Each node covers the nodes within its own radius; radii are bucketed in
-    powers of two and every bucket is one ``minimum_filter1d`` pass.
+    Each node covers the nodes within its own radius. Radii become index
+    half-widths through the actual spacing (``searchsorted``), are rounded up
+    to powers of two, and every power is one ``minimum_filter1d`` pass.
     """
-    h = np.diff(s)
-    if h.size == 0:
+    m = len(values)
+    if m < 2:
         return values.copy()
-    hmin = max(float(h.min()), 1e-15)
-    steps = np.ceil(np.maximum(radius, 0.0) / hmin).astype(np.int64)
+    idx = np.arange(m)
+    r = np.maximum(radius, 0.0)
+    lo = np.searchsorted(s, s - r, side="left")
+    hi = np.searchsorted(s, s + r, side="right") - 1
+    width = np.maximum(idx - lo, hi - idx)
     out = values.copy()
-    top = int(steps.max()) if steps.size else 0
-    if top == 0:
-        return out
-    level = 1
-    prev = 0
+    top = int(width.max())
+    prev, level = 0, 1
     while prev < top:
-        sel = (steps > prev) & (steps <= level)
+        sel = (width > prev) & (width <= level)
         if sel.any():
             arr = np.where(sel, values, np.inf)
             out = np.minimum(out, minimum_filter1d(arr, size=2 * level + 1, mode="nearest"))
-        prev = level
-        level *= 2
+        prev, level = level, level * 2
     return out

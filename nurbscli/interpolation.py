@@ -12,7 +12,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from nurbscli.constants import BOUND_GRID_REFINE, CHORD_TOL_MARGIN, GRID_STEPS_PER_NODE, REPLAN_ROUNDS
+from nurbscli.constants import (
+    BOUND_GRID_REFINE,
+    CHORD_TOL_MARGIN,
+    GRID_STEPS_PER_NODE,
+    REPLAN_ROUNDS,
+    WINDOW_SPACING_SHARE,
+)
 from nurbscli.errors import InfeasibleError
 from nurbscli.feedrate import (
     Limits,
@@ -101,9 +107,14 @@ def interpolate_lookahead(
     if grid is None:
         grid = build_grid(curve, grid_spacing(curve.length, limits))
     s = grid.s
-    step = limits.vmax * T
-    kappa_win = _window_max(grid.kappa, s, np.full(len(s), step + np.max(np.diff(s))))
-    v_chord = chord_speed_limit(kappa_win, tol * (1.0 - CHORD_TOL_MARGIN), T)
+    # rho_min within one step of each node: the step at the node's own chord
+    # speed (an upper bound of the final one), plus the local node spacing
+    tol_plan = tol * (1.0 - CHORD_TOL_MARGIN)
+    h = np.diff(s)
+    spacing = np.maximum(np.concatenate([h, h[-1:]]), np.concatenate([h[:1], h]))
+    step = np.minimum(limits.vmax, chord_speed_limit(grid.kappa, tol_plan, T)) * T
+    kappa_win = _window_max(grid.kappa, s, step + WINDOW_SPACING_SHARE * spacing)
+    v_chord = chord_speed_limit(kappa_win, tol_plan, T)
     speed = np.minimum(limits.vmax, v_chord)
     sources = {"vmax": np.full(len(s), limits.vmax), "chord": v_chord}
     extra_bounds: list[LinearBounds] = []
@@ -115,7 +126,7 @@ def interpolate_lookahead(
         raise InfeasibleError("jmax needs amax")
 
     scale = np.ones(len(s))  # chord re-planning factors on the speed limit
-    for rounds in range(1, REPLAN_ROUNDS + 1):
+    for rounds in range(1, REPLAN_ROUNDS + 1):  # noqa: B007 - reported after the loop
         limit = speed * scale
         profile = _plan_profile(grid, limit, limits, extra_bounds)
         sp, lam = _sample(curve, grid, profile, limits)
@@ -127,8 +138,10 @@ def interpolate_lookahead(
         ratio = np.sqrt(tol * (1.0 - CHORD_TOL_MARGIN) / err[over])
         lo = np.searchsorted(s, sp.s[over - 1], side="right") - 1
         hi = np.searchsorted(s, sp.s[over], side="left")
-        for a, b, r in zip(lo, hi, ratio, strict=True):  # a few segments per round
-            scale[max(a - 1, 0) : b + 2] = np.minimum(scale[max(a - 1, 0) : b + 2], r)
+        first = np.maximum(lo - 1, 0)
+        count = np.minimum(hi + 2, len(s)) - first
+        nodes = np.repeat(first, count) + (np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count))
+        np.minimum.at(scale, nodes, np.repeat(ratio, count))
     else:
         k = int(over[0])
         raise InfeasibleError(
