@@ -42,9 +42,9 @@ SINGULAR_FEED_FRACTION = 1e-3
 # taught paths (4 nodes per radius left 9.5e-7 there, too close to 1e-6).
 GRID_PER_RADIUS = 8.0
 
-# Gauss nodes per grid interval: intervals are tiny, 5 nodes are exact to
-# degree 9, far below round-off there.
-GRID_GAUSS_NODES = 5
+# Gauss nodes per grid interval: intervals are tiny, 3 nodes are exact to
+# degree 5, their error ~h^6 is far below round-off there.
+GRID_GAUSS_NODES = 3
 
 # Memory guard: the grid and its constraint rows grow linearly with nodes.
 GRID_MAX_NODES = 4_000_000
@@ -135,3 +135,13 @@ IK_POLISH_JUMP_TOL = 1e-3
 # below which a point is singular: joint speeds of 1e6 x the path speed per
 # reach, and a KKT condition number ~1e12 that leaves no digits for 1e-9.
 IK_SINGULAR_SIGMA_REL = 1e-6
+
+# True chord error: Newton steps stop on a segment once a step is below this
+# share of its parameter span (the distance's error is then ~ its square).
+CHORD_NEWTON_CONVERGED = 1e-6
+CHORD_NEWTON_STEPS = 8
+
+# Newton steps on the closed-form cubic offset |t(1-t)(A - t(A+B))|: from
+# t = 1/2 the maximum moves by the segment's tiny asymmetry, so 4 quadratic
+# steps reach round-off.
+HERMITE_NEWTON_STEPS = 4

@@ -72,6 +72,46 @@ class LinearBounds:
         pick = [x if np.ndim(x) < 2 or x.shape[0] == 1 else x[idx] for x in (self.a, self.b, self.c)]
         return LinearBounds(a=pick[0], b=pick[1], c=pick[2], name=self.name)
 
+    def interval(self, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The s'' interval [lo, hi] these rows allow at squared speed b, (M,) each."""
+        m = len(b)
+        a = np.broadcast_to(self.a, (m, np.shape(self.a)[-1]))
+        num = self.c - self.b * b[:, None]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = num / a
+        hi = np.where(a > 0, ratio, np.inf).min(axis=1)
+        lo = np.where(a < 0, ratio, -np.inf).max(axis=1)
+        # rows with a == 0 bound the speed alone: infeasible if violated
+        bad = ((a == 0) & (num < 0)).any(axis=1)
+        return lo, np.where(bad, -np.inf, hi)
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class CirclePolygon:
+    """|(s'', kappa*s'^2)| <= amax as the inscribed polygon of ``accel_polygon``.
+
+    The same rows, evaluated in closed form: at centripetal n = kappa*b the
+    boundary is the edge between the two vertices around n, so the interval
+    costs O(M) instead of O(M*edges).
+    """
+
+    kappa: np.ndarray
+    amax: float
+    edges: int = ACCEL_POLYGON_EDGES
+    name: str = "amax"
+
+    def take(self, idx: np.ndarray) -> CirclePolygon:
+        return CirclePolygon(kappa=self.kappa[idx], amax=self.amax, edges=self.edges, name=self.name)
+
+    def interval(self, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        half = self.edges // 2
+        theta = np.arange(half + 1) * np.pi / self.edges  # vertices on the quarter circle
+        n = self.kappa * b
+        hi = self.amax * np.interp(n / self.amax, np.sin(theta), np.cos(theta))
+        hi = np.where(n > self.amax * (1.0 + 1e-12), -np.inf, hi)
+        return -hi, hi
+
+
 
 @dataclass(frozen=True, kw_only=True, eq=False)
 class PathConstraints:
@@ -111,20 +151,12 @@ def joint_bounds(q_s: np.ndarray, q_ss: np.ndarray, amax: np.ndarray) -> LinearB
 
 def accel_interval(bounds, b: np.ndarray, idx: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Feasible s'' interval [lo, hi] at each node for squared speed b, (M,) each."""
-    m = len(b)
-    lo = np.full(m, -np.inf)
-    hi = np.full(m, np.inf)
+    lo = np.full(len(b), -np.inf)
+    hi = np.full(len(b), np.inf)
     for group in bounds:
-        g = group if idx is None else group.take(idx)
-        a = np.broadcast_to(g.a, (m, np.shape(g.a)[-1]))
-        num = g.c - g.b * b[:, None]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = num / a
-        hi = np.minimum(hi, np.where(a > 0, ratio, np.inf).min(axis=1))
-        lo = np.maximum(lo, np.where(a < 0, ratio, -np.inf).max(axis=1))
-        # rows with a == 0 bound the speed alone: infeasible if violated
-        bad = ((a == 0) & (num < 0)).any(axis=1)
-        hi = np.where(bad, -np.inf, hi)
+        g_lo, g_hi = (group if idx is None else group.take(idx)).interval(b)
+        lo = np.maximum(lo, g_lo)
+        hi = np.minimum(hi, g_hi)
     return lo, hi
 
 
@@ -228,16 +260,20 @@ class Profile:
     def duration(self) -> float:
         return float(self.tau[-1]) + self.tj
 
-    def _raw(self, t: np.ndarray):
-        """Raw s, v, a and the running integral of s at times t (clamped outside)."""
-        tau, s, v, acc = self.tau, self.s, self.v, self.acc
-        j = np.clip(np.searchsorted(tau, t, side="right") - 1, 0, len(acc) - 1)
+    def _locate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Interval index, time into it (clamped to the profile) and 'inside' mask."""
+        tau = self.tau
+        j = np.clip(np.searchsorted(tau, t, side="right") - 1, 0, len(self.acc) - 1)
         dt = np.clip(t, 0.0, tau[-1]) - tau[j]
-        a = acc[j]
-        pos = s[j] + v[j] * dt + 0.5 * a * dt * dt
-        vel = v[j] + a * dt
-        inside = (t >= 0.0) & (t <= tau[-1])
-        return pos, np.where(inside, vel, 0.0), np.where(inside, a, 0.0), j, dt
+        return j, dt, (t >= 0.0) & (t <= tau[-1])
+
+    def _raw(self, t: np.ndarray, where=None):
+        """Raw position, speed and acceleration at times t (at rest outside)."""
+        j, dt, inside = self._locate(t) if where is None else where
+        a = self.acc[j]
+        pos = self.s[j] + self.v[j] * dt + 0.5 * a * dt * dt
+        vel = self.v[j] + a * dt
+        return pos, np.where(inside, vel, 0.0), np.where(inside, a, 0.0)
 
     @property
     def _integral_table(self) -> np.ndarray:
@@ -252,27 +288,29 @@ class Profile:
             object.__setattr__(self, "_itab", cache)
         return cache
 
-    def _integral(self, t: np.ndarray) -> np.ndarray:
-        table = self._integral_table
-        tt = np.clip(t, 0.0, self.tau[-1])
-        _, _, _, j, dt = self._raw(tt)
+    def _integral(self, t: np.ndarray, where) -> np.ndarray:
+        """The integral of the raw s from 0 to t (s = 0 before, = L after)."""
+        j, dt, _ = where
         dt = dt.astype(np.longdouble)
-        s, v, a = (x.astype(np.longdouble) for x in (self.s[j], self.v[j], self.acc[j]))
-        inner = table[j] + s * dt + v * dt**2 / 2 + a * dt**3 / 6
+        s, v, a = (x[j].astype(np.longdouble) for x in (self.s, self.v, self.acc))
+        inner = self._integral_table[j] + dt * (s + dt * (v / 2 + dt * a / 6))
         after = np.maximum(t - self.tau[-1], 0.0).astype(np.longdouble) * np.longdouble(self.s[-1])
         return np.where(t <= 0.0, np.longdouble(0), inner + after)
 
     def evaluate(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """s [m], v [m/s], a [m/s^2], jerk [m/s^3] at times t, (N,) each."""
         t = np.asarray(t, dtype=float)
+        w1 = self._locate(t)
         if self.tj <= 0.0:
-            pos, vel, a, _, _ = self._raw(t)
+            pos, vel, a = self._raw(t, w1)
             return pos, vel, a, np.zeros_like(t)
         tj = self.tj
-        pos = ((self._integral(t) - self._integral(t - tj)) / np.longdouble(tj)).astype(float)
-        p1, v1, a1, _, _ = self._raw(t)
-        p0, v0, a0, _, _ = self._raw(t - tj)
-        p0 = np.where(t - tj < 0.0, 0.0, p0)
+        t0 = t - tj
+        w0 = self._locate(t0)
+        pos = ((self._integral(t, w1) - self._integral(t0, w0)) / np.longdouble(tj)).astype(float)
+        p1, v1, a1 = self._raw(t, w1)
+        p0, v0, a0 = self._raw(t0, w0)
+        p0 = np.where(t0 < 0.0, 0.0, p0)
         return pos, (p1 - p0) / tj, (v1 - v0) / tj, (a1 - a0) / tj
 
 
@@ -297,8 +335,8 @@ def accel_jump(profile: Profile, tj: float) -> float:
     tau = profile.tau
     eps = 1e-12 * max(float(tau[-1]), 1.0)
     probes = np.concatenate([tau + eps, tau + tj + eps])
-    _, _, a1, _, _ = profile._raw(probes)
-    _, _, a0, _, _ = profile._raw(probes - tj)
+    _, _, a1 = profile._raw(probes)
+    _, _, a0 = profile._raw(probes - tj)
     return float(np.max(np.abs(a1 - a0)))
 
 

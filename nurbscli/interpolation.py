@@ -21,6 +21,7 @@ from nurbscli.constants import (
 )
 from nurbscli.errors import InfeasibleError
 from nurbscli.feedrate import (
+    CirclePolygon,
     Limits,
     LinearBounds,
     PathConstraints,
@@ -164,7 +165,7 @@ def _plan_profile(grid: PathGrid, speed: np.ndarray, limits: Limits, extra_bound
     s = grid.s
     rest = limits.amax is not None
     if limits.jmax is None:
-        bounds = [accel_polygon(grid.kappa, limits.amax)] if rest else []
+        bounds = [CirclePolygon(kappa=grid.kappa, amax=limits.amax)] if rest else []
         b = plan_speed(s, PathConstraints(speed_limit=speed, bounds=tuple(bounds + extra_bounds)), rest_ends=rest)
         return profile_from_speed(s, b)
     # jerk: the moving-average length must cover the largest acceleration
@@ -174,7 +175,7 @@ def _plan_profile(grid: PathGrid, speed: np.ndarray, limits: Limits, extra_bound
         reach = speed * tj
         eroded = variable_min_filter(speed, s, reach)
         kappa = _window_max(grid.kappa, s, reach)
-        cons = PathConstraints(speed_limit=eroded, bounds=tuple([accel_polygon(kappa, limits.amax)] + extra_bounds))
+        cons = PathConstraints(speed_limit=eroded, bounds=tuple([CirclePolygon(kappa=kappa, amax=limits.amax)] + extra_bounds))
         raw = profile_from_speed(s, plan_speed(s, cons, rest_ends=True))
         need = accel_jump(raw, tj) / limits.jmax
         if need <= tj * (1.0 + 1e-9):
@@ -185,7 +186,7 @@ def _plan_profile(grid: PathGrid, speed: np.ndarray, limits: Limits, extra_bound
     reach = speed * tj
     cons = PathConstraints(
         speed_limit=variable_min_filter(speed, s, reach),
-        bounds=tuple([accel_polygon(_window_max(grid.kappa, s, reach), limits.amax)] + extra_bounds),
+        bounds=tuple([CirclePolygon(kappa=_window_max(grid.kappa, s, reach), amax=limits.amax)] + extra_bounds),
     )
     raw = profile_from_speed(s, plan_speed(s, cons, rest_ends=True))
     return Profile(tau=raw.tau, s=raw.s, v=raw.v, acc=raw.acc, tj=tj)
@@ -220,7 +221,7 @@ def _sample(curve: NurbsCurve, grid: PathGrid, profile: Profile, limits: Limits)
         accel=acc / lam**2,
         accel_normal=feed**2 * kappa,
         jerk=jerk / lam**3,
-        chord_error=chord_errors(curve, u, xyz),
+        chord_error=chord_errors(curve, u, xyz, d1),
     )
     return sp, lam
 

@@ -26,7 +26,7 @@ def _as_array(name: str, value, ndim: int) -> np.ndarray:
     if arr.ndim != ndim:
         raise InputError(f"{name} has shape {arr.shape}", expected=f"a {ndim}-D array")
     if not np.all(np.isfinite(arr)):
-        bad = int(np.flatnonzero(~np.isfinite(arr.reshape(len(arr), -1)).any(axis=1))[0])
+        bad = int(np.flatnonzero((~np.isfinite(arr.reshape(len(arr), -1))).any(axis=1))[0])
         raise InputError(f"{name}[{bad}] is not finite", expected="finite numbers")
     arr.setflags(write=False)
     return arr
@@ -110,6 +110,10 @@ class NurbsCurve:
         coeffs = np.hstack([self.control_points * w, w])
         return BSpline(self.knots, coeffs, self.degree, extrapolate=True)
 
+    @cached_property
+    def _polynomial_spline(self) -> BSpline:
+        return BSpline(self.knots, self.control_points, self.degree, extrapolate=True)
+
     def _clip(self, u) -> np.ndarray:
         lo, hi = self.domain
         return np.clip(np.asarray(u, dtype=float), lo, hi)
@@ -134,6 +138,9 @@ class NurbsCurve:
         if not 0 <= order <= 3:
             raise ValueError("order must be 0..3")
         uu = self._clip(u).ravel()
+        if not self.is_rational:  # unit (or equal) weights: a plain B-spline
+            spl = self._polynomial_spline
+            return [spl(uu, nu=k) for k in range(order + 1)]
         spl = self._spline
         homog = [spl(uu, nu=k) for k in range(order + 1)]
         w = [h[:, 3:4] for h in homog]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from nurbscli.constants import CHORD_NEWTON_CONVERGED, CHORD_NEWTON_STEPS, HERMITE_NEWTON_STEPS
 from nurbscli.nurbs import NurbsCurve, gauss_arc_lengths
 from nurbscli.pathgrid import PathGrid
 
@@ -42,40 +43,97 @@ def param_from_length(grid: PathGrid, s) -> np.ndarray:
     return np.clip(out, lo, hi)
 
 
-def chord_errors(curve: NurbsCurve, u: np.ndarray, points: np.ndarray | None = None, newton_steps: int = 3) -> np.ndarray:
+def chord_errors(curve: NurbsCurve, u: np.ndarray, points: np.ndarray | None = None, d1: np.ndarray | None = None) -> np.ndarray:
     """TRUE chord error of each segment [u_{k-1}, u_k], (N,) [m]; 0 for the first row.
 
-    The largest distance between the arc and its chord, maximized on the
-    curve by Newton's method on g(u) = |n(u)|^2/2, n the component of
-    C(u) - C(u_{k-1}) normal to the chord (g' = n.C', g'' = |C'_perp|^2 + n.C'').
+    The largest distance between the arc and its chord's line, maximized on
+    the curve itself, not estimated from curvature.
+
+    On a polynomial curve a segment inside one knot span IS the cubic
+    Hermite of its end points and end derivatives, so its normal offset is
+    n(t) = t(1-t)[(1-t)A - tB] with A, B the end derivatives' components
+    normal to the chord; |n| is maximized by Newton's method on its
+    logarithm, in closed-form arithmetic. Rational curves and segments that
+    cross a knot are maximized by Newton's method on the curve.
     """
     u = np.asarray(u, dtype=float)
-    p = curve(u) if points is None else points
-    p0, p1 = p[:-1], p[1:]
-    chord = p1 - p0
+    if points is None or d1 is None:
+        points, d1 = curve.derivatives(u, 1)
+    p0 = points[:-1]
+    chord = points[1:] - p0
     length = np.linalg.norm(chord, axis=1)
     e = chord / np.where(length > 0, length, 1.0)[:, None]
     ua, ub = u[:-1], u[1:]
+    du = (ub - ua)[:, None]
+    a_vec = _perp(d1[:-1] * du, e)
+    b_vec = _perp(d1[1:] * du, e)
+    best = _hermite_offset_max(a_vec, b_vec)
+    bp = curve.breakpoints
+    span_a = np.searchsorted(bp, ua, side="right")
+    span_b = np.searchsorted(bp, ub, side="left")
+    general = np.flatnonzero(span_a != span_b) if not curve.is_rational else np.arange(len(ua))
+    if curve.degree > 3:
+        general = np.arange(len(ua))
+    if general.size:
+        best[general] = _curve_newton_max(curve, ua[general], ub[general], p0[general], e[general])
+    return np.concatenate([[0.0], best])
 
-    def distance(uu):
-        pts, d1, d2 = curve.derivatives(uu, 2)
-        r = pts - p0
-        n = r - np.einsum("ij,ij->i", r, e)[:, None] * e
-        return n, d1, d2
 
+def _perp(v: np.ndarray, e: np.ndarray) -> np.ndarray:
+    return v - np.einsum("ij,ij->i", v, e)[:, None] * e
+
+
+def _hermite_offset_max(a_vec: np.ndarray, b_vec: np.ndarray) -> np.ndarray:
+    """max over t in [0, 1] of |t(1-t)(A - t(A+B))|, (K,)."""
+    g = a_vec + b_vec
+    a2 = np.einsum("ij,ij->i", a_vec, a_vec)
+    ag = np.einsum("ij,ij->i", a_vec, g)
+    g2 = np.einsum("ij,ij->i", g, g)
+    t = np.full(len(a2), 0.5)
+    for _ in range(HERMITE_NEWTON_STEPS):
+        q = np.maximum(a2 - 2 * t * ag + t * t * g2, 1e-300)
+        w = t * g2 - ag
+        d1 = 1 / t - 1 / (1 - t) + w / q
+        d2 = -1 / t**2 - 1 / (1 - t) ** 2 + (g2 * q - 2 * w * w) / q**2
+        step = np.where(d2 < 0, d1 / np.where(d2 < 0, d2, -1.0), 0.0)
+        t = np.clip(t - step, 1e-6, 1 - 1e-6)
+    q = np.maximum(a2 - 2 * t * ag + t * t * g2, 0.0)
+    at_t = t * (1 - t) * np.sqrt(q)
+    at_mid = 0.25 * np.sqrt(np.maximum(a2 - ag + 0.25 * g2, 0.0))
+    return np.maximum(at_t, at_mid)
+
+
+def _curve_newton_max(curve, ua, ub, p0, e) -> np.ndarray:
+    """Newton's method on g(u) = |n(u)|^2/2 along the curve, from the midpoint."""
     uu = 0.5 * (ua + ub)
     best = np.zeros(len(ua))
-    for _ in range(newton_steps):
-        n, d1, d2 = distance(uu)
-        best = np.maximum(best, np.linalg.norm(n, axis=1))
-        d1_perp = d1 - np.einsum("ij,ij->i", d1, e)[:, None] * e
-        g1 = np.einsum("ij,ij->i", n, d1)
-        g2 = np.einsum("ij,ij->i", d1_perp, d1_perp) + np.einsum("ij,ij->i", n, d2)
-        step = np.where(g2 < 0, -g1 / np.where(g2 < 0, g2, -1.0), 0.0)
-        uu = np.clip(uu - step, ua, ub)
-    n, _, _ = distance(uu)
-    best = np.maximum(best, np.linalg.norm(n, axis=1))
-    return np.concatenate([[0.0], best])
+    active = np.arange(len(ua))
+    for _ in range(CHORD_NEWTON_STEPS):
+        d, new_u, step = _chord_newton(curve, uu[active], p0[active], e[active], ua[active], ub[active])
+        best[active] = np.maximum(best[active], d)
+        uu[active] = new_u
+        active = active[np.abs(step) > CHORD_NEWTON_CONVERGED * (ub[active] - ua[active])]
+        if active.size == 0:
+            break
+    return np.maximum(best, _normal_distance(curve(uu), p0, e))
+
+
+def _normal_distance(pts, p0, e):
+    r = pts - p0
+    n = r - np.einsum("ij,ij->i", r, e)[:, None] * e
+    return np.linalg.norm(n, axis=1)
+
+
+def _chord_newton(curve, uu, p0, e, ua, ub):
+    """Distance at uu and one Newton step towards the distance's maximum."""
+    pts, d1, d2 = curve.derivatives(uu, 2)
+    r = pts - p0
+    n = r - np.einsum("ij,ij->i", r, e)[:, None] * e
+    d1_perp = d1 - np.einsum("ij,ij->i", d1, e)[:, None] * e
+    g1 = np.einsum("ij,ij->i", n, d1)
+    g2 = np.einsum("ij,ij->i", d1_perp, d1_perp) + np.einsum("ij,ij->i", n, d2)
+    step = np.where(g2 < 0, -g1 / np.where(g2 < 0, g2, -1.0), 0.0)
+    return np.linalg.norm(n, axis=1), np.clip(uu - step, ua, ub), step
 
 
 def segment_arc_lengths(curve: NurbsCurve, u: np.ndarray) -> np.ndarray:

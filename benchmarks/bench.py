@@ -1,0 +1,250 @@
+"""`make bench`: speed, memory and optimality figures, printed as a table and written as JSON.
+
+Cases
+-----
+* A long curve (~400 m of path, ~4e5 setpoints at 2 ms): look-ahead in-process
+  setpoints/s, memory per 1e5 setpoints, whole-process ``nurbs interpolate``
+  wall time against ``--scheduler paper``.
+* Every sample curve: the duration's ratio to an optimum computed here,
+  independently of the planner (quadrature of ds/v_limit for vmax+tol; a
+  per-node phase-plane integration with the exact |a| circle for amax), and
+  the feed fluctuation of both schedulers.
+* A straight line against the analytic trapezoid and 7-phase S-curve times.
+* IK (benchmarks/bench_ik.py) when present.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+import tempfile
+import time
+import tracemalloc
+from pathlib import Path
+
+import numpy as np
+from scipy.integrate import quad
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from nurbscli.feedrate import Limits  # noqa: E402
+from nurbscli.fitting import fit_waypoints  # noqa: E402
+from nurbscli.interpolation import interpolate_lookahead  # noqa: E402
+from nurbscli.io.curvefile import write_curve  # noqa: E402
+from nurbscli.io.waypoints import load_waypoints  # noqa: E402
+from nurbscli.paper import interpolate_paper  # noqa: E402
+from nurbscli.sampling import feed_fluctuation, segment_arc_lengths  # noqa: E402
+
+T, TOL, VMAX, AMAX, JMAX = 2e-3, 2e-6, 0.5, 5.0, 200.0
+
+
+def long_curve_points(target_length: float = 400.0) -> np.ndarray:
+    """A 3-D curve of varying curvature, scaled to about target_length of path."""
+    t = np.linspace(0.0, 1.0, 2001)
+    base = np.c_[
+        np.sin(2 * np.pi * 37 * t) + 0.3 * np.sin(2 * np.pi * 91 * t),
+        np.cos(2 * np.pi * 41 * t),
+        0.4 * np.sin(2 * np.pi * 13 * t),
+    ]
+    length = np.sum(np.linalg.norm(np.diff(base, axis=0), axis=1))
+    return base * (target_length / length)
+
+
+# -- independent optima ---------------------------------------------------------
+
+
+def chord_speed(kappa):
+    rho = 1.0 / np.maximum(kappa, 1e-300)
+    x = np.clip(TOL / (2 * rho), 0, 1)
+    return np.where(x < 1, 4 * rho * np.arcsin(np.sqrt(x)) / T, np.inf)
+
+
+def velocity_limited_optimum(curve, vmax=VMAX) -> float:
+    """integral of |C'(u)| / min(vmax, v_chord(kappa(u))) du, by adaptive quadrature per knot span."""
+
+    def integrand(u):
+        uu = np.array([u])
+        return float(curve.speed(uu)[0] / min(vmax, float(chord_speed(curve.curvature(uu))[0])))
+
+    bp = curve.breakpoints
+    return sum(quad(integrand, a, b, limit=200, epsabs=1e-10)[0] for a, b in zip(bp[:-1], bp[1:], strict=True))
+
+
+def phase_plane_optimum(curve, amax=AMAX, vmax=VMAX, nodes: int = 60000) -> float:
+    """Time-optimal traversal with |a| (tangential and centripetal, exact circle) <= amax.
+
+    A plain per-node forward/backward integration in (s, v^2) on a uniform
+    grid; deliberately a different method from the planner's scans.
+    """
+    s = np.linspace(0.0, curve.length, nodes)
+    u = curve.param_at_length(s)
+    kappa = curve.curvature(u)
+    vlim = np.minimum(vmax, chord_speed(kappa))
+    blim = np.minimum(vlim**2, amax / np.maximum(kappa, 1e-300)).tolist()
+    kap = kappa.tolist()
+    h = s[1] - s[0]
+    n = len(s)
+    fwd = [0.0] * n
+    for i in range(n - 1):
+        b = fwd[i]
+        room = max(amax * amax - (kap[i] * b) ** 2, 0.0)
+        fwd[i + 1] = min(blim[i + 1], b + 2 * h * math.sqrt(room))
+    bwd = [0.0] * n
+    for i in range(n - 1, 0, -1):
+        b = bwd[i]
+        room = max(amax * amax - (kap[i] * b) ** 2, 0.0)
+        bwd[i - 1] = min(fwd[i - 1], b + 2 * h * math.sqrt(room))
+    v = np.sqrt(np.maximum(bwd, 0.0))
+    return float(np.sum(2 * h / np.maximum(v[:-1] + v[1:], 1e-300)))
+
+
+# -- cases ------------------------------------------------------------------------
+
+
+def bench_long(results: dict) -> None:
+    fit = fit_waypoints(long_curve_points())
+    curve = fit.curve
+    limits = Limits(period=T, tol=TOL, vmax=VMAX, amax=AMAX, jmax=JMAX)
+    interpolate_lookahead(fit_waypoints(long_curve_points(5.0)).curve, limits)  # warm up imports
+    t0 = time.perf_counter()
+    plan = interpolate_lookahead(curve, limits)
+    dt = time.perf_counter() - t0
+    n = plan.setpoints.count
+    tracemalloc.start()
+    interpolate_lookahead(curve, limits)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    t1 = time.perf_counter()
+    paper = interpolate_paper(curve, Limits(period=T, tol=TOL, vmax=VMAX))
+    dt_paper = time.perf_counter() - t1
+    results["long_curve"] = {
+        "path_length_m": plan.setpoints.s[-1],
+        "setpoints": n,
+        "lookahead_seconds": dt,
+        "lookahead_setpoints_per_s": n / dt,
+        "peak_MB_per_1e5_setpoints": peak / 1e6 / (n / 1e5),
+        "paper_seconds": dt_paper,
+        "paper_setpoints_per_s": paper.count / dt_paper,
+        "max_chord_error_um": plan.setpoints.chord_error.max() * 1e6,
+        "paper_max_chord_error_um": paper.chord_error.max() * 1e6,
+    }
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "long.yaml"
+        write_curve(fit, str(path))
+        exe = [sys.executable, "-m", "nurbscli", "interpolate", str(path), "--quiet", "-o", str(Path(tmp) / "sp.csv")]
+        t2 = time.perf_counter()
+        subprocess.run(exe + ["--amax", "5", "--jmax", "200"], check=True)
+        wall = time.perf_counter() - t2
+        t3 = time.perf_counter()
+        subprocess.run(exe + ["--scheduler", "paper"], check=True)
+        wall_paper = time.perf_counter() - t3
+    results["long_curve"].update({"process_seconds": wall, "process_paper_seconds": wall_paper, "process_speedup": wall_paper / wall})
+
+
+def bench_samples(results: dict) -> None:
+    rows = {}
+    for path in sorted((ROOT / "samples").glob("*")):
+        if path.suffix not in (".yaml", ".csv") or path.stem.startswith("ffsr") and False:
+            continue
+        units = "mm" if path.suffix == ".csv" else None
+        points, _ = load_waypoints(str(path), units)
+        curve = fit_waypoints(points).curve
+        v_opt = velocity_limited_optimum(curve)
+        a_opt = phase_plane_optimum(curve)
+        row = {}
+        for label, lim in (
+            ("vmax+tol", Limits(period=T, tol=TOL, vmax=VMAX)),
+            ("amax", Limits(period=T, tol=TOL, vmax=VMAX, amax=AMAX)),
+            ("jmax", Limits(period=T, tol=TOL, vmax=VMAX, amax=AMAX, jmax=JMAX)),
+        ):
+            plan = interpolate_lookahead(curve, lim)
+            sp = plan.setpoints
+            opt = v_opt if label == "vmax+tol" else a_opt
+            row[label] = {
+                "duration": sp.t[-1],
+                "optimum": opt,
+                "ratio": sp.t[-1] / opt,
+                "within_target": bool(sp.t[-1] <= max(1.01 * opt, opt + T)) if label != "jmax" else None,
+                "max_chord_error_um": sp.chord_error.max() * 1e6,
+                "fluctuation": feed_fluctuation(segment_arc_lengths(curve, sp.u), np.diff(sp.s), VMAX * T),
+            }
+        paper = interpolate_paper(curve, Limits(period=T, tol=TOL, vmax=VMAX))
+        arc = segment_arc_lengths(curve, paper.u)
+        row["paper"] = {
+            "duration": paper.t[-1],
+            "ratio": paper.t[-1] / v_opt,
+            "max_chord_error_um": paper.chord_error.max() * 1e6,
+            "fluctuation": feed_fluctuation(arc[:-1], paper.feed[1:-1] * T, VMAX * T),
+        }
+        rows[path.name] = row
+    results["samples"] = rows
+
+
+def bench_line(results: dict) -> None:
+    length = 1.0
+    fit = fit_waypoints(np.array([[0, 0, 0], [length, 0, 0]]))
+    trap = interpolate_lookahead(fit.curve, Limits(period=T, tol=TOL, vmax=VMAX, amax=AMAX)).setpoints.t[-1]
+    scurve = interpolate_lookahead(fit.curve, Limits(period=T, tol=TOL, vmax=VMAX, amax=AMAX, jmax=JMAX)).setpoints.t[-1]
+    results["straight_line"] = {
+        "trapezoid": trap,
+        "trapezoid_analytic": length / VMAX + VMAX / AMAX,
+        "s_curve": scurve,
+        "s_curve_analytic": length / VMAX + VMAX / AMAX + AMAX / JMAX,
+    }
+
+
+def bench_ik(results: dict) -> None:
+    try:
+        sys.path.insert(0, str(ROOT / "benchmarks"))
+        import bench_ik  # type: ignore
+    except ImportError:
+        results["ik"] = "benchmarks/bench_ik.py not present"
+        return
+    results["ik"] = bench_ik.run()
+
+
+def main() -> None:
+    results: dict = {}
+    for case in (bench_line, bench_samples, bench_long, bench_ik):
+        t0 = time.perf_counter()
+        case(results)
+        print(f"[{case.__name__} took {time.perf_counter() - t0:.1f} s]", file=sys.stderr)
+    print_table(results)
+    out = ROOT / "benchmarks" / "results"
+    out.mkdir(exist_ok=True)
+    (out / "bench.json").write_text(json.dumps(results, indent=2, default=float) + "\n")
+    print(f"\nJSON: {out / 'bench.json'}")
+
+
+def print_table(results: dict) -> None:
+    line = results["straight_line"]
+    print("\nStraight line 1 m (vmax 0.5 m/s, amax 5 m/s^2, jmax 200 m/s^3)")
+    print(f"  trapezoid {line['trapezoid']:.4f} s (analytic {line['trapezoid_analytic']:.4f}); 7-phase {line['s_curve']:.4f} s (analytic {line['s_curve_analytic']:.4f})")
+    print("\nSamples: duration / independent optimum, max chord error [um], fluctuation")
+    print(f"  {'sample':22s} {'vmax+tol':>10s} {'amax':>10s} {'jmax/acc':>10s} {'paper':>10s} {'err la':>8s} {'err paper':>9s} {'fluct la':>9s} {'fluct paper':>11s}")
+    for name, row in results["samples"].items():
+        print(
+            f"  {name:22s} {row['vmax+tol']['ratio']:10.4f} {row['amax']['ratio']:10.4f} {row['jmax']['ratio']:10.4f} "
+            f"{row['paper']['ratio']:10.4f} {max(r['max_chord_error_um'] for k, r in row.items() if k != 'paper'):8.3f} "
+            f"{row['paper']['max_chord_error_um']:9.3f} {max(r['fluctuation'] for k, r in row.items() if k != 'paper'):9.1e} {row['paper']['fluctuation']:11.1e}"
+        )
+    lc = results["long_curve"]
+    print(f"\nLong curve: {lc['path_length_m']:.1f} m, {lc['setpoints']} setpoints")
+    print(f"  look-ahead in-process  {lc['lookahead_seconds']:.3f} s = {lc['lookahead_setpoints_per_s']:.3g} setpoints/s, peak {lc['peak_MB_per_1e5_setpoints']:.1f} MB per 1e5 setpoints")
+    print(f"  paper in-process       {lc['paper_seconds']:.1f} s = {lc['paper_setpoints_per_s']:.3g} setpoints/s")
+    print(f"  whole process (CSV)    look-ahead {lc['process_seconds']:.2f} s, paper {lc['process_paper_seconds']:.1f} s: {lc['process_speedup']:.1f}x")
+    print(f"  max chord error        look-ahead {lc['max_chord_error_um']:.4f} um, paper {lc['paper_max_chord_error_um']:.4f} um")
+    ik = results.get("ik")
+    if isinstance(ik, dict):
+        print("\nIK")
+        for k, v in ik.items():
+            print(f"  {k}: {v}")
+    else:
+        print(f"\nIK: {ik}")
+
+
+if __name__ == "__main__":
+    main()
