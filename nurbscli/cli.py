@@ -159,6 +159,85 @@ def interpolate_command(
         print(human_line(result.summary), file=sys.stderr)
 
 
+@app.command("plot")
+def plot_command(
+    setpoints: Annotated[str, typer.Argument(help="Setpoint CSV from 'nurbs interpolate', or '-' for stdin.")],
+    output: Annotated[str | None, typer.Option("-o", "--output", help="Folder for the plots (default: plots/ beside the input, ./plots for stdin).")] = None,
+    fmt: Annotated[str, typer.Option("--format", help="png or svg.")] = "png",
+    dpi: Annotated[int, typer.Option("--dpi", help="Resolution; at 100 each figure is 1100x650 px.")] = 100,
+    compare: Annotated[str | None, typer.Option("--compare", help="A constant-feed setpoint CSV to draw beside the chord error (Fig. 7).")] = None,
+) -> None:
+    """Draw the path, chord error, feed and joints as headless PNG (or SVG) plots.
+
+    Example: nurbs fit w.csv | nurbs interpolate - --robot r.yaml | nurbs plot - -o plots/
+    """
+    from nurbscli.io.setpoints import read_setpoints
+    from nurbscli.plotting import default_plot_dir, render_plots
+
+    columns, meta = read_setpoints(setpoints)
+    comparison = read_setpoints(compare)[0] if compare is not None else None
+    out = output if output is not None else default_plot_dir(setpoints)
+    for path in render_plots(columns, meta, out, fmt=fmt, dpi=dpi, comparison=comparison):
+        print(path, file=sys.stderr)
+
+
+@app.command("run")
+def run_command(
+    job: Annotated[str, typer.Argument(help="A job file (YAML), or a waypoint file with --robot and options.")],
+    output: Annotated[str | None, typer.Option("-o", "--output", help="Output folder (default out/<name>/).")] = None,
+    robot: Annotated[str | None, typer.Option("--robot", help="Robot file (overrides the job's).")] = None,
+    name: Annotated[str | None, typer.Option("--name", help="Job name (default: the file's stem).")] = None,
+    period: Annotated[str | None, typer.Option("--period", help="Servo period, e.g. 2ms.")] = None,
+    tol: Annotated[str | None, typer.Option("--tol", help="Chord tolerance, e.g. 2um.")] = None,
+    vmax: Annotated[str | None, typer.Option("--vmax", help="Path speed limit, e.g. 500mm/s.")] = None,
+    amax: Annotated[str | None, typer.Option("--amax", help="|tool acceleration| bound, e.g. 5m/s^2.")] = None,
+    jmax: Annotated[str | None, typer.Option("--jmax", help="Tangential jerk bound, e.g. 200m/s^3.")] = None,
+    scheduler: Annotated[str | None, typer.Option("--scheduler", help="lookahead or paper.")] = None,
+    units: Annotated[str | None, typer.Option("--units", help="Length unit of CSV waypoints.")] = None,
+    end: Annotated[str | None, typer.Option("--end", help="natural or tangent.")] = None,
+    param: Annotated[str | None, typer.Option("--param", help="chord, centripetal or uniform.")] = None,
+    joint_limits: Annotated[str | None, typer.Option("--joint-limits", help="slow or error.")] = None,
+    fmt: Annotated[str, typer.Option("--format", help="Plot format: png or svg.")] = "png",
+    no_plots: Annotated[bool, typer.Option("--no-plots", help="Skip the plots.")] = False,
+) -> None:
+    """Run a whole job: fit, interpolate, IK, a constant-feed comparison and plots.
+
+    Writes DIR/curve.yaml, DIR/setpoints.csv, DIR/summary.json and DIR/plots/*.png.
+    Example: nurbs run configs/jobs/ffsr_demo.yaml -o out/ffsr_demo
+    """
+    from pathlib import Path
+
+    from nurbscli.io.jobfile import Job, load_job
+    from nurbscli.pipeline import run_job, run_line
+
+    if _is_job_file(job):
+        spec = load_job(job)
+    else:
+        stem = Path(job).stem if job != "-" else "job"
+        spec = Job(name=stem, waypoints=job, source=job)
+    spec = spec.with_overrides(
+        robot=robot, name=name, period=period, tol=tol, vmax=vmax, amax=amax, jmax=jmax, scheduler=scheduler,
+        units=units, end=end, param=param, joint_limits=joint_limits,
+    )
+    out = output if output is not None else str(Path("out") / spec.name)
+    summary = run_job(spec, out, plots=not no_plots, fmt=fmt)
+    print(run_line(summary), file=sys.stderr)
+
+
+def _is_job_file(path: str) -> bool:
+    """A job file is YAML with a 'waypoints' key (a waypoint file has 'points')."""
+    from pathlib import Path
+
+    p = Path(path)
+    if path == "-" or p.suffix.lower() not in (".yaml", ".yml") or not p.is_file():
+        return False
+    try:
+        head = p.read_text(encoding="utf-8", errors="replace")[:65536]
+    except OSError:
+        return False
+    return any(line.split(":")[0].strip() in ("waypoints", "format") and ("nurbs-job" in line or line.startswith("waypoints")) for line in head.splitlines())
+
+
 def parse_limits(*, period, tol, vmax, amax=None, jmax=None):
     """The Cartesian limits from option strings, through the one unit parser."""
     from nurbscli.feedrate import Limits

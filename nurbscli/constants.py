@@ -111,8 +111,8 @@ IK_MAX_STEP_FRACTION = 0.05
 
 # Skeleton spacing [m] of the continuation along the path: the skeleton is
 # tracked step by step, the grid points between are interpolated from it
-# (error ~ h^4 q'''' / 384 ~ 1e-10 rad) and polished by one Newton step.
-IK_SKELETON_STEP = 8e-3
+# (error ~ 5 h^4 q'''' / 384 ~ 1e-9 rad) and polished by one Newton step.
+IK_SKELETON_STEP = 16e-3
 
 # Skeleton steps per lane of the vectorized sweep (lanes are swept together
 # and chained by a consistency check); a single lane up to IK_SINGLE_LANE_STEPS.
@@ -145,3 +145,8 @@ CHORD_NEWTON_STEPS = 8
 # t = 1/2 the maximum moves by the segment's tiny asymmetry, so 4 quadratic
 # steps reach round-off.
 HERMITE_NEWTON_STEPS = 4
+
+# Joint limits are verified on the polished joint setpoints; a segment is
+# re-planned when a finite-difference rate exceeds its limit by more than
+# this (below the 1 % acceptance slack, so the output stays inside it).
+JOINT_CHECK_MARGIN = 0.005

@@ -187,31 +187,73 @@ def _scan(limit: np.ndarray, inc: np.ndarray) -> np.ndarray:
     return offset + np.minimum.accumulate(limit - offset)
 
 
-def _pass(limit: np.ndarray, h: np.ndarray, bounds, forward: bool) -> np.ndarray:
-    """One direction of TOPP: the fixed point of whole-path scans.
+def _affine_min_scan(cap: np.ndarray, alpha: np.ndarray, beta: np.ndarray, x0: float) -> np.ndarray:
+    """x[0] = x0; x[j+1] = min(cap[j], alpha[j]*x[j] + beta[j]) for alpha >= 0.
 
-    Odd rounds use bounds evaluated at an upper estimate of the speed, so
-    for bounds that tighten with speed the returned profile is feasible.
+    Maps x -> min(c, a*x + b) are closed under composition,
+    (c2, a2, b2) o (c1, a1, b1) = (min(c2, a2*c1 + b2), a2*a1, a2*b1 + b2),
+    so the recurrence is an inclusive parallel-prefix scan (Hillis-Steele):
+    log2(M) whole-array steps instead of a loop over nodes.
+    """
+    c, a, b = cap.astype(float), alpha.astype(float), beta.astype(float)
+    d = 1
+    n = len(c)
+    with np.errstate(over="ignore", invalid="ignore"):
+        while d < n:
+            c_new = np.minimum(c[d:], a[d:] * c[:-d] + b[d:])
+            b_new = a[d:] * b[:-d] + b[d:]
+            a_new = a[d:] * a[:-d]
+            c[d:], b[d:], a[d:] = c_new, b_new, a_new
+            d *= 2
+        out = np.minimum(c, a * x0 + b)
+    return np.concatenate([[x0], np.where(np.isnan(out), c, out)])
+
+
+def _interval_room(bounds, b: np.ndarray, forward: bool) -> np.ndarray:
+    """Per interval j (nodes j, j+1), the room for b to grow, (M-1,).
+
+    Forward: min of hi at node j (at b[j]) and at node j+1 (at b[j+1]), so
+    the bound holds at both ends with their own speeds. Backward: the same
+    with -lo, the braking room.
+    """
+    lo, hi = accel_interval(bounds, b)
+    room = hi if forward else -lo
+    return np.minimum(room[:-1], room[1:])
+
+
+def _pass(limit: np.ndarray, h: np.ndarray, bounds, forward: bool) -> np.ndarray:
+    """One direction of TOPP.
+
+    Forward: b[j+1] = min(limit[j+1], b[j] + 2h*room(b[j])); backward the
+    same from the end. The speed-dependent room is linearized about the
+    current estimate and the affine-min recurrence solved exactly by a
+    prefix scan; Newton rounds converge to the exact sequential recurrence
+    (the slope only changes the rate of convergence, not its limit).
     """
     if not bounds:
         return limit
-    est = limit
-    best = limit
-    for k in range(SCAN_ROUNDS):
-        lo, hi = accel_interval(bounds, est)
+    est = limit.copy()
+    for _ in range(SCAN_ROUNDS):
+        room = _interval_room(bounds, est, forward)
+        delta = 1e-7 * max(float(np.max(est)), 1e-12)
+        slope = (_interval_room(bounds, est + delta, forward) - room) / delta
+        slope = np.where(np.isfinite(slope), slope, 0.0)
+        room = np.where(np.isnan(room), -np.inf, room)
+        x = est[:-1] if forward else est[1:]
+        alpha = np.clip(1.0 + 2.0 * h * slope, 0.0, 1.0)
+        with np.errstate(invalid="ignore"):
+            beta = x + 2.0 * h * room - alpha * x
+        beta = np.where(np.isnan(beta), -np.inf, beta)
         if forward:
-            step = np.maximum(np.minimum(hi[:-1], hi[1:]), 0.0)
-            new = _scan(limit, 2.0 * h * step)
+            new = _affine_min_scan(limit[1:], alpha, beta, float(limit[0]))
         else:
-            step = np.maximum(np.minimum(-lo[:-1], -lo[1:]), 0.0)
-            new = _scan(limit[::-1], (2.0 * h * step)[::-1])[::-1]
-        if k % 2 == 0:
-            converged = np.max(np.abs(new - best)) <= 1e-12 * max(float(limit.max()), 1e-300)
-            best = new
-            if converged:
-                break
+            new = _affine_min_scan(limit[:-1][::-1], alpha[::-1], beta[::-1], float(limit[-1]))[::-1]
+        new = np.maximum(np.where(np.isnan(new), 0.0, new), 0.0)
+        done = np.max(np.abs(new - est)) <= 1e-13 * max(float(limit.max()), 1e-300)
         est = new
-    return best
+        if done:
+            break
+    return est
 
 
 def plan_speed(grid_s: np.ndarray, cons: PathConstraints, *, rest_ends: bool) -> np.ndarray:
@@ -231,7 +273,7 @@ def plan_speed(grid_s: np.ndarray, cons: PathConstraints, *, rest_ends: bool) ->
         b_lim[0] = 0.0
         b_lim[-1] = 0.0
     h = np.diff(grid_s)
-    fwd = _pass(b_lim, h, cons.bounds, forward=True)
+    fwd = np.maximum(_pass(b_lim, h, cons.bounds, forward=True), 0.0)
     return np.maximum(_pass(fwd, h, cons.bounds, forward=False), 0.0)
 
 

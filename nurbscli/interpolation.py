@@ -82,6 +82,7 @@ def interpolate_lookahead(
     limits: Limits,
     *,
     extra_constraints: ExtraConstraints | None = None,
+    verify: Callable[[Setpoints], tuple[np.ndarray, np.ndarray]] | None = None,
     grid: PathGrid | None = None,
 ) -> Plan:
     """Servo setpoints along the curve, time-optimal under the limits.
@@ -92,6 +93,9 @@ def interpolate_lookahead(
     limits : Limits
     extra_constraints : callable, optional
         Adds speed limits and (s'', s'^2) bounds on the grid (joint limits).
+    verify : callable, optional
+        Checks the samples (joint rates); returns setpoint indices and speed
+        factors where the feed must come down, re-planned like the chord.
 
     Returns
     -------
@@ -126,28 +130,40 @@ def interpolate_lookahead(
     if limits.jmax is not None and limits.amax is None:
         raise InfeasibleError("jmax needs amax")
 
-    scale = np.ones(len(s))  # chord re-planning factors on the speed limit
+    cap = np.full(len(s), np.inf)  # re-planning caps on the speed limit [m/s]
     for rounds in range(1, REPLAN_ROUNDS + 1):  # noqa: B007 - reported after the loop
-        limit = speed * scale
+        limit = np.minimum(speed, cap)
         profile = _plan_profile(grid, limit, limits, extra_bounds)
         sp, lam = _sample(curve, grid, profile, limits)
         err = sp.chord_error
         over = np.flatnonzero(err > tol)
+        ratio = np.sqrt(tol * (1.0 - CHORD_TOL_MARGIN) / err[over])
+        if verify is not None:
+            bad, factor = verify(sp)
+            over = np.concatenate([over, bad])
+            ratio = np.concatenate([ratio, factor * (1.0 - CHORD_TOL_MARGIN)])
         if over.size == 0:
             break
-        # lower the geometric limit around each offending segment, re-plan all
-        ratio = np.sqrt(tol * (1.0 - CHORD_TOL_MARGIN) / err[over])
+        # cap the speed around each offending segment below the feed it had
+        # there, then re-plan the whole profile (period lock, jerk kept)
+        over = np.maximum(over, 1)
+        ratio = ratio * np.maximum(sp.feed[over], sp.feed[over - 1])
         lo = np.searchsorted(s, sp.s[over - 1], side="right") - 1
         hi = np.searchsorted(s, sp.s[over], side="left")
         first = np.maximum(lo - 1, 0)
         count = np.minimum(hi + 2, len(s)) - first
         nodes = np.repeat(first, count) + (np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count))
-        np.minimum.at(scale, nodes, np.repeat(ratio, count))
+        np.minimum.at(cap, nodes, np.repeat(ratio, count))
     else:
         k = int(over[0])
+        if err[k] > tol:
+            raise InfeasibleError(
+                f"chord error {err[k] * 1e6:.3f} um > tol {tol * 1e6:.3f} um at t = {sp.t[k]:.4f} s after {REPLAN_ROUNDS} re-plans",
+                expected="a larger tolerance or a smoother path",
+            )
         raise InfeasibleError(
-            f"chord error {err[k] * 1e6:.3f} um > tol {tol * 1e6:.3f} um at t = {sp.t[k]:.4f} s after {REPLAN_ROUNDS} re-plans",
-            expected="a larger tolerance or a smoother path",
+            f"a joint limit is still exceeded at t = {sp.t[k]:.4f} s after {REPLAN_ROUNDS} re-plans",
+            expected="joint limits the path can meet",
         )
     return Plan(
         setpoints=sp,
@@ -155,7 +171,7 @@ def interpolate_lookahead(
         profile=profile,
         time_scale=lam,
         chord_speed=v_chord,
-        speed_limit=speed * scale,
+        speed_limit=np.minimum(speed, cap),
         rounds=rounds,
         extra={"sources": sources},
     )

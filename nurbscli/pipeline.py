@@ -78,7 +78,9 @@ def interpolate(
     else:
         from nurbscli.interpolation import interpolate_lookahead
 
-        plan = interpolate_lookahead(curve, limits, extra_constraints=extra)
+        plan = interpolate_lookahead(
+            curve, limits, extra_constraints=extra, verify=joint_ctx.violations if extra is not None else None
+        )
         sp = plan.setpoints
         arc = segment_arc_lengths(curve, sp.u)
         fluct = feed_fluctuation(arc, np.diff(sp.s), limits.vmax * limits.period)
@@ -108,3 +110,140 @@ def interpolate(
     if joint_ctx is not None:
         meta.update(joint_ctx.meta())
     return Interpolation(setpoints=sp, summary=summary, meta=meta, plan=plan)
+
+
+def binding_spans(sp: Setpoints, shares_masks: dict, top: int = 3) -> dict:
+    """For each limit, its longest binding stretches as [t_start, t_end] (s)."""
+    spans = {}
+    for name, mask in shares_masks.items():
+        if not mask.any():
+            continue
+        edges = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
+        starts = np.flatnonzero(edges == 1)
+        ends = np.flatnonzero(edges == -1) - 1
+        order = np.argsort(ends - starts)[::-1][:top]
+        spans[name] = [[float(sp.t[starts[i]]), float(sp.t[ends[i]])] for i in sorted(order)]
+    return spans
+
+
+def run_job(job, out_dir: str, *, plots: bool = True, fmt: str = "png", dpi: int = 100) -> dict:
+    """fit -> interpolate (-> IK) -> constant-feed comparison -> plots, into out_dir.
+
+    Everything is built in a temporary folder beside out_dir and renamed
+    into place at the end, so a failure at any stage leaves no output folder.
+    """
+    import json
+    import shutil
+    import tempfile
+    from pathlib import Path
+
+    from nurbscli.fitting import fit_waypoints
+    from nurbscli.io.curvefile import write_curve
+    from nurbscli.io.setpoints import format_setpoints, read_setpoints, write_setpoints
+    from nurbscli.io.waypoints import load_waypoints
+    from nurbscli.units import parse_quantity
+
+    def q(key, kind, optional=False):
+        value = getattr(job, key)
+        if value is None and optional:
+            return None
+        return parse_quantity(value, kind, what=f"{key}", positive=True)
+
+    limits = Limits(
+        period=q("period", "time"),
+        tol=q("tol", "length"),
+        vmax=q("vmax", "speed"),
+        amax=q("amax", "accel", True),
+        jmax=q("jmax", "jerk", True),
+    )
+    vstep = q("vstep", "speed", True)
+    check_scheduler_options(job.scheduler, limits, adapt=True, vstep=vstep)
+    points, wp_name = load_waypoints(job.waypoints, job.units)
+    try:
+        fit = fit_waypoints(points, param=job.param, end=job.end, start_tangent=job.start_tangent, end_tangent=job.end_tangent)
+    except InputError as exc:
+        raise exc.located(file=wp_name) from None
+    robot = None
+    if job.robot is not None:
+        from nurbscli.io.robotfile import load_robot
+
+        robot = load_robot(job.robot)
+    result = interpolate(
+        fit, limits, scheduler=job.scheduler, vstep=vstep, source=job.waypoints, name=job.name, robot=robot, joint_limits=job.joint_limits
+    )
+    # the paper's Fig. 7 comparison: the same path at constant feed vmax
+    from nurbscli.paper import interpolate_paper
+
+    constant = interpolate_paper(fit.curve, Limits(period=limits.period, tol=limits.tol, vmax=limits.vmax), adapt=False)
+    summary = dict(result.summary)
+    summary["name"] = job.name
+    summary["constant_feed"] = {
+        "max_chord_error": float(constant.chord_error.max()),
+        "time_of_max_chord_error": float(constant.t[int(np.argmax(constant.chord_error))]),
+        "s_of_max_chord_error": float(constant.s[int(np.argmax(constant.chord_error))]),
+        "duration": float(constant.t[-1]),
+        "chord_error_over_tol": int(np.count_nonzero(constant.chord_error > limits.tol)),
+    }
+    sp = result.setpoints
+    masks = _binding_masks(sp, limits, result)
+    summary["binding_spans"] = binding_spans(sp, masks)
+
+    target = Path(out_dir)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
+    try:
+        write_curve(fit, str(tmp / "curve.yaml"))
+        write_setpoints(str(tmp / "setpoints.csv"), sp, result.meta)
+        (tmp / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+        if plots:
+            from nurbscli.plotting import render_plots
+
+            columns, meta = read_setpoints(str(tmp / "setpoints.csv"))
+            comp_meta = dict(result.meta, scheduler="constant feed")
+            comp_path = tmp / ".constant.csv"
+            comp_path.write_text(format_setpoints(constant, comp_meta))
+            comparison, _ = read_setpoints(str(comp_path))
+            comp_path.unlink()
+            render_plots(columns, meta, tmp / "plots", fmt=fmt, dpi=dpi, comparison=comparison, job=job.name)
+        old = None
+        if target.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old.", dir=target.parent))
+            target.rename(old / target.name)
+        tmp.rename(target)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return summary
+
+
+def _binding_masks(sp: Setpoints, limits: Limits, result: Interpolation) -> dict:
+    from nurbscli.constants import BIND_FRACTION
+
+    masks = {"vmax": sp.feed >= (1 - BIND_FRACTION) * limits.vmax}
+    plan = result.plan
+    if plan is not None:
+        for name, lim in plan.extra["sources"].items():
+            if name != "vmax":
+                masks[name] = sp.feed >= (1 - BIND_FRACTION) * np.interp(sp.s, plan.grid.s, np.minimum(lim, 1e300))
+    if limits.amax is not None:
+        masks["amax"] = np.hypot(sp.accel, sp.accel_normal) >= (1 - BIND_FRACTION) * limits.amax
+    if limits.jmax is not None:
+        masks["jmax"] = np.abs(sp.jerk) >= (1 - BIND_FRACTION) * limits.jmax
+    return masks
+
+
+def run_line(summary: dict) -> str:
+    """The short human summary of `nurbs run`."""
+    spans = summary.get("binding_spans", {})
+    where = "; ".join(f"{k} at " + ", ".join(f"{a:.2f}-{b:.2f} s" for a, b in v) for k, v in spans.items()) or "no limit binds"
+    cf = summary.get("constant_feed", {})
+    text = (
+        f"{summary['name']}: {summary['duration']:.3f} s, {summary['setpoints']} setpoints, "
+        f"max chord error {summary['max_chord_error'] * 1e6:.3f} um (tol {summary['tol'] * 1e6:.3g} um"
+    )
+    if cf:
+        text += f"; constant feed: {cf['max_chord_error'] * 1e6:.3f} um at {cf['time_of_max_chord_error']:.3f} s"
+    text += f"); binds: {where}"
+    return text

@@ -1,0 +1,120 @@
+"""Job files (YAML): what `nurbs run` needs to do fit, interpolate, IK and plots."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+from nurbscli.errors import InputError
+from nurbscli.io.atomic import read_text
+from nurbscli.io.yamlsafe import check_keys, load_yaml
+from nurbscli.units import parse_quantity
+
+JOB_FORMAT = "nurbs-job/1"
+_KEYS = {
+    "format",
+    "name",
+    "waypoints",
+    "robot",
+    "period",
+    "tol",
+    "vmax",
+    "amax",
+    "jmax",
+    "scheduler",
+    "units",
+    "end",
+    "param",
+    "start_tangent",
+    "end_tangent",
+    "vstep",
+    "joint_limits",
+}
+
+
+@dataclass(frozen=True, kw_only=True)
+class Job:
+    """A job, values still as written (strings with units allowed); paths resolved."""
+
+    name: str
+    waypoints: str
+    robot: str | None = None
+    period: object = "2ms"
+    tol: object = "2um"
+    vmax: object = "500mm/s"
+    amax: object = None
+    jmax: object = None
+    scheduler: str = "lookahead"
+    units: str | None = None
+    end: str = "natural"
+    param: str = "chord"
+    start_tangent: object = None
+    end_tangent: object = None
+    vstep: object = None
+    joint_limits: str = "slow"
+    source: str | None = None
+    overrides: dict = field(default_factory=dict)
+
+    def with_overrides(self, **values) -> Job:
+        given = {k: v for k, v in values.items() if v is not None}
+        return replace(self, **given)
+
+
+def load_job(path: str) -> Job:
+    """Read a job file; relative paths are relative to the job file."""
+    text, name = read_text(path)
+    doc = load_yaml(text, name)
+    if not isinstance(doc, dict):
+        raise InputError(f"the document is a {type(doc).__name__}", expected="a mapping with waypoints, robot, period, ...", file=name)
+    check_keys(doc, _KEYS, name)
+    fmt = doc.get("format", JOB_FORMAT)
+    if fmt != JOB_FORMAT:
+        raise InputError(f"format {fmt!r}", expected=JOB_FORMAT, file=name)
+    if "waypoints" not in doc:
+        raise InputError("missing key 'waypoints'", expected="waypoints: a path relative to the job file", file=name)
+    base = Path(path).resolve().parent
+    values: dict = {"source": name}
+    for key in ("waypoints", "robot"):
+        if doc.get(key) is None:
+            continue
+        if not isinstance(doc[key], str) or not doc[key]:
+            raise InputError(f"key '{key}' is {doc[key]!r}", expected="a file path", file=name)
+        values[key] = str((base / doc[key]).resolve()) if not Path(doc[key]).is_absolute() else doc[key]
+    kinds = {"period": "time", "tol": "length", "vmax": "speed", "amax": "accel", "jmax": "jerk", "vstep": "speed"}
+    for key, kind in kinds.items():
+        if doc.get(key) is not None:
+            try:
+                parse_quantity(doc[key], kind, what=f"key '{key}'", positive=True)
+            except InputError as exc:
+                raise exc.located(file=name) from None
+            values[key] = doc[key]
+    choices = {
+        "scheduler": ("lookahead", "paper"),
+        "end": ("natural", "tangent"),
+        "param": ("chord", "centripetal", "uniform"),
+        "joint_limits": ("slow", "error"),
+    }
+    for key, allowed in choices.items():
+        if key in doc:
+            if doc[key] not in allowed:
+                raise InputError(f"key '{key}' is {doc[key]!r}", expected=" or ".join(allowed), file=name)
+            values[key] = doc[key]
+    for key in ("start_tangent", "end_tangent"):
+        if doc.get(key) is not None:
+            vec = doc[key]
+            if isinstance(vec, str):
+                vec = [p.strip() for p in vec.split(",")]
+            try:
+                values[key] = [float(x) for x in vec]
+            except (TypeError, ValueError):
+                raise InputError(f"key '{key}' is {doc[key]!r}", expected="[x, y, z]", file=name) from None
+            if len(values[key]) != 3:
+                raise InputError(f"key '{key}' has {len(values[key])} components", expected="[x, y, z]", file=name)
+    if doc.get("units") is not None:
+        if not isinstance(doc["units"], str):
+            raise InputError(f"key 'units' is {doc['units']!r}", expected="a length unit such as mm", file=name)
+        values["units"] = doc["units"]
+    job_name = doc.get("name", Path(path).stem if path != "-" else "job")
+    if not isinstance(job_name, str) or not job_name or "/" in job_name:
+        raise InputError(f"key 'name' is {job_name!r}", expected="a plain name (no '/')", file=name)
+    return Job(name=job_name, **values)
