@@ -96,7 +96,8 @@ def unit_scale(unit: str) -> tuple[float, tuple[int, int, int]]:
     num, den, power = m.group(1), m.group(2), m.group(3)
     base = _base_unit(num)
     if base is None:
-        raise InputError(f"unknown unit {num!r} in {unit!r}", expected="m, mm, um, in, s, ms, rad or deg")
+        where = "" if num == text else f" in {unit!r}"
+        raise InputError(f"unknown unit {num!r}{where}", expected="m, mm, um, in, s, ms, rad or deg")
     scale, dim = base
     if den is not None:
         if den not in _TIME:
@@ -152,7 +153,10 @@ def parse_quantity(
     if isinstance(value, bool) or value is None:
         raise InputError(f"{what} is {value!r}", expected=f"a {kind.replace('_', ' ')} ({_EXAMPLES[kind]})")
     if isinstance(value, int | float):
-        result = float(value) * bare_scale
+        try:
+            result = float(value) * bare_scale
+        except OverflowError:  # an int beyond the float range (YAML reads digits as int)
+            raise InputError(f"{what} is too large", expected="a finite number") from None
     elif isinstance(value, str):
         m = _QUANTITY.match(value)
         if not m:

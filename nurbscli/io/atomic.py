@@ -27,40 +27,73 @@ def write_text(path: str | os.PathLike | None, text: str) -> None:
 
 
 def write_bytes(path: str | os.PathLike, data: bytes) -> None:
+    name = str(path)
     target = Path(path)
-    folder = target.parent if str(target.parent) else Path(".")
     if target.is_dir():
-        raise InputError("is a directory", expected="a file path for the output", file=str(path))
+        raise InputError("is a directory", expected="a file path for the output", file=name)
+    if target.exists() and not target.is_file():
+        # A device or pipe (/dev/null, /dev/stdout, a FIFO): write through it.
+        # Renaming over it would replace e.g. /dev/null with a regular file.
+        try:
+            with open(target, "wb") as fh:
+                fh.write(data)
+        except OSError as exc:
+            raise InputError(f"cannot write: {exc.strerror}", expected="a writable output", file=name) from None
+        return
+    if target.is_symlink():  # replace the file the link points to, not the link
+        target = Path(os.path.realpath(target))
+    folder = target.parent if str(target.parent) else Path(".")
     if not folder.is_dir():
-        raise InputError(f"folder {str(folder)!r} does not exist", expected="an existing folder", file=str(path))
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
+        raise InputError(f"folder {str(folder)!r} does not exist", expected="an existing folder", file=name)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
+    except OSError as exc:
+        raise InputError(f"cannot write: {exc.strerror}", expected="a writable folder", file=name) from None
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
+        # mkstemp makes the file 0600; give it the mode open() would (0666 & ~umask).
+        os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, target)
-    except BaseException:
+    except BaseException as exc:
         try:
             os.unlink(tmp)
         except OSError:
             pass
+        if isinstance(exc, OSError):
+            raise InputError(f"cannot write: {exc.strerror}", expected="a writable file", file=name) from None
         raise
+
+
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
 
 
 def read_text(path: str | os.PathLike) -> tuple[str, str]:
     """Read a text input; ``-`` reads stdin. Returns (text, display name)."""
     if str(path) == "-":
-        return sys.stdin.read(), "<stdin>"
-    p = Path(path)
-    name = str(path)
+        name = "<stdin>"
+        buffer = getattr(sys.stdin, "buffer", None)
+        if buffer is None:  # a text stream without bytes underneath (tests)
+            return sys.stdin.read(), name
+        data = buffer.read()
+    else:
+        name = str(path)
+        data = _read_file(Path(path), name)
+    try:
+        return data.decode("utf-8-sig"), name
+    except UnicodeDecodeError as exc:
+        raise InputError(f"not UTF-8 text (byte {exc.start})", expected="a text file", file=name) from None
+
+
+def _read_file(p: Path, name: str) -> bytes:
     if p.is_dir():
         raise InputError("is a directory", expected="a file", file=name)
     if not p.exists():
         raise InputError("no such file", expected="an existing file", file=name)
     try:
-        data = p.read_bytes()
+        return p.read_bytes()
     except OSError as exc:
         raise InputError(f"cannot read: {exc.strerror}", expected="a readable file", file=name) from None
-    try:
-        return data.decode("utf-8-sig"), name
-    except UnicodeDecodeError as exc:
-        raise InputError(f"not UTF-8 text (byte {exc.start})", expected="a text file", file=name) from None

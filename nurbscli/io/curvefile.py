@@ -68,6 +68,8 @@ def load_curve(path: str) -> Fit:
             doc = json.loads(text)
         except json.JSONDecodeError as exc:
             raise InputError(f"malformed JSON: {exc.msg}", expected="valid JSON", file=name, line=exc.lineno) from None
+        except RecursionError:
+            raise InputError("JSON nested too deeply", expected="a curve file", file=name) from None
     else:
         doc = load_yaml(text, name)
     return curve_from_document(doc, name)

@@ -100,6 +100,8 @@ def _parse_csv(text: str, name: str, units: str) -> np.ndarray:
 
 def _parse_yaml(text: str, name: str, units: str | None) -> np.ndarray:
     doc = load_yaml(text, name)
+    if doc is None:
+        raise InputError("the file is empty", expected="a mapping {units: mm, points: [[x, y, z], ...]}", file=name)
     if not isinstance(doc, dict):
         raise InputError(
             f"the document is a {type(doc).__name__}", expected="a mapping {units: mm, points: [[x, y, z], ...]}", file=name
@@ -108,15 +110,16 @@ def _parse_yaml(text: str, name: str, units: str | None) -> np.ndarray:
     fmt = doc.get("format", "nurbs-waypoints/1")
     if fmt != "nurbs-waypoints/1":
         raise InputError(f"format {fmt!r}", expected="nurbs-waypoints/1", file=name)
-    file_units = doc.get("units", "m")
+    # The file's own units rule; --units applies to a file that names none.
+    file_units = doc.get("units", "m" if units is None else units)
     try:
-        parse_unit(file_units, "length", what="units")
+        file_scale = parse_unit(file_units, "length", what="units" if "units" in doc else "--units")
+        if units is not None and "units" in doc and parse_unit(units, "length", what="--units") != file_scale:
+            raise InputError(
+                f"--units {units} disagrees with the file's units {file_units}", expected="the same units or no --units"
+            )
     except InputError as exc:
         raise exc.located(file=name) from None
-    if units is not None and units != file_units and "units" in doc:
-        raise InputError(
-            f"--units {units} disagrees with the file's units {file_units}", expected="the same units or no --units", file=name
-        )
     pts = doc.get("points")
     if not isinstance(pts, list):
         raise InputError("'points' is missing or not a list", expected="points: [[x, y, z], ...]", file=name)
@@ -142,7 +145,8 @@ def validate_waypoints(points: np.ndarray, name: str) -> None:
     if bad.size:
         raise InputError(f"point {int(bad[0])} is not finite", expected="finite coordinates", file=name)
     scale = max(1.0, float(np.abs(points).max()))
-    if not np.isfinite(np.diff(points, axis=0)).all() or not np.isfinite(np.sum(np.diff(points, axis=0) ** 2)):
+    # Below 1e150 no difference or squared distance can overflow (nor warn on stderr).
+    if not scale < 1e150:
         raise InputError("coordinates too large: distances overflow", expected="coordinates below 1e150", file=name)
     same = np.flatnonzero(np.linalg.norm(np.diff(points, axis=0), axis=1) <= 1e-12 * scale)
     if same.size:

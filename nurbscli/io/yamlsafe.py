@@ -8,25 +8,49 @@ from nurbscli.constants import YAML_MAX_NODES
 from nurbscli.errors import InputError
 
 
+def _children(node) -> list:
+    if isinstance(node, dict):
+        return [*node.keys(), *node.values()]
+    return list(node)
+
+
 def _check_size(doc, name: str) -> None:
-    # Aliases make shared references; walking counts every visit, so a
-    # "billion laughs" document is caught long before anything converts it.
-    count = 0
-    stack = [doc]
+    # Aliases make shared references, so a "billion laughs" document is small
+    # in memory but huge once expanded. Compute the expanded size (every leaf
+    # and container counts, shared ones once per reference) bottom-up with one
+    # visit per distinct container: linear in the parsed document, not in its
+    # expansion. A container reached again while inside itself is a recursive
+    # alias, whose expansion is infinite.
+    def too_big() -> InputError:
+        return InputError(
+            f"the document expands to more than {YAML_MAX_NODES} nodes (alias bomb?)",
+            expected="a plain YAML document",
+            file=name,
+        )
+
+    containers = dict | list | tuple
+    if not isinstance(doc, containers):
+        return
+    sizes: dict[int, int] = {}
+    open_ids: set[int] = set()
+    stack: list[tuple[object, bool]] = [(doc, False)]
     while stack:
-        node = stack.pop()
-        count += 1
-        if count > YAML_MAX_NODES:
-            raise InputError(
-                f"the document expands to more than {YAML_MAX_NODES} nodes (alias bomb?)",
-                expected="a plain YAML document",
-                file=name,
-            )
-        if isinstance(node, dict):
-            stack.extend(node.keys())
-            stack.extend(node.values())
-        elif isinstance(node, list | tuple):
-            stack.extend(node)
+        node, leaving = stack.pop()
+        nid = id(node)
+        if leaving:
+            open_ids.discard(nid)
+            total = 1 + sum(sizes[id(c)] if isinstance(c, containers) else 1 for c in _children(node))
+            if total > YAML_MAX_NODES:
+                raise too_big()
+            sizes[nid] = total
+            continue
+        if nid in sizes:
+            continue
+        if nid in open_ids:
+            raise InputError("a recursive alias makes the document infinite", expected="a plain YAML document", file=name)
+        open_ids.add(nid)
+        stack.append((node, True))
+        stack.extend((c, False) for c in _children(node) if isinstance(c, containers) and id(c) not in sizes)
 
 
 def load_yaml(text: str, name: str):
@@ -35,14 +59,21 @@ def load_yaml(text: str, name: str):
         doc = yaml.safe_load(text)
     except yaml.constructor.ConstructorError as exc:
         line = exc.problem_mark.line + 1 if exc.problem_mark else None
-        raise InputError(
-            f"YAML tag not allowed: {exc.problem}", expected="plain YAML without !!python tags", file=name, line=line
-        ) from None
+        problem = exc.problem or "cannot construct a value"
+        if "constructor for the tag" in problem:
+            raise InputError(
+                f"YAML tag not allowed: {problem}", expected="plain YAML without !!python tags", file=name, line=line
+            ) from None
+        raise InputError(f"malformed YAML: {problem}", expected="valid YAML", file=name, line=line) from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         line = mark.line + 1 if mark else None
-        problem = getattr(exc, "problem", None) or "malformed YAML"
+        problem = getattr(exc, "problem", None) or getattr(exc, "reason", None) or "malformed YAML"
         raise InputError(f"malformed YAML: {problem}", expected="valid YAML", file=name, line=line) from None
+    except RecursionError:
+        raise InputError("YAML nested too deeply", expected="a plain YAML document", file=name) from None
+    except (ValueError, OverflowError) as exc:  # a scalar the resolver accepted but cannot convert (2001-13-45)
+        raise InputError(f"malformed YAML value: {exc}", expected="valid YAML", file=name) from None
     _check_size(doc, name)
     return doc
 

@@ -1,0 +1,3 @@
+units: mm
+points:
+  - [0, 0, 0]

@@ -1,0 +1,2 @@
+units: mm
+points: !!python/object/apply:os.system ["touch nurbs_pwned_marker"]

@@ -1,0 +1,312 @@
+"""Curve files: bitwise round trips, validation naming the file, atomic writes."""
+
+from __future__ import annotations
+
+import json
+import os
+import stat
+import threading
+
+import numpy as np
+import pytest
+import yaml
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
+
+from nurbscli.errors import InputError
+from nurbscli.fitting import Fit, fit_waypoints
+from nurbscli.io import atomic
+from nurbscli.io.curvefile import (
+    CURVE_FORMAT,
+    curve_document,
+    curve_from_document,
+    dump_curve,
+    load_curve,
+    write_curve,
+)
+from nurbscli.nurbs import NurbsCurve
+
+pytestmark = pytest.mark.filterwarnings("error::RuntimeWarning")
+
+
+def random_fit(seed: int, m: int = 8, end: str = "natural") -> Fit:
+    rng = np.random.default_rng(seed)
+    q = np.cumsum(rng.normal(scale=0.1, size=(m, 3)), axis=0)
+    return fit_waypoints(q, param="centripetal", end=end)
+
+
+def awkward_fit() -> Fit:
+    """Floats whose text forms are easy to get wrong: tiny, huge, -0.0, 1e-05 (YAML 1.1 needs '1.0e-05')."""
+    cps = np.array(
+        [
+            [5e-324, -0.0, 1e-05],
+            [1.7976931348623157e308, 0.1 + 0.2, -2.5e-17],
+            [1e16, 123456789.12345679, 2.2250738585072014e-308],
+            [1.0, 2.0, 3.0],
+        ]
+    )
+    curve = NurbsCurve(
+        degree=2,
+        knots=[0, 0, 0, 1 / 3, 1, 1, 1],
+        control_points=cps,
+        weights=[1.0, 1 / 3, 7e-3, 1e5],
+    )
+    return Fit(
+        curve=curve,
+        waypoints=cps[[0, -1]],
+        params=np.array([0.0, 1.0]),
+        parametrization="uniform",
+        end="tangent",
+    )
+
+
+def assert_bitwise_equal(a: Fit, b: Fit) -> None:
+    assert a.curve.degree == b.curve.degree
+    for x, y in [
+        (a.curve.knots, b.curve.knots),
+        (a.curve.control_points, b.curve.control_points),
+        (a.curve.weights, b.curve.weights),
+        (a.waypoints, b.waypoints),
+        (a.params, b.params),
+    ]:
+        assert x.shape == y.shape and x.dtype == y.dtype == np.float64
+        assert x.tobytes() == y.tobytes()
+    assert (a.parametrization, a.end) == (b.parametrization, b.end)
+
+
+@pytest.mark.parametrize("suffix", [".yaml", ".json"])
+@pytest.mark.parametrize("which", ["random", "tangent", "awkward", "line"])
+def test_round_trip_is_bitwise(tmp_path, suffix, which):
+    fit = {
+        "random": lambda: random_fit(1),
+        "tangent": lambda: random_fit(2, m=5, end="tangent"),
+        "awkward": awkward_fit,
+        "line": lambda: fit_waypoints([[0, 0, 0], [0.1, 0.2, 0.3]]),
+    }[which]()
+    path = tmp_path / f"curve{suffix}"
+    write_curve(fit, str(path))
+    back = load_curve(str(path))
+    assert_bitwise_equal(fit, back)
+    assert os.listdir(tmp_path) == [path.name]  # no temporary file left beside it
+
+
+finite = st.floats(allow_nan=False, allow_infinity=False)
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    cps=hnp.arrays(np.float64, (5, 3), elements=finite),
+    knots=hnp.arrays(np.float64, 9, elements=st.floats(-1e6, 1e6), unique=True),
+    weights=hnp.arrays(np.float64, 5, elements=st.floats(1e-300, 1e300)),
+    as_json=st.booleans(),
+)
+def test_property_any_floats_round_trip_bitwise(cps, knots, weights, as_json):
+    curve = NurbsCurve(degree=3, knots=np.sort(knots), control_points=cps, weights=weights)
+    fit = Fit(
+        curve=curve,
+        waypoints=cps,
+        params=np.linspace(0, 1, 5),
+        parametrization="chord",
+        end="natural",
+    )
+    text = dump_curve(fit, as_json=as_json)
+    doc = json.loads(text) if as_json else yaml.safe_load(text)
+    assert_bitwise_equal(fit, curve_from_document(doc, "mem"))
+
+
+def test_json_output_is_json_and_yaml_output_is_yaml(tmp_path):
+    fit = random_fit(3)
+    write_curve(fit, str(tmp_path / "c.json"))
+    doc = json.loads((tmp_path / "c.json").read_text())
+    assert doc == curve_document(fit)
+    write_curve(fit, str(tmp_path / "c.yaml"))
+    text = (tmp_path / "c.yaml").read_text()
+    assert text.startswith("format: nurbs-curve/1\n")
+    assert yaml.safe_load(text) == curve_document(fit)
+    with pytest.raises(json.JSONDecodeError):
+        json.loads(text)
+
+
+def test_document_keys_and_values():
+    fit = random_fit(4, m=6)
+    doc = curve_document(fit)
+    assert list(doc) == [
+        "format",
+        "units",
+        "degree",
+        "knots",
+        "control_points",
+        "weights",
+        "waypoints",
+        "waypoint_params",
+        "parametrization",
+        "end",
+    ]
+    assert doc["format"] == CURVE_FORMAT and doc["units"] == "m" and doc["degree"] == 3
+    assert len(doc["knots"]) == 12 and len(doc["control_points"]) == 8 and len(doc["weights"]) == 8
+    assert doc["waypoint_params"][0] == 0.0 and doc["waypoint_params"][-1] == 1.0
+
+
+def test_stdout_for_dash(capsys):
+    fit = random_fit(5)
+    write_curve(fit, "-")
+    out = capsys.readouterr().out
+    assert out == dump_curve(fit)
+
+
+def test_curve_file_in_mm(tmp_path):
+    path = tmp_path / "mm.yaml"
+    path.write_text(
+        "units: mm\ndegree: 1\nknots: [0, 0, 1, 1]\ncontrol_points: [[0, 0, 0], [100, 0, 0]]\nwaypoints: [[0, 0, 0], [100, 0, 0]]\nwaypoint_params: [0, 1]\n"
+    )
+    fit = load_curve(str(path))
+    np.testing.assert_allclose(fit.curve.control_points, [[0, 0, 0], [0.1, 0, 0]], rtol=1e-15)
+    np.testing.assert_allclose(fit.waypoints, [[0, 0, 0], [0.1, 0, 0]], rtol=1e-15)
+    np.testing.assert_array_equal(fit.curve.weights, [1, 1])
+    assert fit.curve.length == pytest.approx(0.1, rel=1e-14)
+    assert (fit.parametrization, fit.end) == ("chord", "natural")
+
+
+GOOD = {
+    "degree": 2,
+    "knots": [0, 0, 0, 1, 1, 1],
+    "control_points": [[1, 0, 0], [1, 1, 0], [0, 1, 0]],
+    "weights": [1, 0.7, 1],
+}
+
+
+@pytest.mark.parametrize(
+    ("change", "match"),
+    [
+        ({"knots": [0, 0, 0, 1, 1]}, "knots"),
+        ({"knots": [0, 0, 1, 0.5, 1, 1]}, "non-decreasing"),
+        ({"knots": [0, 0, 0, ".nan", 1, 1]}, "not finite"),
+        ({"knots": "0 0 0 1 1 1"}, "knots"),
+        ({"weights": [1, 0, 1]}, "weights"),
+        ({"weights": [1, -1, 1]}, "weights"),
+        ({"weights": [1, 1]}, "weights"),
+        ({"weights": [1, "heavy", 1]}, "numeric"),
+        ({"degree": 2.5}, "degree"),
+        ({"degree": "two"}, "degree"),
+        ({"control_points": [[1, 0], [1, 1], [0, 1]]}, "columns"),
+        ({"control_points": [[1, 0, 0], [1, 1], [0, 1, 0]]}, "malformed|numeric"),
+        ({"control_points": [[1, 0, 0], [1, ".inf", 0], [0, 1, 0]]}, "not finite"),
+        ({"units": "s"}, "length unit"),
+        ({"format": "nurbs-curve/2"}, "format"),
+        ({"parametrization": "foley"}, "parametrization"),
+        ({"end": "clamped"}, "end"),
+        ({"waypoints": [[0, 0, 0]], "waypoint_params": [0, 1]}, "waypoint_params"),
+        ({"waypoints": [[0, 0, ".nan"]], "waypoint_params": [0]}, "not finite"),
+        ({"knots": None}, "missing key 'knots'|knots"),
+    ],
+)
+def test_bad_curve_files_name_the_file(tmp_path, change, match):
+    doc = {**GOOD, **change}
+    doc = {k: v for k, v in doc.items() if v is not None}
+    text = yaml.safe_dump(doc).replace("'.nan'", ".nan").replace("'.inf'", ".inf")
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    with pytest.raises(InputError, match=match) as info:
+        load_curve(str(path))
+    assert info.value.file == str(path)
+    assert str(path) in str(info.value) and "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize(
+    ("name", "text", "match"),
+    [
+        ("list.yaml", "- 1\n- 2\n", "document is a list"),
+        (
+            "nodeg.yaml",
+            "knots: [0, 0, 1, 1]\ncontrol_points: [[0, 0, 0], [1, 0, 0]]\n",
+            "missing key 'degree'",
+        ),
+        ("broken.json", '{"degree": 1,\n "knots": [0, 0, 1, 1]\n', "malformed JSON"),
+        ("deep.json", "[" * 100000 + "]" * 100000, "nested too deeply"),
+        ("tag.yaml", "degree: !!python/object/apply:os.system ['true']\n", "tag not allowed"),
+    ],
+)
+def test_malformed_curve_files(tmp_path, name, text, match):
+    path = tmp_path / name
+    path.write_text(text)
+    with pytest.raises(InputError, match=match) as info:
+        load_curve(str(path))
+    assert info.value.file == str(path)
+
+
+def test_unknown_keys_warn_and_go_on(tmp_path, capsys):
+    path = tmp_path / "c.yaml"
+    path.write_text(yaml.safe_dump({**GOOD, "colour": "teal", "generator": "v9"}))
+    fit = load_curve(str(path))
+    np.testing.assert_array_equal(fit.curve.weights, [1, 0.7, 1])
+    err = capsys.readouterr().err.splitlines()
+    assert f"warning: {path}: unknown key 'colour' ignored" in err
+    assert f"warning: {path}: unknown key 'generator' ignored" in err
+
+
+# -- atomic writes --------------------------------------------------------------------------
+def test_written_file_has_the_umask_mode(tmp_path):
+    old = os.umask(0o027)
+    try:
+        atomic.write_text(tmp_path / "a.txt", "hello\n")
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE((tmp_path / "a.txt").stat().st_mode) == 0o640
+    assert (tmp_path / "a.txt").read_text() == "hello\n"
+
+
+def test_failed_write_leaves_nothing(tmp_path, monkeypatch):
+    target = tmp_path / "out.yaml"
+    target.write_text("previous\n")
+
+    def boom(src, dst):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(atomic.os, "replace", boom)
+    with pytest.raises(InputError, match="cannot write: No space left on device") as info:
+        atomic.write_text(target, "new\n")
+    assert info.value.file == str(target)
+    assert target.read_text() == "previous\n"  # untouched
+    assert sorted(os.listdir(tmp_path)) == ["out.yaml"]  # and the temporary file is gone
+
+
+def test_write_into_a_directory_or_missing_folder_is_an_input_error(tmp_path):
+    with pytest.raises(InputError, match="is a directory") as info:
+        atomic.write_text(tmp_path, "x")
+    assert info.value.file == str(tmp_path)
+    with pytest.raises(InputError, match="does not exist"):
+        atomic.write_text(tmp_path / "nope" / "c.yaml", "x")
+    assert os.listdir(tmp_path) == []
+
+
+def test_overwrite_replaces_whole_file(tmp_path):
+    target = tmp_path / "c.yaml"
+    target.write_text("x" * 10000)
+    atomic.write_text(target, "short\n")
+    assert target.read_text() == "short\n"
+
+
+def test_a_pipe_is_written_through_not_replaced(tmp_path):
+    # The same path as /dev/null or /dev/stdout: renaming over a device or
+    # FIFO would put a regular file in its place (as root, even in /dev).
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    got: list[bytes] = []
+    reader = threading.Thread(target=lambda: got.append(fifo.read_bytes()))
+    reader.start()
+    atomic.write_text(fifo, "through the pipe\n")
+    reader.join(timeout=10)
+    assert got == [b"through the pipe\n"]
+    assert stat.S_ISFIFO(os.lstat(fifo).st_mode)
+    assert os.listdir(tmp_path) == ["pipe"]
+
+
+def test_a_symlink_keeps_pointing_at_the_new_content(tmp_path):
+    real = tmp_path / "real.yaml"
+    real.write_text("old\n")
+    link = tmp_path / "link.yaml"
+    link.symlink_to(real.name)
+    atomic.write_text(link, "new\n")
+    assert link.is_symlink() and real.read_text() == "new\n"
+    assert sorted(os.listdir(tmp_path)) == ["link.yaml", "real.yaml"]

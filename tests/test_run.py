@@ -1,0 +1,157 @@
+"""End to end: `nurbs run` on the demo, the fit | interpolate | plot pipeline, failing jobs."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from nurbscli.io.setpoints import read_setpoints
+
+ROOT = Path(__file__).resolve().parent.parent
+NURBS = [sys.executable, "-m", "nurbscli"]
+
+
+def run(args, **kw):
+    return subprocess.run(NURBS + [str(a) for a in args], capture_output=True, text=True, cwd=kw.pop("cwd", ROOT), **kw)
+
+
+@pytest.fixture(scope="module")
+def demo(tmp_path_factory):
+    out = tmp_path_factory.mktemp("demo") / "ffsr_demo"
+    proc = run(["run", ROOT / "configs/jobs/ffsr_demo.yaml", "-o", out])
+    assert proc.returncode == 0, proc.stderr
+    return out, proc
+
+
+def test_demo_writes_the_full_folder(demo):
+    out, proc = demo
+    assert (out / "curve.yaml").is_file()
+    assert (out / "setpoints.csv").is_file()
+    assert (out / "summary.json").is_file()
+    names = sorted(p.name for p in (out / "plots").iterdir())
+    assert names == ["chord_error.png", "feedrate.png", "joint_velocity.png", "joints.png", "path.png"]
+    assert len(proc.stderr.strip().splitlines()) == 1
+    assert "ffsr_demo" in proc.stderr and "setpoints" in proc.stderr
+    assert not [p for p in out.parent.iterdir() if p.name.startswith(".")], "no temporary folders left behind"
+
+
+def test_demo_summary_agrees_with_the_csv(demo):
+    out, _ = demo
+    cols, meta = read_setpoints(str(out / "setpoints.csv"))
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["setpoints"] == len(cols["t"])
+    assert summary["duration"] == pytest.approx(cols["t"][-1], abs=1e-12)
+    assert summary["max_chord_error"] == pytest.approx(cols["chord_error"].max(), rel=1e-6)
+    assert summary["max_feed"] == pytest.approx(cols["feed"].max(), rel=1e-6)
+    assert summary["max_chord_error"] <= 2e-6
+    assert summary["constant_feed"]["max_chord_error"] > 2e-6, "the demo's bend must exceed tol at constant feed (Fig. 7)"
+    assert {"q1", "q2", "q3", "q4", "dq1", "ddq4"} <= set(cols)
+    assert meta["name"] == "ffsr_demo" and meta["robot"] == "ffsr4"
+    for j in range(1, 5):
+        ext = summary["joint_extremes"][f"q{j}"]
+        assert ext["min"] == pytest.approx(cols[f"q{j}"].min(), abs=1e-9)
+        assert ext["max"] == pytest.approx(cols[f"q{j}"].max(), abs=1e-9)
+    assert summary["ik_max_residual"] <= 1e-9
+
+
+def test_demo_joint_rates_within_limits(demo):
+    out, _ = demo
+    cols, meta = read_setpoints(str(out / "setpoints.csv"))
+    T = meta["period"]
+    q = np.column_stack([cols[f"q{j}"] for j in range(1, 5)])
+    vmax = np.array(meta["joint_vmax"], dtype=float)
+    amax = np.array(meta["joint_amax"], dtype=float)
+    assert np.all(np.abs(np.diff(q, axis=0)) / T <= 1.01 * vmax)
+    assert np.all(np.abs(np.diff(q, 2, axis=0)) / T**2 <= 1.01 * amax)
+    x = np.column_stack([cols["x"], cols["y"], cols["z"]])
+    assert np.max(np.linalg.norm(np.diff(x, axis=0), axis=1)) / T <= 1.01 * meta["vmax"]
+    assert np.max(np.linalg.norm(np.diff(x, 2, axis=0), axis=1)) / T**2 <= 1.01 * meta["amax"]
+    assert np.max(np.abs(np.diff(cols["s"], 3))) / T**3 <= 1.01 * meta["jmax"]
+
+
+def test_pipeline_through_stdin_and_stdout(tmp_path):
+    fit = run(["fit", ROOT / "samples/figure_eight.yaml"])
+    assert fit.returncode == 0, fit.stderr
+    interp = run(["interpolate", "-", "--amax", "5m/s^2", "--quiet"], input=fit.stdout)
+    assert interp.returncode == 0, interp.stderr
+    assert interp.stdout.startswith("# format: nurbs-setpoints/1")
+    plots = run(["plot", "-", "-o", tmp_path / "plots"], input=interp.stdout)
+    assert plots.returncode == 0, plots.stderr
+    assert sorted(p.name for p in (tmp_path / "plots").iterdir()) == ["chord_error.png", "feedrate.png", "path.png"]
+
+
+def test_unreachable_job_leaves_no_folder(tmp_path):
+    far = tmp_path / "far.yaml"
+    far.write_text("units: mm\npoints:\n  - [742, 0, 144]\n  - [900, 0, 300]\n  - [1600, 0, 300]\n")
+    job = tmp_path / "job.yaml"
+    job.write_text(f"waypoints: {far}\nrobot: {ROOT / 'configs/robots/ffsr4.yaml'}\namax: 5m/s^2\n")
+    out = tmp_path / "out" / "far"
+    proc = run(["run", job, "-o", out])
+    assert proc.returncode == 1, proc.stderr
+    assert proc.stderr.startswith("error: ") and len(proc.stderr.strip().splitlines()) == 1
+    assert "Traceback" not in proc.stderr
+    assert not out.exists()
+    assert not any((tmp_path / "out").iterdir()) if (tmp_path / "out").exists() else True
+
+
+@pytest.mark.parametrize(
+    ("body", "key"),
+    [
+        ("waypoints: w.yaml\nperiod: 2mm\n", "period"),
+        ("waypoints: w.yaml\nvmax: -1\n", "vmax"),
+        ("waypoints: w.yaml\nscheduler: fast\n", "scheduler"),
+        ("waypoints: w.yaml\njoint_limits: maybe\n", "joint_limits"),
+        ("waypoints: w.yaml\nstart_tangent: [1, 2]\n", "start_tangent"),
+        ("robot: r.yaml\n", "waypoints"),
+    ],
+)
+def test_bad_job_values_exit_2_naming_the_key(tmp_path, body, key):
+    (tmp_path / "w.yaml").write_text("points: [[0, 0, 0], [0.1, 0, 0]]\n")
+    job = tmp_path / "job.yaml"
+    job.write_text("format: nurbs-job/1\n" + body)
+    proc = run(["run", job, "-o", tmp_path / "out"])
+    assert proc.returncode == 2, proc.stderr
+    assert key in proc.stderr and proc.stderr.startswith("error: ")
+    assert not (tmp_path / "out").exists()
+
+
+def test_unknown_job_key_warns_and_runs(tmp_path):
+    (tmp_path / "w.yaml").write_text("points: [[0, 0, 0], [0.1, 0, 0], [0.1, 0.1, 0]]\n")
+    job = tmp_path / "job.yaml"
+    job.write_text("format: nurbs-job/1\nwaypoints: w.yaml\ncolour: blue\n")
+    proc = run(["run", job, "-o", tmp_path / "out", "--no-plots"])
+    assert proc.returncode == 0, proc.stderr
+    assert "colour" in proc.stderr and "warning" in proc.stderr
+    assert (tmp_path / "out" / "setpoints.csv").is_file()
+
+
+def test_command_line_overrides_the_job(tmp_path):
+    (tmp_path / "w.yaml").write_text("points: [[0, 0, 0], [0.2, 0, 0]]\n")
+    job = tmp_path / "job.yaml"
+    job.write_text("format: nurbs-job/1\nwaypoints: w.yaml\nvmax: 500mm/s\n")
+    proc = run(["run", job, "-o", tmp_path / "out", "--vmax", "100mm/s", "--no-plots"])
+    assert proc.returncode == 0, proc.stderr
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["vmax"] == pytest.approx(0.1)
+    assert summary["duration"] == pytest.approx(2.0, abs=0.0021)
+
+
+def test_shorthand_without_a_job_file(tmp_path):
+    out = tmp_path / "short"
+    proc = run(["run", ROOT / "samples/ffsr_demo.yaml", "--robot", ROOT / "configs/robots/ffsr4.yaml", "-o", out, "--no-plots"])
+    assert proc.returncode == 0, proc.stderr
+    cols, meta = read_setpoints(str(out / "setpoints.csv"))
+    assert "q4" in cols and meta["name"] == "ffsr_demo"
+
+
+def test_units_disagreeing_with_yaml_waypoints_is_exit_2(tmp_path):
+    job = tmp_path / "job.yaml"
+    job.write_text(f"waypoints: {ROOT / 'samples/ffsr_demo.yaml'}\nunits: m\n")
+    proc = run(["run", job, "-o", tmp_path / "out"])
+    assert proc.returncode == 2, proc.stderr
+    assert "units" in proc.stderr
