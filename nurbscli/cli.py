@@ -66,7 +66,7 @@ OutOpt = Annotated[str | None, typer.Option("-o", "--output", help="Output file;
 def fit_command(
     waypoints: Annotated[str, typer.Argument(help="Waypoint file (.yaml or .csv), or '-' for stdin.")],
     output: OutOpt = None,
-    units: Annotated[str | None, typer.Option("--units", help="Length unit of CSV coordinates (default m), e.g. mm.")] = None,
+    units: Annotated[str | None, typer.Option("--units", help="Length unit of the coordinates (default m), e.g. mm; a YAML file's own units key must agree.")] = None,
     param: Annotated[str, typer.Option("--param", help="Parametrization: chord (paper eq. 6), centripetal or uniform.")] = "chord",
     end: Annotated[str, typer.Option("--end", help="End conditions: natural (C''=0) or tangent.")] = "natural",
     start_tangent: Annotated[str | None, typer.Option("--start-tangent", help="Start direction X,Y,Z (with --end tangent).")] = None,
@@ -76,19 +76,23 @@ def fit_command(
 
     Example: nurbs fit samples/ffsr_demo.yaml -o out/curve.yaml
     """
-    from nurbscli.fitting import fit_waypoints
-    from nurbscli.io.curvefile import write_curve
+    # options first: their errors name the option, and stdin is not read in vain
+    if param not in ("chord", "centripetal", "uniform"):
+        raise InputError(f"unknown parametrization --param {param!r}", expected="chord, centripetal or uniform")
+    if end not in ("natural", "tangent"):
+        raise InputError(f"unknown end condition --end {end!r}", expected="natural or tangent")
+    t0 = parse_vector(start_tangent, "--start-tangent")
+    t1 = parse_vector(end_tangent, "--end-tangent")
+    if end != "tangent" and (t0 is not None or t1 is not None):
+        raise InputError("--start-tangent/--end-tangent given without --end tangent", expected="--end tangent")
     from nurbscli.io.waypoints import load_waypoints
 
     points, name = load_waypoints(waypoints, units)
+    from nurbscli.fitting import fit_waypoints
+    from nurbscli.io.curvefile import write_curve
+
     try:
-        fit = fit_waypoints(
-            points,
-            param=param,
-            end=end,
-            start_tangent=parse_vector(start_tangent, "--start-tangent"),
-            end_tangent=parse_vector(end_tangent, "--end-tangent"),
-        )
+        fit = fit_waypoints(points, param=param, end=end, start_tangent=t0, end_tangent=t1)
     except InputError as exc:
         raise exc.located(file=name) from None
     write_curve(fit, output)

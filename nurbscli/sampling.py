@@ -85,13 +85,19 @@ def _perp(v: np.ndarray, e: np.ndarray) -> np.ndarray:
 
 def _hermite_offset_max(a_vec: np.ndarray, b_vec: np.ndarray) -> np.ndarray:
     """max over t in [0, 1] of |t(1-t)(A - t(A+B))|, (K,)."""
+    # normalize per segment: the offsets are tiny and their squares underflow
+    scale = np.maximum(np.linalg.norm(a_vec, axis=1), np.linalg.norm(b_vec, axis=1))
+    flat = scale <= 0
+    scale = np.where(flat, 1.0, scale)
+    a_vec = a_vec / scale[:, None]
+    b_vec = b_vec / scale[:, None]
     g = a_vec + b_vec
     a2 = np.einsum("ij,ij->i", a_vec, a_vec)
     ag = np.einsum("ij,ij->i", a_vec, g)
     g2 = np.einsum("ij,ij->i", g, g)
     t = np.full(len(a2), 0.5)
     for _ in range(HERMITE_NEWTON_STEPS):
-        q = np.maximum(a2 - 2 * t * ag + t * t * g2, 1e-300)
+        q = np.maximum(a2 - 2 * t * ag + t * t * g2, 1e-30)
         w = t * g2 - ag
         d1 = 1 / t - 1 / (1 - t) + w / q
         d2 = -1 / t**2 - 1 / (1 - t) ** 2 + (g2 * q - 2 * w * w) / q**2
@@ -100,7 +106,7 @@ def _hermite_offset_max(a_vec: np.ndarray, b_vec: np.ndarray) -> np.ndarray:
     q = np.maximum(a2 - 2 * t * ag + t * t * g2, 0.0)
     at_t = t * (1 - t) * np.sqrt(q)
     at_mid = 0.25 * np.sqrt(np.maximum(a2 - ag + 0.25 * g2, 0.0))
-    return np.maximum(at_t, at_mid)
+    return np.where(flat, 0.0, np.maximum(at_t, at_mid) * scale)
 
 
 def _curve_newton_max(curve, ua, ub, p0, e) -> np.ndarray:
