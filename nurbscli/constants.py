@@ -111,8 +111,8 @@ IK_MAX_STEP_FRACTION = 0.05
 
 # Skeleton spacing [m] of the continuation along the path: the skeleton is
 # tracked step by step, the grid points between are interpolated from it
-# (error ~ 5 h^4 q'''' / 384 ~ 1e-9 rad) and polished by one Newton step.
-IK_SKELETON_STEP = 16e-3
+# (error ~ 5 h^4 q'''' / 384 ~ 1e-10 rad) and polished by one Newton step.
+IK_SKELETON_STEP = 8e-3
 
 # Skeleton steps per lane of the vectorized sweep (lanes are swept together
 # and chained by a consistency check); a single lane up to IK_SINGLE_LANE_STEPS.
@@ -150,3 +150,8 @@ HERMITE_NEWTON_STEPS = 4
 # re-planned when a finite-difference rate exceeds its limit by more than
 # this (below the 1 % acceptance slack, so the output stays inside it).
 JOINT_CHECK_MARGIN = 0.005
+
+# With the jerk filter, |a| (centripetal included) is verified on the samples
+# and the feed capped where the second differences exceed amax by more than
+# this (under the 1 % acceptance slack).
+CARTESIAN_CHECK_MARGIN = 0.005

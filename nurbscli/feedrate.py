@@ -23,7 +23,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.ndimage import minimum_filter1d
 
 from nurbscli.constants import ACCEL_POLYGON_EDGES, SCAN_ROUNDS
 from nurbscli.errors import InputError
@@ -383,27 +382,29 @@ def accel_jump(profile: Profile, tj: float) -> float:
 
 
 def variable_min_filter(values: np.ndarray, s: np.ndarray, radius: np.ndarray) -> np.ndarray:
-    """out[i] = min{values[j] : |s[i] - s[j]| <= radius[j]} (conservatively), vectorized.
+    """out[i] = min{values[j] : |s[i] - s[j]| <= radius[j]}, exactly, vectorized.
 
-    Each node covers the nodes within its own radius. Radii become index
-    half-widths through the actual spacing (``searchsorted``), are rounded up
-    to powers of two, and every power is one ``minimum_filter1d`` pass.
+    Each node j covers the index range [lo_j, hi_j] of nodes within its own
+    radius (``searchsorted`` on the nonuniform grid). A range is the union of
+    two power-of-two blocks (one from each end, as in a sparse table); the
+    blocks are scattered with ``np.minimum.at`` per level and pushed down
+    level by level, so every range is covered exactly, with no index-space
+    widening on a grid whose spacing varies.
     """
     m = len(values)
     if m < 2:
         return values.copy()
-    idx = np.arange(m)
     r = np.maximum(radius, 0.0)
     lo = np.searchsorted(s, s - r, side="left")
     hi = np.searchsorted(s, s + r, side="right") - 1
-    width = np.maximum(idx - lo, hi - idx)
-    out = values.copy()
-    top = int(width.max())
-    prev, level = 0, 1
-    while prev < top:
-        sel = (width > prev) & (width <= level)
-        if sel.any():
-            arr = np.where(sel, values, np.inf)
-            out = np.minimum(out, minimum_filter1d(arr, size=2 * level + 1, mode="nearest"))
-        prev, level = level, level * 2
-    return out
+    length = hi - lo + 1
+    level = np.floor(np.log2(length)).astype(np.int64)
+    top = int(level.max())
+    table = np.full((top + 1, m), np.inf)
+    np.minimum.at(table, (level, lo), values)
+    np.minimum.at(table, (level, hi - (1 << level) + 1), values)
+    for k in range(top, 0, -1):  # a loop over levels (~log2 M), not nodes
+        half = 1 << (k - 1)
+        np.minimum(table[k - 1], table[k], out=table[k - 1])
+        np.minimum(table[k - 1, half:], table[k, : m - half], out=table[k - 1, half:])
+    return table[0]

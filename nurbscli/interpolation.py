@@ -14,6 +14,7 @@ import numpy as np
 
 from nurbscli.constants import (
     BOUND_GRID_REFINE,
+    CARTESIAN_CHECK_MARGIN,
     CHORD_TOL_MARGIN,
     GRID_STEPS_PER_NODE,
     REPLAN_ROUNDS,
@@ -138,8 +139,11 @@ def interpolate_lookahead(
         err = sp.chord_error
         over = np.flatnonzero(err > tol)
         ratio = np.sqrt(tol * (1.0 - CHORD_TOL_MARGIN) / err[over])
+        checks = [cartesian_violations] if limits.jmax is not None else []
         if verify is not None:
-            bad, factor = verify(sp)
+            checks.append(lambda sp_, _lim: verify(sp_))
+        for check in checks:
+            bad, factor = check(sp, limits)
             over = np.concatenate([over, bad])
             ratio = np.concatenate([ratio, factor * (1.0 - CHORD_TOL_MARGIN)])
         if over.size == 0:
@@ -184,28 +188,43 @@ def _plan_profile(grid: PathGrid, speed: np.ndarray, limits: Limits, extra_bound
         bounds = [CirclePolygon(kappa=grid.kappa, amax=limits.amax)] if rest else []
         b = plan_speed(s, PathConstraints(speed_limit=speed, bounds=tuple(bounds + extra_bounds)), rest_ends=rest)
         return profile_from_speed(s, b)
+
+    def raw_plan(tj: float) -> Profile:
+        # speed limits eroded and curvature dilated by the filter's reach keep
+        # the averaged speed and centripetal term under their limits (see the
+        # module docstring of feedrate); joint terms are checked on the samples
+        eroded = variable_min_filter(speed, s, speed * tj)
+        bounds = tuple([CirclePolygon(kappa=_window_max(grid.kappa, s, speed * tj), amax=limits.amax)] + extra_bounds)
+        return profile_from_speed(s, plan_speed(s, PathConstraints(speed_limit=eroded, bounds=bounds), rest_ends=True))
+
     # jerk: the moving-average length must cover the largest acceleration
     # jump of the raw profile within one window (see feedrate's docstring)
     tj = limits.amax / limits.jmax
     for _ in range(4):
-        reach = speed * tj
-        eroded = variable_min_filter(speed, s, reach)
-        kappa = _window_max(grid.kappa, s, reach)
-        cons = PathConstraints(speed_limit=eroded, bounds=tuple([CirclePolygon(kappa=kappa, amax=limits.amax)] + extra_bounds))
-        raw = profile_from_speed(s, plan_speed(s, cons, rest_ends=True))
+        raw = raw_plan(tj)
         need = accel_jump(raw, tj) / limits.jmax
         if need <= tj * (1.0 + 1e-9):
             return Profile(tau=raw.tau, s=raw.s, v=raw.v, acc=raw.acc, tj=tj)
         tj = need
-    # the jump of a bounded acceleration never exceeds twice its bound
+    # the jump of an acceleration bounded by amax never exceeds 2*amax
     tj = 2.0 * limits.amax / limits.jmax
-    reach = speed * tj
-    cons = PathConstraints(
-        speed_limit=variable_min_filter(speed, s, reach),
-        bounds=tuple([CirclePolygon(kappa=_window_max(grid.kappa, s, reach), amax=limits.amax)] + extra_bounds),
-    )
-    raw = profile_from_speed(s, plan_speed(s, cons, rest_ends=True))
+    raw = raw_plan(tj)
     return Profile(tau=raw.tau, s=raw.s, v=raw.v, acc=raw.acc, tj=tj)
+
+
+def cartesian_violations(sp: Setpoints, limits: Limits) -> tuple[np.ndarray, np.ndarray]:
+    """Setpoints where the servo's |second difference of x|/T^2 exceeds amax.
+
+    Returns (indices, speed factors < 1); the factor sqrt(amax/|a|) is what a
+    centripetal excess needs (it scales with the square of the speed).
+    """
+    if limits.amax is None:
+        return np.zeros(0, dtype=np.int64), np.zeros(0)
+    T = limits.period
+    acc = np.linalg.norm(np.diff(sp.xyz, 2, axis=0), axis=1) / T**2
+    ratio = limits.amax / np.maximum(acc, 1e-300)
+    bad = np.flatnonzero(ratio * (1.0 + CARTESIAN_CHECK_MARGIN) < 1.0)
+    return bad + 1, np.sqrt(ratio[bad])
 
 
 def _sample(curve: NurbsCurve, grid: PathGrid, profile: Profile, limits: Limits) -> tuple[Setpoints, float]:
