@@ -155,3 +155,18 @@ JOINT_CHECK_MARGIN = 0.005
 # and the feed capped where the second differences exceed amax by more than
 # this (under the 1 % acceptance slack).
 CARTESIAN_CHECK_MARGIN = 0.005
+
+# joints_at accepts an interpolated setpoint without a Newton step when both
+# residuals are below these (100x under IK_POSITION_TOL/IK_OPTIMALITY_TOL):
+# the cubic Hermite error on a 1 mm grid is a smooth ~1e-12..1e-10 bump per
+# interval, 1e-11 rad of it is 2.5e-6 rad/s^2 at a 2 ms period.
+IK_POLISH_POSITION_TARGET = 1e-11
+IK_POLISH_OPTIMALITY_TARGET = 1e-11
+
+# The TOPP passes stop once no node's squared speed moves by more than this
+# share of the largest: 1e-10 in b is 5e-11 in speed, far below any check.
+SCAN_CONVERGED = 1e-10
+
+# Steps per block of the two-level affine-min prefix scan: log2 of it
+# whole-array steps, plus a short scan over the blocks' totals.
+SCAN_BLOCK = 256

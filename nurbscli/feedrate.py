@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nurbscli.constants import ACCEL_POLYGON_EDGES, SCAN_ROUNDS
+from nurbscli.constants import ACCEL_POLYGON_EDGES, SCAN_BLOCK, SCAN_CONVERGED, SCAN_ROUNDS
 from nurbscli.errors import InputError
 
 
@@ -97,17 +97,20 @@ class CirclePolygon:
     kappa: np.ndarray
     amax: float
     edges: int = ACCEL_POLYGON_EDGES
+    inscribed: bool = True
     name: str = "amax"
 
     def take(self, idx: np.ndarray) -> CirclePolygon:
-        return CirclePolygon(kappa=self.kappa[idx], amax=self.amax, edges=self.edges, name=self.name)
+        return CirclePolygon(kappa=self.kappa[idx], amax=self.amax, edges=self.edges, inscribed=self.inscribed, name=self.name)
 
     def interval(self, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         half = self.edges // 2
         theta = np.arange(half + 1) * np.pi / self.edges  # vertices on the quarter circle
+        # circumscribed: the same polygon grown until its edges touch the circle
+        radius = self.amax if self.inscribed else self.amax / np.cos(0.5 * np.pi / self.edges)
         n = self.kappa * b
-        hi = self.amax * np.interp(n / self.amax, np.sin(theta), np.cos(theta))
-        hi = np.where(n > self.amax * (1.0 + 1e-12), -np.inf, hi)
+        hi = radius * np.interp(n / radius, np.sin(theta), np.cos(theta))
+        hi = np.where(n > radius * (1.0 + 1e-12), -np.inf, hi)
         return -hi, hi
 
 
@@ -186,69 +189,98 @@ def _scan(limit: np.ndarray, inc: np.ndarray) -> np.ndarray:
     return offset + np.minimum.accumulate(limit - offset)
 
 
+def _compose_scan(c: np.ndarray, a: np.ndarray, b: np.ndarray, axis: int = -1) -> None:
+    """In place, inclusive Hillis-Steele scan of maps x -> min(c, a*x + b) along the last axis."""
+    n = c.shape[-1]
+    d = 1
+    with np.errstate(over="ignore", invalid="ignore"):
+        while d < n:
+            c_new = np.minimum(c[..., d:], a[..., d:] * c[..., :-d] + b[..., d:])
+            b_new = a[..., d:] * b[..., :-d] + b[..., d:]
+            a_new = a[..., d:] * a[..., :-d]
+            c[..., d:], b[..., d:], a[..., d:] = c_new, b_new, a_new
+            d *= 2
+
+
 def _affine_min_scan(cap: np.ndarray, alpha: np.ndarray, beta: np.ndarray, x0: float) -> np.ndarray:
     """x[0] = x0; x[j+1] = min(cap[j], alpha[j]*x[j] + beta[j]) for alpha >= 0.
 
     Maps x -> min(c, a*x + b) are closed under composition,
     (c2, a2, b2) o (c1, a1, b1) = (min(c2, a2*c1 + b2), a2*a1, a2*b1 + b2),
-    so the recurrence is an inclusive parallel-prefix scan (Hillis-Steele):
-    log2(M) whole-array steps instead of a loop over nodes.
+    so the recurrence is a parallel-prefix scan: blocks of SCAN_BLOCK steps
+    are scanned side by side (log2 of the block size whole-array steps),
+    then the block totals, then each block is started from its entry value.
     """
-    c, a, b = cap.astype(float), alpha.astype(float), beta.astype(float)
-    d = 1
-    n = len(c)
+    n = len(cap)
+    blk = SCAN_BLOCK
+    nb = -(-n // blk)
+    pad = nb * blk - n
+    # identity maps (min(inf, 1*x + 0)) pad the last block
+    c = np.concatenate([cap, np.full(pad, np.inf)]).reshape(nb, blk)
+    a = np.concatenate([alpha, np.ones(pad)]).reshape(nb, blk)
+    b = np.concatenate([beta, np.zeros(pad)]).reshape(nb, blk)
+    _compose_scan(c, a, b)
+    tc, ta, tb = c[:, -1].copy(), a[:, -1].copy(), b[:, -1].copy()
+    _compose_scan(tc, ta, tb)
     with np.errstate(over="ignore", invalid="ignore"):
-        while d < n:
-            c_new = np.minimum(c[d:], a[d:] * c[:-d] + b[d:])
-            b_new = a[d:] * b[:-d] + b[d:]
-            a_new = a[d:] * a[:-d]
-            c[d:], b[d:], a[d:] = c_new, b_new, a_new
-            d *= 2
-        out = np.minimum(c, a * x0 + b)
-    return np.concatenate([[x0], np.where(np.isnan(out), c, out)])
+        entry = np.concatenate([[x0], np.minimum(tc[:-1], ta[:-1] * x0 + tb[:-1])])
+        out = np.minimum(c, a * entry[:, None] + b).ravel()[:n]
+    out = np.where(np.isnan(out), cap, out)
+    return np.concatenate([[x0], out])
 
 
-def _interval_room(bounds, b: np.ndarray, forward: bool) -> np.ndarray:
-    """Per interval j (nodes j, j+1), the room for b to grow, (M-1,).
-
-    Forward: min of hi at node j (at b[j]) and at node j+1 (at b[j+1]), so
-    the bound holds at both ends with their own speeds. Backward: the same
-    with -lo, the braking room.
-    """
+def _node_room(bounds, b: np.ndarray, forward: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Room for b to grow at each node (hi forward, -lo backward) and its slope in b, (M,) each."""
     lo, hi = accel_interval(bounds, b)
-    room = hi if forward else -lo
-    return np.minimum(room[:-1], room[1:])
+    delta = 1e-7 * max(float(np.max(b)), 1e-12)
+    lo2, hi2 = accel_interval(bounds, b + delta)
+    room, room2 = (hi, hi2) if forward else (-lo, -lo2)
+    with np.errstate(invalid="ignore"):
+        slope = (room2 - room) / delta
+    return np.where(np.isnan(room), -np.inf, room), np.where(np.isfinite(slope), slope, 0.0)
 
 
 def _pass(limit: np.ndarray, h: np.ndarray, bounds, forward: bool) -> np.ndarray:
     """One direction of TOPP.
 
-    Forward: b[j+1] = min(limit[j+1], b[j] + 2h*room(b[j])); backward the
-    same from the end. The speed-dependent room is linearized about the
-    current estimate and the affine-min recurrence solved exactly by a
-    prefix scan; Newton rounds converge to the exact sequential recurrence
-    (the slope only changes the rate of convergence, not its limit).
+    Forward: b[j+1] = min(limit[j+1], b[j] + 2h*room), with the room (the
+    acceleration bound) honoured at both ends of the interval, each at its
+    own speed; backward the same from the end with the braking room. The
+    bound is linearized about the current estimate (explicitly at the known
+    end, implicitly at the unknown one) and the affine-min recurrence solved
+    exactly by a prefix scan; these Newton rounds converge to the exact
+    sequential recurrence.
     """
     if not bounds:
         return limit
     est = limit.copy()
+    two_h = 2.0 * h
     for _ in range(SCAN_ROUNDS):
-        room = _interval_room(bounds, est, forward)
-        delta = 1e-7 * max(float(np.max(est)), 1e-12)
-        slope = (_interval_room(bounds, est + delta, forward) - room) / delta
-        slope = np.where(np.isfinite(slope), slope, 0.0)
-        room = np.where(np.isnan(room), -np.inf, room)
-        x = est[:-1] if forward else est[1:]
-        alpha = np.clip(1.0 + 2.0 * h * slope, 0.0, 1.0)
-        with np.errstate(invalid="ignore"):
-            beta = x + 2.0 * h * room - alpha * x
+        room, slope = _node_room(bounds, est, forward)
+        if forward:
+            known, unknown = slice(None, -1), slice(1, None)
+        else:
+            known, unknown = slice(1, None), slice(None, -1)
+        e_k, f_k, g_k = est[known], room[known], slope[known]
+        e_u, f_u, g_u = est[unknown], room[unknown], slope[unknown]
+        # known end: b' = x + 2h*(f + g*(x - e))
+        alpha_k = 1.0 + two_h * g_k
+        with np.errstate(invalid="ignore", over="ignore"):
+            beta_k = two_h * (f_k - g_k * e_k)
+            # unknown end: b' = x + 2h*(f + g*(b' - e)), solved for b'
+            denom = np.maximum(1.0 - two_h * g_u, 1e-12)
+            alpha_u = 1.0 / denom
+            beta_u = two_h * (f_u - g_u * e_u) / denom
+        use_u = f_u < f_k
+        alpha = np.clip(np.where(use_u, alpha_u, alpha_k), 0.0, 1e6)
+        beta = np.where(use_u, beta_u, beta_k)
         beta = np.where(np.isnan(beta), -np.inf, beta)
         if forward:
             new = _affine_min_scan(limit[1:], alpha, beta, float(limit[0]))
         else:
             new = _affine_min_scan(limit[:-1][::-1], alpha[::-1], beta[::-1], float(limit[-1]))[::-1]
         new = np.maximum(np.where(np.isnan(new), 0.0, new), 0.0)
-        done = np.max(np.abs(new - est)) <= 1e-13 * max(float(limit.max()), 1e-300)
+        done = np.max(np.abs(new - est)) <= SCAN_CONVERGED * max(float(limit.max()), 1e-300)
         est = new
         if done:
             break

@@ -28,7 +28,6 @@ from nurbscli.feedrate import (
     PathConstraints,
     Profile,
     accel_jump,
-    accel_polygon,
     plan_speed,
     profile_from_speed,
     variable_min_filter,
@@ -67,6 +66,22 @@ def chord_speed_limit(kappa_window: np.ndarray, tol: float, period: float) -> np
         x = np.clip(tol / (2.0 * rho), 0.0, 1.0)
         v = 4.0 * rho * np.arcsin(np.sqrt(x)) / period
     return np.where((kappa_window > 0) & (x < 1.0), v, np.inf)
+
+
+def peak_curvature(kappa: np.ndarray) -> np.ndarray:
+    """Curvature with each local maximum raised to its parabola's vertex, (M,).
+
+    A peak that falls between two nodes is higher than either; the vertex
+    of the parabola through the three nodes around it estimates it.
+    """
+    k0, k1, k2 = kappa[:-2], kappa[1:-1], kappa[2:]
+    curv = 2.0 * k1 - k0 - k2
+    peak = (k1 >= k0) & (k1 >= k2) & (curv > 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        top = k1 + (k2 - k0) ** 2 / (8.0 * curv)
+    out = kappa.copy()
+    out[1:-1] = np.where(peak, np.maximum(k1, top), k1)
+    return out
 
 
 def _window_max(values: np.ndarray, s: np.ndarray, radius: np.ndarray) -> np.ndarray:
@@ -119,7 +134,7 @@ def interpolate_lookahead(
     h = np.diff(s)
     spacing = np.maximum(np.concatenate([h, h[-1:]]), np.concatenate([h[:1], h]))
     step = np.minimum(limits.vmax, chord_speed_limit(grid.kappa, tol_plan, T)) * T
-    kappa_win = _window_max(grid.kappa, s, step + WINDOW_SPACING_SHARE * spacing)
+    kappa_win = _window_max(peak_curvature(grid.kappa), s, step + WINDOW_SPACING_SHARE * spacing)
     v_chord = chord_speed_limit(kappa_win, tol_plan, T)
     speed = np.minimum(limits.vmax, v_chord)
     sources = {"vmax": np.full(len(s), limits.vmax), "chord": v_chord}
@@ -277,6 +292,6 @@ def time_optimal_bound(curve: NurbsCurve, limits: Limits, *, extra_constraints: 
         speed = np.minimum(speed, extra_speed)
     rest = limits.amax is not None
     if rest:
-        bounds = [accel_polygon(grid.kappa, limits.amax, inscribed=False)] + list(bounds)
+        bounds = [CirclePolygon(kappa=grid.kappa, amax=limits.amax, inscribed=False)] + list(bounds)
     b = plan_speed(grid.s, PathConstraints(speed_limit=speed, bounds=tuple(bounds)), rest_ends=rest)
     return profile_from_speed(grid.s, b).duration

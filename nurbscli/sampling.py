@@ -95,7 +95,12 @@ def _hermite_offset_max(a_vec: np.ndarray, b_vec: np.ndarray) -> np.ndarray:
     a2 = np.einsum("ij,ij->i", a_vec, a_vec)
     ag = np.einsum("ij,ij->i", a_vec, g)
     g2 = np.einsum("ij,ij->i", g, g)
-    t = np.full(len(a2), 0.5)
+    # start from the best of a coarse sample, not t = 1/2: on a strongly
+    # asymmetric or S-shaped segment log|n| is not concave at 1/2 and Newton
+    # would stay there (12 % under the true maximum seen)
+    probe = np.arange(1, 16) / 16.0
+    q_probe = np.maximum(a2[:, None] - 2 * probe * ag[:, None] + probe * probe * g2[:, None], 0.0)
+    t = probe[np.argmax(probe * (1 - probe) * np.sqrt(q_probe), axis=1)]
     for _ in range(HERMITE_NEWTON_STEPS):
         q = np.maximum(a2 - 2 * t * ag + t * t * g2, 1e-30)
         w = t * g2 - ag
@@ -143,8 +148,20 @@ def _chord_newton(curve, uu, p0, e, ua, ub):
 
 
 def segment_arc_lengths(curve: NurbsCurve, u: np.ndarray) -> np.ndarray:
-    """Arc length of each segment [u_{k-1}, u_k], (N-1,) [m]."""
-    return gauss_arc_lengths(curve, u[:-1], u[1:], nodes=5)
+    """Arc length of each segment [u_{k-1}, u_k], (N-1,) [m].
+
+    Segments are split at the knots inside them: |C'(u)| is only piecewise
+    smooth (a kink at a knot of reduced continuity, e.g. the double knots of
+    an exact circle, costs Gauss quadrature across it ~1e-4 of the step).
+    """
+    u = np.asarray(u, dtype=float)
+    inner = curve.breakpoints[1:-1]
+    if inner.size == 0 or np.any(np.diff(u) < 0):
+        return gauss_arc_lengths(curve, u[:-1], u[1:], nodes=5)
+    cuts = np.union1d(u, inner)
+    at = np.searchsorted(cuts, u)
+    total = np.concatenate([[0.0], np.cumsum(gauss_arc_lengths(curve, cuts[:-1], cuts[1:], nodes=5))])
+    return total[at[1:]] - total[at[:-1]]
 
 
 def feed_fluctuation(arc: np.ndarray, ds: np.ndarray, reference: float) -> float:

@@ -6,12 +6,11 @@ import json
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from nurbscli.errors import InputError
 from nurbscli.fitting import END_CONDITIONS, PARAMETRIZATIONS, Fit
 from nurbscli.io.atomic import read_text, write_text
-from nurbscli.io.yamlsafe import check_keys, load_yaml
+from nurbscli.io.yamlsafe import check_keys, load_yaml, safe_dump
 from nurbscli.nurbs import NurbsCurve
 from nurbscli.units import parse_unit
 
@@ -51,7 +50,7 @@ def dump_curve(fit: Fit, as_json: bool = False) -> str:
     doc = curve_document(fit)
     if as_json:
         return json.dumps(doc, indent=1) + "\n"
-    return yaml.safe_dump(doc, default_flow_style=None, sort_keys=False, width=120)
+    return safe_dump(doc)
 
 
 def write_curve(fit: Fit, path: str | None) -> None:

@@ -53,10 +53,28 @@ def _check_size(doc, name: str) -> None:
         stack.extend((c, False) for c in _children(node) if isinstance(c, containers) and id(c) not in sizes)
 
 
+def _safe_load(text: str):
+    """``yaml.safe_load``, through libyaml's safe loader when PyYAML has it.
+
+    ``CSafeLoader`` is safe_load's C implementation (the same SafeConstructor:
+    no ``!!python`` tags); curve files of thousands of points load ~20x faster.
+    """
+    loader = getattr(yaml, "CSafeLoader", None)
+    if loader is None:
+        return yaml.safe_load(text)
+    return yaml.load(text, Loader=loader)  # noqa: S506 - a safe loader
+
+
+def safe_dump(doc) -> str:
+    """``yaml.safe_dump`` (through libyaml's safe dumper when available)."""
+    dumper = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+    return yaml.dump(doc, Dumper=dumper, default_flow_style=None, sort_keys=False, width=120)
+
+
 def load_yaml(text: str, name: str):
     """Parse YAML safely; errors become one-line InputErrors with the line."""
     try:
-        doc = yaml.safe_load(text)
+        doc = _safe_load(text)
     except yaml.constructor.ConstructorError as exc:
         line = exc.problem_mark.line + 1 if exc.problem_mark else None
         problem = exc.problem or "cannot construct a value"
