@@ -25,7 +25,6 @@ import tracemalloc
 from pathlib import Path
 
 import numpy as np
-from scipy.integrate import quad
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
@@ -56,25 +55,78 @@ def long_curve_points(target_length: float = 400.0) -> np.ndarray:
 # -- independent optima ---------------------------------------------------------
 
 
-def chord_speed(kappa):
+def chord_speed(kappa, tol=TOL):
     rho = 1.0 / np.maximum(kappa, 1e-300)
-    x = np.clip(TOL / (2 * rho), 0, 1)
+    x = np.clip(tol / (2 * rho), 0, 1)
     return np.where(x < 1, 4 * rho * np.arcsin(np.sqrt(x)) / T, np.inf)
 
 
-def velocity_limited_optimum(curve, vmax=VMAX) -> float:
-    """integral of |C'(u)| / min(vmax, v_chord(kappa(u))) du, by adaptive quadrature per knot span."""
+def exact_chord_speed(curve, s_nodes: np.ndarray, vmax: float = VMAX) -> np.ndarray:
+    """The largest speed whose servo step from each s keeps the TRUE chord error <= tol.
 
-    def integrand(u):
-        uu = np.array([u])
-        return float(curve.speed(uu)[0] / min(vmax, float(chord_speed(curve.curvature(uu))[0])))
+    Bisection on the step length L in [0, vmax*T], vectorized over the nodes;
+    the error of arc [s, s + L] is the largest distance of 33 points of the
+    arc (uniform in u) from its chord, refined by a parabola through the top
+    three. This is the constraint itself, not a curvature formula.
+    """
+    table_s = np.linspace(0.0, curve.length, 400_001)
+    table_u = curve.param_at_length(table_s)
+    ua = np.interp(s_nodes, table_s, table_u)
+    t = np.linspace(0.0, 1.0, 33)
 
-    bp = curve.breakpoints
-    return sum(quad(integrand, a, b, limit=200, epsabs=1e-10)[0] for a, b in zip(bp[:-1], bp[1:], strict=True))
+    def error(length):
+        ub = np.interp(np.minimum(s_nodes + length, curve.length), table_s, table_u)
+        uu = ua[:, None] + (ub - ua)[:, None] * t
+        pts = curve(uu.ravel()).reshape(len(ua), len(t), 3)
+        chord = pts[:, -1] - pts[:, 0]
+        e = chord / np.maximum(np.linalg.norm(chord, axis=1), 1e-300)[:, None]
+        r = pts - pts[:, :1]
+        d = np.linalg.norm(r - np.einsum("nkj,nj->nk", r, e)[..., None] * e[:, None], axis=2)
+        k = np.clip(np.argmax(d, axis=1), 1, len(t) - 2)
+        i = np.arange(len(ua))
+        d0, d1, d2 = d[i, k - 1], d[i, k], d[i, k + 1]
+        curv = d0 - 2 * d1 + d2
+        return np.where(curv < 0, d1 - (d2 - d0) ** 2 / (8 * curv), d1)
+
+    lo = np.zeros(len(s_nodes))
+    hi = np.full(len(s_nodes), vmax * T)
+    fits = error(hi) <= TOL
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        ok = error(mid) <= TOL
+        lo = np.where(ok, mid, lo)
+        hi = np.where(ok, hi, mid)
+    return np.where(fits, vmax, lo / T)
 
 
-def phase_plane_optimum(curve, amax=AMAX, vmax=VMAX, nodes: int = 60000) -> float:
-    """Time-optimal traversal with |a| (tangential and centripetal, exact circle) <= amax.
+def window_chord_speed(curve, s_nodes: np.ndarray, vmax: float = VMAX) -> np.ndarray:
+    """The planning rule of the issue, computed by brute force on a uniform grid:
+    v <= 2*rho_min*acos(1 - tol'/rho_min)/T with rho_min the smallest radius of
+    curvature within one step (the step at the node's own chord speed)."""
+    u = curve.param_at_length(s_nodes)
+    kappa = curve.curvature(u)
+    tol_plan = TOL * (1 - 1e-3)
+    step = np.minimum(vmax, chord_speed(kappa, tol_plan)) * T
+    lo = np.searchsorted(s_nodes, s_nodes - step, side="left")
+    hi = np.searchsorted(s_nodes, s_nodes + step, side="right")
+    kmax = np.array([kappa[a:b].max() for a, b in zip(lo.tolist(), hi.tolist(), strict=True)])
+    return np.minimum(vmax, chord_speed(kmax, tol_plan))
+
+
+def velocity_limited_optimum(curve, rule: str = "window", nodes: int = 20000) -> float:
+    """Traversal time at the largest speed vmax and the chord rule allow.
+
+    rule "window": the planning rule (rho_min within one step); "exact": the
+    TRUE chord error of each step, the constraint itself.
+    """
+    s = np.linspace(0.0, curve.length, nodes)
+    v = window_chord_speed(curve, s) if rule == "window" else exact_chord_speed(curve, s)
+    return float(np.trapezoid(1.0 / v, s))
+
+
+def phase_plane_optimum(curve, amax=AMAX, vmax=VMAX, nodes: int = 20000) -> float:
+    """Time-optimal traversal with |a| (tangential and centripetal, exact circle) <= amax
+    under the planning chord rule (see window_chord_speed).
 
     A plain per-node forward/backward integration in (s, v^2) on a uniform
     grid; deliberately a different method from the planner's scans.
@@ -82,7 +134,7 @@ def phase_plane_optimum(curve, amax=AMAX, vmax=VMAX, nodes: int = 60000) -> floa
     s = np.linspace(0.0, curve.length, nodes)
     u = curve.param_at_length(s)
     kappa = curve.curvature(u)
-    vlim = np.minimum(vmax, chord_speed(kappa))
+    vlim = window_chord_speed(curve, s, vmax)
     blim = np.minimum(vlim**2, amax / np.maximum(kappa, 1e-300)).tolist()
     kap = kappa.tolist()
     h = s[1] - s[0]
@@ -153,6 +205,7 @@ def bench_samples(results: dict) -> None:
         points, _ = load_waypoints(str(path), units)
         curve = fit_waypoints(points).curve
         v_opt = velocity_limited_optimum(curve)
+        v_exact = velocity_limited_optimum(curve, rule="exact")
         a_opt = phase_plane_optimum(curve)
         row = {}
         for label, lim in (
@@ -168,6 +221,7 @@ def bench_samples(results: dict) -> None:
                 "optimum": opt,
                 "ratio": sp.t[-1] / opt,
                 "within_target": bool(sp.t[-1] <= max(1.01 * opt, opt + T)) if label != "jmax" else None,
+                "ratio_to_exact_chord_optimum": sp.t[-1] / v_exact if label == "vmax+tol" else None,
                 "max_chord_error_um": sp.chord_error.max() * 1e6,
                 "fluctuation": feed_fluctuation(segment_arc_lengths(curve, sp.u), np.diff(sp.s), VMAX * T),
             }
@@ -223,11 +277,11 @@ def print_table(results: dict) -> None:
     line = results["straight_line"]
     print("\nStraight line 1 m (vmax 0.5 m/s, amax 5 m/s^2, jmax 200 m/s^3)")
     print(f"  trapezoid {line['trapezoid']:.4f} s (analytic {line['trapezoid_analytic']:.4f}); 7-phase {line['s_curve']:.4f} s (analytic {line['s_curve_analytic']:.4f})")
-    print("\nSamples: duration / independent optimum, max chord error [um], fluctuation")
-    print(f"  {'sample':22s} {'vmax+tol':>10s} {'amax':>10s} {'jmax/acc':>10s} {'paper':>10s} {'err la':>8s} {'err paper':>9s} {'fluct la':>9s} {'fluct paper':>11s}")
+    print("\nSamples: duration / independent optimum (same chord rule; 'exact': the true-chord optimum), max chord error [um], fluctuation")
+    print(f"  {'sample':22s} {'vmax+tol':>10s} {'exact':>8s} {'amax':>10s} {'jmax/acc':>10s} {'paper':>10s} {'err la':>8s} {'err paper':>9s} {'fluct la':>9s} {'fluct paper':>11s}")
     for name, row in results["samples"].items():
         print(
-            f"  {name:22s} {row['vmax+tol']['ratio']:10.4f} {row['amax']['ratio']:10.4f} {row['jmax']['ratio']:10.4f} "
+            f"  {name:22s} {row['vmax+tol']['ratio']:10.4f} {row['vmax+tol']['ratio_to_exact_chord_optimum']:8.4f} {row['amax']['ratio']:10.4f} {row['jmax']['ratio']:10.4f} "
             f"{row['paper']['ratio']:10.4f} {max(r['max_chord_error_um'] for k, r in row.items() if k != 'paper'):8.3f} "
             f"{row['paper']['max_chord_error_um']:9.3f} {max(r['fluctuation'] for k, r in row.items() if k != 'paper'):9.1e} {row['paper']['fluctuation']:11.1e}"
         )

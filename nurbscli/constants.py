@@ -170,3 +170,7 @@ SCAN_CONVERGED = 1e-10
 # Steps per block of the two-level affine-min prefix scan: log2 of it
 # whole-array steps, plus a short scan over the blocks' totals.
 SCAN_BLOCK = 256
+
+# Nodes per knot span at least: the curvature of a taught (noisy) path varies
+# on the scale of its waypoint spacing, and a sparser grid misses its peaks.
+GRID_PER_SPAN = 8

@@ -169,8 +169,8 @@ def interpolate_lookahead(
         ratio = ratio * np.maximum(sp.feed[over], sp.feed[over - 1])
         lo = np.searchsorted(s, sp.s[over - 1], side="right") - 1
         hi = np.searchsorted(s, sp.s[over], side="left")
-        first = np.maximum(lo - 1, 0)
-        count = np.minimum(hi + 2, len(s)) - first
+        first = np.maximum(lo, 0)
+        count = np.minimum(hi + 1, len(s)) - first
         nodes = np.repeat(first, count) + (np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count))
         np.minimum.at(cap, nodes, np.repeat(ratio, count))
     else:

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nurbscli.constants import GRID_GAUSS_NODES, GRID_MAX_NODES, GRID_PER_RADIUS
+from nurbscli.constants import GRID_GAUSS_NODES, GRID_MAX_NODES, GRID_PER_RADIUS, GRID_PER_SPAN
 from nurbscli.errors import InfeasibleError
 from nurbscli.nurbs import NurbsCurve, curvature_from_derivatives, gauss_arc_lengths
 
@@ -84,7 +84,7 @@ def build_grid(curve: NurbsCurve, spacing: float) -> PathGrid:
     kappa_probe = curve.curvature(u_probe).reshape(len(bp) - 1, -1).max(axis=1)
     span_len = gauss_arc_lengths(curve, bp[:-1], bp[1:])
     pieces = np.maximum(np.ceil(span_len / spacing), np.ceil(span_len * kappa_probe * GRID_PER_RADIUS))
-    pieces = np.maximum(pieces, 1).astype(np.int64)
+    pieces = np.maximum(pieces, GRID_PER_SPAN).astype(np.int64)
     total = int(pieces.sum()) + 1
     if total > GRID_MAX_NODES:
         raise InfeasibleError(
