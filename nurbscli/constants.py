@@ -174,3 +174,7 @@ SCAN_BLOCK = 256
 # Nodes per knot span at least: the curvature of a taught (noisy) path varies
 # on the scale of its waypoint spacing, and a sparser grid misses its peaks.
 GRID_PER_SPAN = 8
+
+# Deepest YAML nesting accepted: every project file is a few levels deep;
+# libyaml parses any depth, and deeper documents are hostile or broken.
+YAML_MAX_DEPTH = 64

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import yaml
 
-from nurbscli.constants import YAML_MAX_NODES
+from nurbscli.constants import YAML_MAX_DEPTH, YAML_MAX_NODES
 from nurbscli.errors import InputError
 
 
@@ -33,9 +33,9 @@ def _check_size(doc, name: str) -> None:
         return
     sizes: dict[int, int] = {}
     open_ids: set[int] = set()
-    stack: list[tuple[object, bool]] = [(doc, False)]
+    stack: list[tuple[object, bool, int]] = [(doc, False, 1)]
     while stack:
-        node, leaving = stack.pop()
+        node, leaving, depth = stack.pop()
         nid = id(node)
         if leaving:
             open_ids.discard(nid)
@@ -48,9 +48,11 @@ def _check_size(doc, name: str) -> None:
             continue
         if nid in open_ids:
             raise InputError("a recursive alias makes the document infinite", expected="a plain YAML document", file=name)
+        if depth > YAML_MAX_DEPTH:
+            raise InputError(f"YAML nested too deeply (over {YAML_MAX_DEPTH} levels)", expected="a plain YAML document", file=name)
         open_ids.add(nid)
-        stack.append((node, True))
-        stack.extend((c, False) for c in _children(node) if isinstance(c, containers) and id(c) not in sizes)
+        stack.append((node, True, depth))
+        stack.extend((c, False, depth + 1) for c in _children(node) if isinstance(c, containers) and id(c) not in sizes)
 
 
 def _safe_load(text: str):
