@@ -34,7 +34,7 @@ lint: $(STAMP_DEV)
 	$(BIN)/ruff format --check nurbscli tests benchmarks
 
 docs: $(STAMP_RUN)
-	$(BIN)/python benchmarks/make_docs.py
+	$(BIN)/python docs/make_docs.py
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .ruff_cache .hypothesis benchmarks/results

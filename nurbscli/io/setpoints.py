@@ -8,6 +8,9 @@ from __future__ import annotations
 
 import io
 import json
+import multiprocessing as mp
+import os
+from concurrent.futures import BrokenExecutor, ProcessPoolExecutor
 
 import numpy as np
 
@@ -33,6 +36,7 @@ _BASE_COLUMNS = [
     ("chord_error", "%.9g"),
 ]
 _CHUNK = 50_000  # rows formatted per bulk % operation: bounds peak memory
+PARALLEL_FORMAT_ROWS = 100_000  # below this a worker costs more than it saves
 
 
 def setpoint_table(sp: Setpoints) -> tuple[list[str], list[str], np.ndarray]:
@@ -60,12 +64,36 @@ def format_setpoints(sp: Setpoints, meta: dict) -> str:
     if sp.q is not None:
         head.append(f"# joint_names: {json.dumps(list(sp.joint_names))}")
         head.append(f"# joint_units: {json.dumps(list(sp.joint_units))}")
-    parts = ["\n".join(head), "\n", ",".join(names), "\n"]
     row = ",".join(fmts) + "\n"
+    return "".join(["\n".join(head), "\n", ",".join(names), "\n", format_rows(data, row)])
+
+
+def _format_block(data: np.ndarray, row: str) -> str:
+    parts = []
     for start in range(0, len(data), _CHUNK):
         block = data[start : start + _CHUNK]
         parts.append((row * len(block)) % tuple(block.ravel().tolist()))
     return "".join(parts)
+
+
+def format_rows(data: np.ndarray, row: str) -> str:
+    """All rows through one printf row format, in bulk.
+
+    Formatting floats is the whole cost of a long CSV; above
+    PARALLEL_FORMAT_ROWS rows the second half is formatted in a forked
+    worker while this process does the first (the machine has 2 cores).
+    """
+    n = len(data)
+    if n < PARALLEL_FORMAT_ROWS or (os.cpu_count() or 1) < 2 or "fork" not in mp.get_all_start_methods():
+        return _format_block(data, row)
+    half = n // 2
+    try:
+        with ProcessPoolExecutor(max_workers=1, mp_context=mp.get_context("fork")) as pool:
+            later = pool.submit(_format_block, data[half:], row)
+            first = _format_block(data[:half], row)
+            return first + later.result()
+    except (OSError, BrokenExecutor):  # no fork here: do it all in this process
+        return _format_block(data, row)
 
 
 def write_setpoints(path: str | None, sp: Setpoints, meta: dict) -> None:
