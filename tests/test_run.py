@@ -155,3 +155,13 @@ def test_units_disagreeing_with_yaml_waypoints_is_exit_2(tmp_path):
     proc = run(["run", job, "-o", tmp_path / "out"])
     assert proc.returncode == 2, proc.stderr
     assert "units" in proc.stderr
+
+
+@pytest.mark.parametrize("job", sorted(p.name for p in (ROOT / "configs/jobs").glob("*.yaml") if p.stem != "ffsr_demo"))
+def test_every_shipped_job_runs(tmp_path, job):
+    out = tmp_path / "out"
+    proc = run(["run", ROOT / "configs/jobs" / job, "-o", out, "--no-plots"])
+    assert proc.returncode == 0, proc.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["max_chord_error"] <= summary["tol"]
+    assert summary["fd_jerk_max"] <= 1.01 * summary["jmax"]
