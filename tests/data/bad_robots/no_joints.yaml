@@ -1,0 +1,6 @@
+# expect: no joints
+format: nurbs-robot/1
+name: empty
+convention: standard
+joints: []
+home: []

@@ -1,0 +1,3 @@
+# expect: not a mapping
+- type: revolute
+- type: prismatic
