@@ -10,10 +10,10 @@ format: nurbs-robot/1
 name: ffsr4
 convention: standard
 joints:
-  - {type: revolute, a: 0,     alpha: 90deg, d: 250mm, offset: 0, limits: [-170deg, 170deg], vmax: 90deg/s, amax: 360deg/s^2}
-  - {type: revolute, a: 450mm, alpha: 0,     d: 0,     offset: 0, limits: [-150deg, 150deg], vmax: 90deg/s, amax: 360deg/s^2}
-  - {type: revolute, a: 400mm, alpha: 0,     d: 0,     offset: 0, limits: [-150deg, 150deg], vmax: 120deg/s, amax: 480deg/s^2}
-  - {type: revolute, a: 200mm, alpha: 0,     d: 0,     offset: 0, limits: [-150deg, 150deg], vmax: 120deg/s, amax: 480deg/s^2}
+  - {type: revolute, a: 0,     alpha: 90deg, d: 250mm, offset: 0, limits: [-170deg, 170deg], vmax: 90deg/s, amax: 720deg/s^2}
+  - {type: revolute, a: 450mm, alpha: 0,     d: 0,     offset: 0, limits: [-150deg, 150deg], vmax: 90deg/s, amax: 720deg/s^2}
+  - {type: revolute, a: 400mm, alpha: 0,     d: 0,     offset: 0, limits: [-150deg, 150deg], vmax: 120deg/s, amax: 960deg/s^2}
+  - {type: revolute, a: 200mm, alpha: 0,     d: 0,     offset: 0, limits: [-150deg, 150deg], vmax: 120deg/s, amax: 960deg/s^2}
 base: {xyz: [0, 0, 0], rpy: [0, 0, 0]}
 # The tool point (the pneumatic nozzle) is at the end of the last link.
 tool: {xyz: [0, 0, 0], rpy: [0, 0, 0]}
