@@ -178,3 +178,8 @@ GRID_PER_SPAN = 8
 # Deepest YAML nesting accepted: every project file is a few levels deep;
 # libyaml parses any depth, and deeper documents are hostile or broken.
 YAML_MAX_DEPTH = 64
+
+# Nodes per e-fold change of |C'(u)| within a knot span: next to a near-cusp
+# the parameter speed collapses and u(s) needs nodes where kappa alone
+# would not ask for them.
+GRID_PER_SPEED_FOLD = 64

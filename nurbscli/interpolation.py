@@ -153,14 +153,17 @@ def interpolate_lookahead(
         sp, lam = _sample(curve, grid, profile, limits)
         err = sp.chord_error
         over = np.flatnonzero(err > tol)
-        ratio = np.sqrt(tol * (1.0 - CHORD_TOL_MARGIN) / err[over])
+        # the margin grows with the rounds: re-planning moves the samples, and
+        # tiny new excesses elsewhere must not exhaust the rounds
+        margin = CHORD_TOL_MARGIN * 2.0 ** (rounds - 1)
+        ratio = np.sqrt(tol * (1.0 - margin) / err[over])
         checks = [cartesian_violations] if limits.jmax is not None else []
         if verify is not None:
             checks.append(lambda sp_, _lim: verify(sp_))
         for check in checks:
             bad, factor = check(sp, limits)
             over = np.concatenate([over, bad])
-            ratio = np.concatenate([ratio, factor * (1.0 - CHORD_TOL_MARGIN)])
+            ratio = np.concatenate([ratio, factor * (1.0 - margin)])
         if over.size == 0:
             break
         # cap the speed around each offending segment below the feed it had
@@ -250,7 +253,11 @@ def _sample(curve: NurbsCurve, grid: PathGrid, profile: Profile, limits: Limits)
     lam = n * T / duration
     k = np.arange(n + 1)
     t = k * T
-    pos, vel, acc, jerk = profile.evaluate(t / lam)
+    # profile time; the last sample is the profile's end exactly (t/lam can
+    # land an ulp past it, where the profile is at rest)
+    tp = np.minimum(t / lam, duration)
+    tp[-1] = duration
+    pos, vel, acc, jerk = profile.evaluate(tp)
     length = grid.length
     pos = np.clip(pos, 0.0, length)
     pos[0], pos[-1] = 0.0, length

@@ -11,7 +11,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nurbscli.constants import GRID_GAUSS_NODES, GRID_MAX_NODES, GRID_PER_RADIUS, GRID_PER_SPAN
+from nurbscli.constants import (
+    GRID_GAUSS_NODES,
+    GRID_MAX_NODES,
+    GRID_PER_RADIUS,
+    GRID_PER_SPAN,
+    GRID_PER_SPEED_FOLD,
+)
 from nurbscli.errors import InfeasibleError
 from nurbscli.nurbs import NurbsCurve, curvature_from_derivatives, gauss_arc_lengths
 
@@ -35,6 +41,8 @@ class PathGrid:
     d1: np.ndarray
     d2: np.ndarray
     kappa: np.ndarray
+    u_s_left: np.ndarray | None = None
+    u_ss_left: np.ndarray | None = None
 
     @property
     def length(self) -> float:
@@ -81,9 +89,15 @@ def build_grid(curve: NurbsCurve, spacing: float) -> PathGrid:
     bp = curve.breakpoints
     probe = np.linspace(0.0, 1.0, 33)
     u_probe = (bp[:-1, None] + np.diff(bp)[:, None] * probe).ravel()
-    kappa_probe = curve.curvature(u_probe).reshape(len(bp) - 1, -1).max(axis=1)
+    _, p1, p2 = curve.derivatives(u_probe, 2)
+    kappa_probe = curvature_from_derivatives(p1, p2).reshape(len(bp) - 1, -1).max(axis=1)
+    # how many e-folds |C'| changes by across the span: near a cusp the map
+    # s -> u bends sharply even where the curvature alone would not say so
+    log_speed = np.log(np.maximum(np.linalg.norm(p1, axis=1), 1e-300)).reshape(len(bp) - 1, -1)
+    speed_folds = np.abs(np.diff(log_speed, axis=1)).sum(axis=1)
     span_len = gauss_arc_lengths(curve, bp[:-1], bp[1:])
     pieces = np.maximum(np.ceil(span_len / spacing), np.ceil(span_len * kappa_probe * GRID_PER_RADIUS))
+    pieces = np.maximum(pieces, np.ceil(speed_folds * GRID_PER_SPEED_FOLD))
     pieces = np.maximum(pieces, GRID_PER_SPAN).astype(np.int64)
     total = int(pieces.sum()) + 1
     if total > GRID_MAX_NODES:
@@ -99,4 +113,17 @@ def build_grid(curve: NurbsCurve, spacing: float) -> PathGrid:
     ds = gauss_arc_lengths(curve, u[:-1], u[1:], nodes=GRID_GAUSS_NODES)
     s = np.concatenate([[0.0], np.cumsum(ds)])
     point, d1, d2 = curve.derivatives(u, 2)
-    return PathGrid(s=s, u=u, point=point, d1=d1, d2=d2, kappa=curvature_from_derivatives(d1, d2))
+    grid = PathGrid(s=s, u=u, point=point, d1=d1, d2=d2, kappa=curvature_from_derivatives(d1, d2))
+    # left limits at interior knots: where the curve is only C1 (a double
+    # knot of a quadratic, as in a NURBS circle) d2u/ds2 jumps there, and the
+    # interval that ends at the knot must use the value from its own side
+    left_u_s, left_u_ss = grid.u_s.copy(), grid.u_ss.copy()
+    at_knot = np.flatnonzero(np.isin(u, bp[1:-1]))
+    if at_knot.size:
+        _, l1, l2 = curve.derivatives(np.nextafter(u[at_knot], -np.inf), 2)
+        sp = np.linalg.norm(l1, axis=1)
+        left_u_s[at_knot] = 1.0 / sp
+        left_u_ss[at_knot] = -np.einsum("ij,ij->i", l1, l2) / sp**4
+    return PathGrid(
+        s=s, u=u, point=point, d1=d1, d2=d2, kappa=grid.kappa, u_s_left=left_u_s, u_ss_left=left_u_ss
+    )

@@ -21,6 +21,9 @@ def param_from_length(grid: PathGrid, s) -> np.ndarray:
     h = gs[j + 1] - gs[j]
     t = (s - gs[j]) / h
     u, us, uss = grid.u, grid.u_s, grid.u_ss
+    # the interval's right end takes the left-hand limits (they differ at knots)
+    us_end = grid.u_s_left if grid.u_s_left is not None else us
+    uss_end = grid.u_ss_left if grid.u_ss_left is not None else uss
     t2 = t * t
     t3 = t2 * t
     t4 = t3 * t
@@ -35,8 +38,8 @@ def param_from_length(grid: PathGrid, s) -> np.ndarray:
         h00 * u[j]
         + h10 * h * us[j]
         + h20 * h * h * uss[j]
-        + h21 * h * h * uss[j + 1]
-        + h11 * h * us[j + 1]
+        + h21 * h * h * uss_end[j + 1]
+        + h11 * h * us_end[j + 1]
         + h01 * u[j + 1]
     )
     lo, hi = grid.u[0], grid.u[-1]

@@ -66,7 +66,7 @@ def test_circle_constant_feed_chord_error_closed_form():
     np.testing.assert_allclose(true_chord_errors(curve, sp.u)[1:], expected, rtol=1e-3)
     # every point is on the circle
     np.testing.assert_allclose(np.linalg.norm(sp.xyz - [0.3, -0.1, 0.2], axis=1), R, rtol=1e-12)
-    check_lookahead_contract(sp, curve, lim, fluctuation=False)  # see the xfail below
+    check_lookahead_contract(sp, curve, lim, fluctuation=True)
 
 
 def test_circle_chord_limit_binds_between_09_and_1_tol():
@@ -85,13 +85,6 @@ def test_circle_chord_limit_binds_between_09_and_1_tol():
     check_lookahead_contract(sp, curve, lim, fluctuation=False)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="BUG (sampling.param_from_length with pathgrid's one-sided node derivatives): at the "
-    "exact circle's double knots d2u/ds2 jumps, the grid keeps only the right-hand value, so the "
-    "quintic Hermite u(s) on the interval ending at a knot is off by ~5e-7 in u: the servo's "
-    "advance departs from the schedule by 1.3e-5 of the step (contract: 1e-6)",
-)
 def test_circle_feed_fluctuation_at_double_knots():
     R = 0.02
     curve = circle_curve(R)
@@ -119,12 +112,6 @@ def test_line_vmax_only_runs_at_vmax():
     check_lookahead_contract(sp, fit.curve, lim, fit.waypoints[-1])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="BUG (interpolation._sample / feedrate.Profile._raw): t/lam at the last sample rounds "
-    "1 ulp past tau[-1], _raw masks the velocity to 0 outside [0, tau[-1]], so without --amax the "
-    "feed column's last row is 0 instead of the cruise feed (a spurious feed jump in the CSV)",
-)
 def test_line_vmax_only_last_row_feed_has_no_jump():
     lim = Limits(period=T, tol=TOL, vmax=VMAX)
     sp = interpolate_lookahead(line_fit(0.1013).curve, lim).setpoints
@@ -271,7 +258,7 @@ def test_time_within_one_percent_of_optimum_gentle_curve():
 
 
 @pytest.mark.parametrize("name", list(LIMIT_SETS))
-# derandomized: the same examples every run, so a known rare failure (the xfails below)
+# derandomized: the same examples every run, so a rare failure
 # can't make the suite flaky; change the strategy or max_examples to explore further
 @settings(
     max_examples=15,
@@ -287,9 +274,8 @@ def test_lookahead_contract_on_random_curves(name, seed, m, gentle):
     lim = Limits(**LIMIT_SETS[name])
     plan = interpolate_lookahead(curve, lim)
     sp = plan.setpoints
-    # near-cusps (turns > 120 deg) miss the 1e-6 fluctuation by up to ~12x: pinned by an xfail below
-    check_lookahead_contract(sp, curve, lim, points[-1], fluctuation=gentle)
-    check_fluctuation(sp, curve, lim, bound_rel=1e-6 if gentle else 1e-4)
+    check_lookahead_contract(sp, curve, lim, points[-1], fluctuation=True)
+    check_fluctuation(sp, curve, lim, bound_rel=1e-6)
     np.testing.assert_array_equal(sp.t, np.arange(sp.count) * T)
     np.testing.assert_array_equal(sp.xyz[-1], curve(np.array([1.0]))[0])
     # duration locked: the stretched profile ends exactly on the last period
@@ -309,13 +295,6 @@ def test_lookahead_contract_on_random_curves(name, seed, m, gentle):
             assert sp.t[-1] <= 1.05 * bound + T
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="BUG (pathgrid.build_grid density / sampling.param_from_length): the grid is dense "
-    "relative to curvature only; next to a near-cusp (rho_min 74 um) |C'(u)| varies so fast that "
-    "the quintic Hermite u(s) on 0.87 mm intervals is off: |arc_k - ds_k| = 1.34e-6 of vmax*T "
-    "(contract 1e-6); seen on ~3 % of random curves with near-reversals, none with turns <= 120 deg",
-)
 def test_fluctuation_next_to_a_near_cusp():
     points = random_waypoints(3151823, 7)
     curve = fit_waypoints(points).curve
@@ -337,13 +316,6 @@ REPLAN_LOOP = np.array(  # 7 taught points, turns < 120 deg (from random_waypoin
 )
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="BUG (interpolation.interpolate_lookahead re-plan loop, since ac67754): vmax only, "
-    "each re-plan shifts the samples and 1-4 new segments land 1e-5..1e-4 over tol elsewhere "
-    "(the plan's tol*(1-1e-3) margin is not kept), so after 6 rounds it raises InfeasibleError "
-    "'chord error 2.000 um > tol 2.000 um' (exit 1) on an ordinary taught path",
-)
 def test_replan_converges_on_an_ordinary_path():
     curve = fit_waypoints(REPLAN_LOOP).curve
     lim = Limits(**LIMIT_SETS["vmax"])
