@@ -21,15 +21,8 @@ from hypothesis import strategies as st
 
 from nurbscli.errors import InputError
 from nurbscli.io.setpoints import read_setpoints, write_setpoints
-from nurbscli.plotting import (
-    COLORS,
-    FIGSIZE,
-    JOINT_COLORS,
-    build_figures,
-    decimate_minmax,
-    default_plot_dir,
-    render_plots,
-)
+from nurbscli.plotting import build_figures, decimate_minmax, default_plot_dir, render_plots
+from nurbscli.plotting.style import COLORS, FIGSIZE, JOINT_COLORS
 from nurbscli.setpoints import Setpoints
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -1,0 +1,301 @@
+"""The five figures: path, chord error, feedrate, joints, joint velocity."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from nurbscli.plotting.metadata import _limit, _meta_list, _points
+from nurbscli.plotting.style import (
+    _JOINT_SCALE,
+    _Q_COLUMN,
+    COLORS,
+    JOINT_COLORS,
+    PATH_MAX_POINTS,
+    _g,
+    _hlimits,
+    _legend,
+    _line,
+    _new_figure,
+)
+
+
+def _fig_path(cols: dict, meta: dict, job: str):
+    fig = _new_figure()
+    ax = fig.add_subplot(projection="3d")
+    ax.computed_zorder = False  # markers stay on top of the line they sit on
+    xyz = np.column_stack([cols["x"], cols["y"], cols["z"]]) * 1e3
+    n = len(xyz)
+    drawn = xyz
+    if n > PATH_MAX_POINTS:
+        idx = np.unique(
+            np.append(np.linspace(0, n - 1, PATH_MAX_POINTS).round().astype(int), n - 1)
+        )
+        drawn = xyz[idx]
+    ax.plot(
+        *drawn.T, color=COLORS["main"], lw=1.8, zorder=2, label=f"interpolated path ({n} setpoints)"
+    )
+    extent = [xyz]
+    ctrl = _points(meta, "control_points")
+    if ctrl is not None:
+        ctrl = ctrl * 1e3
+        ax.plot(
+            *ctrl.T,
+            color=COLORS["polygon"],
+            ls="--",
+            lw=0.9,
+            marker="s",
+            ms=4,
+            zorder=1,
+            label=f"control polygon ({len(ctrl)} points)",
+        )
+        extent.append(ctrl)
+    wp = _points(meta, "waypoints")
+    if wp is not None:
+        wp = wp * 1e3
+        ax.scatter(
+            *wp.T,
+            color=COLORS["points"],
+            s=30,
+            depthshade=False,
+            zorder=3,
+            label=f"waypoints ({len(wp)})",
+        )
+        extent.append(wp)
+    ax.scatter(
+        *xyz[0],
+        facecolor="none",
+        edgecolor=COLORS["start"],
+        linewidth=2.0,
+        marker="o",
+        s=150,
+        depthshade=False,
+        zorder=4,
+        label="start",
+    )
+    ax.scatter(
+        *xyz[-1], color=COLORS["end"], marker="X", s=80, depthshade=False, zorder=4, label="end"
+    )
+    _equal_scale_3d(ax, np.vstack(extent))
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    ax.set_zlabel("z [mm]")
+    length = cols["s"][-1] - cols["s"][0]
+    fig.suptitle(f"{job}: path through the waypoints (length {_g(length * 1e3)} mm)")
+    fig.legend(loc="outside right center")
+    return fig
+
+
+def _equal_scale_3d(ax, pts: np.ndarray) -> None:
+    """Limits and box aspect so that a millimetre is as long on every axis."""
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    span = hi - lo
+    biggest = float(span.max()) or 1.0
+    span = np.maximum(span, 0.25 * biggest)  # a flat path keeps a visible depth
+    mid = 0.5 * (lo + hi)
+    half = 0.5 * span * 1.05
+    ax.set_xlim(mid[0] - half[0], mid[0] + half[0])
+    ax.set_ylim(mid[1] - half[1], mid[1] + half[1])
+    ax.set_zlim(mid[2] - half[2], mid[2] + half[2])
+    ax.set_box_aspect(tuple(span), zoom=1.05)
+    from matplotlib.ticker import MaxNLocator
+
+    for axis, extent in zip((ax.xaxis, ax.yaxis, ax.zaxis), span, strict=True):
+        # ticks in proportion to the axis' length: a short axis is not crowded
+        axis.set_major_locator(MaxNLocator(nbins=max(2, round(8 * extent / biggest))))
+
+
+def _fig_chord_error(cols: dict, meta: dict, comp: dict | None, job: str, n_columns: int):
+    fig = _new_figure()
+    tol = _limit(meta, "tol")
+    tol_um = None if tol is None else tol * 1e6
+    scheduler = meta.get("scheduler") if isinstance(meta.get("scheduler"), str) else None
+    adaptive = "adaptive feedrate" + (f" ({scheduler})" if scheduler else "")
+    s_mm = cols["s"] * 1e3
+    err_um = cols["chord_error"] * 1e6
+    peak = f"max {_g(float(err_um.max()))} µm"
+    if comp is None:
+        ax = fig.add_subplot()
+        _line(ax, s_mm, err_um, n_columns, color=COLORS["main"], label=f"{adaptive}, {peak}")
+        _hlimits(ax, tol_um, "tolerance {v} µm", symmetric=False)
+        ax.set_ylim(bottom=0)
+        ax.set_xlabel("path length s [mm]")
+        ax.set_ylabel("true chord error [µm]")
+        _legend(ax)
+    else:
+        top, bottom = fig.subplots(2, 1, sharex=True)
+        cs_mm, cerr_um = comp["s"] * 1e3, comp["chord_error"] * 1e6
+        comp_label = f"constant feed (no adaptation), max {_g(float(cerr_um.max()))} µm"
+        _line(top, cs_mm, cerr_um, n_columns, color=COLORS["compare"], label=comp_label)
+        _line(top, s_mm, err_um, n_columns, color=COLORS["main"], label=f"{adaptive}, {peak}")
+        _hlimits(top, tol_um, "tolerance {v} µm", symmetric=False)
+        top.set_ylim(bottom=0)
+        top.set_ylabel("chord error [µm]")
+        top.set_title("adaptive against constant feed", loc="left")
+        _legend(top)
+        _line(bottom, s_mm, err_um, n_columns, color=COLORS["main"], label=f"{adaptive}, {peak}")
+        _hlimits(bottom, tol_um, "tolerance {v} µm", symmetric=False)
+        bottom.set_ylim(bottom=0)
+        bottom.set_ylabel("chord error [µm]")
+        bottom.set_title("adaptive run, to scale with the tolerance", loc="left")
+        bottom.set_xlabel("path length s [mm]")
+        _legend(bottom)
+    fig.suptitle(f"{job}: true chord error along the path")
+    return fig
+
+
+def _fig_feedrate(cols: dict, meta: dict, job: str, n_columns: int):
+    fig = _new_figure()
+    panels = [k for k in ("feed", "accel", "jerk") if k in cols]
+    axes = np.atleast_1d(fig.subplots(len(panels), 1, sharex=True))
+    t = cols["t"]
+    for ax, key in zip(axes, panels, strict=True):
+        if key == "feed":
+            v = cols["feed"] * 1e3
+            _line(
+                ax,
+                t,
+                v,
+                n_columns,
+                color=COLORS["main"],
+                label=f"feed, max {_g(float(v.max()))} mm/s",
+            )
+            vmax = _limit(meta, "vmax")
+            _hlimits(ax, None if vmax is None else vmax * 1e3, "vmax {v} mm/s", symmetric=False)
+            ax.set_ylim(bottom=0)
+            ax.set_ylabel("feed [mm/s]")
+        elif key == "accel":
+            a = cols["accel"]
+            _line(
+                ax,
+                t,
+                a,
+                n_columns,
+                color=COLORS["main"],
+                label=f"tangential, max |a| {_g(float(np.abs(a).max()))} m/s²",
+            )
+            if "accel_normal" in cols:
+                _line(
+                    ax,
+                    t,
+                    cols["accel_normal"],
+                    n_columns,
+                    color=COLORS["second"],
+                    lw=1.0,
+                    label="normal (centripetal)",
+                )
+            amax = _limit(meta, "amax")
+            _hlimits(ax, amax, "±amax {v} m/s²", symmetric=True)
+            ax.set_ylabel("acceleration [m/s²]")
+        else:
+            j = cols["jerk"]
+            _line(
+                ax,
+                t,
+                j,
+                n_columns,
+                color=COLORS["main"],
+                label=f"tangential jerk, max |j| {_g(float(np.abs(j).max()))} m/s³",
+            )
+            jmax = _limit(meta, "jmax")
+            _hlimits(ax, jmax, "±jmax {v} m/s³", symmetric=True)
+            ax.set_ylabel("jerk [m/s³]")
+        _legend(ax)
+    axes[-1].set_xlabel("time t [s]")
+    axes[-1].set_xlim(t[0], t[-1])
+    fig.suptitle(f"{job}: feedrate, acceleration and jerk ({len(t)} setpoints)")
+    return fig
+
+
+class _Joint:
+    """One joint's column index, label, colour and plotting scale."""
+
+    def __init__(self, index: int, name: str, unit: str, color: str) -> None:
+        self.index = index
+        self.name = name
+        self.si_unit = unit
+        # Units unknown (no joint_units in the metadata): SI values as they are.
+        self.scale, self.unit = _JOINT_SCALE.get(unit, (1.0, unit or "rad or m"))
+        self.rate_unit = f"{self.unit}/s" if unit else "rad/s or m/s"
+        self.color = color
+
+
+def _joints(cols: dict, meta: dict) -> list[_Joint]:
+    indices = sorted(int(m.group(1)) for key in cols if (m := _Q_COLUMN.match(key)))
+    if not indices:
+        return []
+    names = _meta_list(meta, "joint_names", len(indices))
+    units = _meta_list(meta, "joint_units", len(indices))
+    joints = []
+    for k, index in enumerate(indices):
+        label = f"q{index}"
+        if names is not None and isinstance(names[k], str) and names[k] and names[k] != label:
+            label = f"{label} {names[k]}"
+        unit = units[k] if units is not None and isinstance(units[k], str) else ""
+        joints.append(_Joint(index, label, unit, JOINT_COLORS[k % len(JOINT_COLORS)]))
+    return joints
+
+
+def _joint_groups(joints: list[_Joint]) -> list[list[_Joint]]:
+    """Joints grouped by plotted unit (revolute deg first, then prismatic mm)."""
+    order = {"deg": 0, "mm": 1}
+    units = sorted({j.unit for j in joints}, key=lambda u: (order.get(u, 2), u))
+    return [[j for j in joints if j.unit == u] for u in units]
+
+
+def _fig_joints(cols: dict, joints: list[_Joint], job: str, n_columns: int):
+    fig = _new_figure()
+    groups = _joint_groups(joints)
+    axes = np.atleast_1d(fig.subplots(len(groups), 1, sharex=True))
+    t = cols["t"]
+    for ax, group in zip(axes, groups, strict=True):
+        for j in group:
+            _line(ax, t, cols[f"q{j.index}"] * j.scale, n_columns, color=j.color, label=j.name)
+        kind = {"deg": "revolute", "mm": "prismatic"}.get(group[0].unit, "joint")
+        ax.set_ylabel(f"{kind} position [{group[0].unit}]")
+        _legend(ax)
+    axes[-1].set_xlabel("time t [s]")
+    axes[-1].set_xlim(t[0], t[-1])
+    fig.suptitle(f"{job}: joint positions")
+    return fig
+
+
+def _fig_joint_velocity(cols: dict, meta: dict, joints: list[_Joint], job: str, n_columns: int):
+    fig = _new_figure()
+    groups = _joint_groups(joints)
+    axes = np.atleast_1d(fig.subplots(len(groups), 1, sharex=True))
+    t = cols["t"]
+    vmax = _meta_list(meta, "joint_vmax", len(joints))
+    limit_of = {}
+    if vmax is not None:
+        for j, value in zip(joints, vmax, strict=True):
+            v = _limit({"v": value}, "v")
+            if v is not None:
+                limit_of[j.index] = v * j.scale
+    for ax, group in zip(axes, groups, strict=True):
+        unit = group[0].rate_unit
+        for j in group:
+            _line(ax, t, cols[f"dq{j.index}"] * j.scale, n_columns, color=j.color, label=j.name)
+        # One pair of limit lines per distinct limit: a limit shared by several
+        # joints in the limit colour, a joint's own limit in the joint's colour.
+        by_value: dict[float, list[_Joint]] = {}
+        for j in group:
+            if j.index in limit_of:
+                by_value.setdefault(round(limit_of[j.index], 9), []).append(j)
+        for value, owners in sorted(by_value.items()):
+            who = ", ".join(f"q{j.index}" for j in owners)
+            color = owners[0].color if len(owners) == 1 else COLORS["limit"]
+            _hlimits(
+                ax,
+                value,
+                f"±vmax {who}: {{v}} {unit}",
+                symmetric=True,
+                color=color,
+                ls=(0, (5, 3)),
+            )
+        kind = {"deg": "revolute", "mm": "prismatic"}.get(group[0].unit, "joint")
+        ax.set_ylabel(f"{kind} velocity [{unit}]")
+        _legend(ax)
+    axes[-1].set_xlabel("time t [s]")
+    axes[-1].set_xlim(t[0], t[-1])
+    fig.suptitle(f"{job}: joint velocities" + (" and their limits" if limit_of else ""))
+    return fig
