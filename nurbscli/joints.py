@@ -15,12 +15,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from nurbscli.constants import JOINT_CHECK_MARGIN, LIMIT_CHECK_SLACK
+from nurbscli.constants import BIND_FRACTION, JOINT_CHECK_MARGIN, LIMIT_CHECK_SLACK
 from nurbscli.errors import InfeasibleError
 from nurbscli.feedrate import Limits, joint_bounds
 from nurbscli.nurbs import NurbsCurve
 from nurbscli.pathgrid import PathGrid, build_grid
 from nurbscli.setpoints import Setpoints
+from nurbscli.summary import binding_shares, binding_spans
 
 
 @dataclass(kw_only=True, eq=False)
@@ -130,9 +131,11 @@ class JointContext:
         fd_dq = np.abs(np.diff(q, axis=0)) / T
         fd_ddq = np.abs(np.diff(q, 2, axis=0)) / T**2
         vmax, amax = self.robot.vmax, self.robot.amax
-        with np.errstate(invalid="ignore"):
-            v_share = (fd_dq >= (1 - 0.01) * vmax[None, :]).any(axis=1).mean()
-            a_share = (fd_ddq >= (1 - 0.01) * amax[None, :]).any(axis=1).mean() if len(fd_ddq) else 0.0
+        near = 1.0 - BIND_FRACTION
+        # per setpoint: the segment ending there, the second difference centred there
+        v_mask = np.concatenate([[False], (fd_dq >= near * vmax[None, :]).any(axis=1)])
+        a_mask = np.concatenate([[False], (fd_ddq >= near * amax[None, :]).any(axis=1), [False]])
+        masks = {"joint_vmax": v_mask, "joint_amax": a_mask}
         summary = {
             "robot": self.robot.name,
             "ik_max_residual": float(max(residual, path.residual)),
@@ -149,7 +152,8 @@ class JointContext:
                 }
                 for j, n in enumerate(names)
             },
-            "joint_binding_share": {"joint_vmax": float(v_share), "joint_amax": float(a_share)},
+            "joint_binding_share": binding_shares(masks),
+            "joint_binding_spans": binding_spans(sp.t, masks),
         }
         return out, summary
 

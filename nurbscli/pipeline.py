@@ -54,7 +54,7 @@ def interpolate(
 ) -> Interpolation:
     """Run the interpolation stage, and IK when a robot is given."""
     from nurbscli.sampling import feed_fluctuation, segment_arc_lengths
-    from nurbscli.summary import binding_shares, summarize
+    from nurbscli.summary import binding_masks, binding_shares, binding_spans, summarize
 
     check_scheduler_options(scheduler, limits, adapt=adapt, vstep=vstep)
     curve = fit.curve
@@ -73,7 +73,7 @@ def interpolate(
         arc = segment_arc_lengths(curve, sp.u)
         # the final step is cut short to land on the end; it has no schedule
         fluct = feed_fluctuation(arc[:-1], scheduled[:-1], limits.vmax * limits.period)
-        shares = binding_shares(sp, limits)
+        masks = binding_masks(sp, limits)
         label = "paper" if adapt else "paper (no adaptation)"
     else:
         from nurbscli.interpolation import interpolate_lookahead
@@ -84,16 +84,18 @@ def interpolate(
         sp = plan.setpoints
         arc = segment_arc_lengths(curve, sp.u)
         fluct = feed_fluctuation(arc, np.diff(sp.s), limits.vmax * limits.period)
-        shares = binding_shares(sp, limits, plan.extra["sources"], plan.grid.s)
+        masks = binding_masks(sp, limits, plan.extra["sources"], plan.grid.s)
         label = "lookahead"
     lower = None
     if bound:
         from nurbscli.interpolation import time_optimal_bound
 
         lower = time_optimal_bound(curve, limits, extra_constraints=extra)
-    summary = summarize(sp, limits, scheduler=label, fluctuation=fluct, lower_bound=lower, shares=shares)
+    summary = summarize(sp, limits, scheduler=label, fluctuation=fluct, lower_bound=lower, shares=binding_shares(masks))
+    summary["binding_spans"] = binding_spans(sp.t, masks)
     if joint_ctx is not None:
         sp, joint_summary = joint_ctx.attach(sp, plan)
+        summary["binding_spans"].update(joint_summary.pop("joint_binding_spans"))
         summary.update(joint_summary)
     meta = {
         "name": name,
@@ -110,20 +112,6 @@ def interpolate(
     if joint_ctx is not None:
         meta.update(joint_ctx.meta())
     return Interpolation(setpoints=sp, summary=summary, meta=meta, plan=plan)
-
-
-def binding_spans(sp: Setpoints, shares_masks: dict, top: int = 3) -> dict:
-    """For each limit, its longest binding stretches as [t_start, t_end] (s)."""
-    spans = {}
-    for name, mask in shares_masks.items():
-        if not mask.any():
-            continue
-        edges = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
-        starts = np.flatnonzero(edges == 1)
-        ends = np.flatnonzero(edges == -1) - 1
-        order = np.argsort(ends - starts)[::-1][:top]
-        spans[name] = [[float(sp.t[starts[i]]), float(sp.t[ends[i]])] for i in sorted(order)]
-    return spans
 
 
 def run_job(job, out_dir: str, *, plots: bool = True, fmt: str = "png", dpi: int = 100) -> dict:
@@ -185,8 +173,6 @@ def run_job(job, out_dir: str, *, plots: bool = True, fmt: str = "png", dpi: int
         "chord_error_over_tol": int(np.count_nonzero(constant.chord_error > limits.tol)),
     }
     sp = result.setpoints
-    masks = _binding_masks(sp, limits, result)
-    summary["binding_spans"] = binding_spans(sp, masks)
 
     target = Path(out_dir)
     target.parent.mkdir(parents=True, exist_ok=True)
@@ -216,22 +202,6 @@ def run_job(job, out_dir: str, *, plots: bool = True, fmt: str = "png", dpi: int
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     return summary
-
-
-def _binding_masks(sp: Setpoints, limits: Limits, result: Interpolation) -> dict:
-    from nurbscli.constants import BIND_FRACTION
-
-    masks = {"vmax": sp.feed >= (1 - BIND_FRACTION) * limits.vmax}
-    plan = result.plan
-    if plan is not None:
-        for name, lim in plan.extra["sources"].items():
-            if name != "vmax":
-                masks[name] = sp.feed >= (1 - BIND_FRACTION) * np.interp(sp.s, plan.grid.s, np.minimum(lim, 1e300))
-    if limits.amax is not None:
-        masks["amax"] = np.hypot(sp.accel, sp.accel_normal) >= (1 - BIND_FRACTION) * limits.amax
-    if limits.jmax is not None:
-        masks["jmax"] = np.abs(sp.jerk) >= (1 - BIND_FRACTION) * limits.jmax
-    return masks
 
 
 def run_line(summary: dict) -> str:

@@ -24,24 +24,38 @@ def servo_differences(sp: Setpoints, period: float) -> dict:
     return out
 
 
-def binding_shares(sp: Setpoints, limits: Limits, speed_sources: dict | None = None, s_grid=None) -> dict:
-    """Share of setpoints at which each limit binds (within BIND_FRACTION)."""
-    shares: dict[str, float] = {}
-    feed = sp.feed
-    n = len(feed)
-    shares["vmax"] = float(np.count_nonzero(feed >= (1 - BIND_FRACTION) * limits.vmax) / n)
+def binding_masks(sp: Setpoints, limits: Limits, speed_sources: dict | None = None, s_grid=None) -> dict:
+    """Where each limit binds: {name: (N,) bool}, within BIND_FRACTION of it."""
+    near = 1.0 - BIND_FRACTION
+    masks = {"vmax": sp.feed >= near * limits.vmax}
     if speed_sources is not None and s_grid is not None:
         for name, lim in speed_sources.items():
-            if name == "vmax":
-                continue
-            at = np.interp(sp.s, s_grid, np.minimum(lim, 1e300))
-            shares[name] = float(np.count_nonzero(feed >= (1 - BIND_FRACTION) * at) / n)
+            if name != "vmax":
+                masks[name] = sp.feed >= near * np.interp(sp.s, s_grid, np.minimum(lim, 1e300))
     if limits.amax is not None:
-        amag = np.hypot(sp.accel, sp.accel_normal)
-        shares["amax"] = float(np.count_nonzero(amag >= (1 - BIND_FRACTION) * limits.amax) / n)
+        masks["amax"] = np.hypot(sp.accel, sp.accel_normal) >= near * limits.amax
     if limits.jmax is not None:
-        shares["jmax"] = float(np.count_nonzero(np.abs(sp.jerk) >= (1 - BIND_FRACTION) * limits.jmax) / n)
-    return shares
+        masks["jmax"] = np.abs(sp.jerk) >= near * limits.jmax
+    return masks
+
+
+def binding_shares(masks: dict) -> dict:
+    """Share of setpoints at which each limit binds."""
+    return {name: float(np.mean(mask)) for name, mask in masks.items()}
+
+
+def binding_spans(t: np.ndarray, masks: dict, top: int = 3) -> dict:
+    """For each limit, its longest binding stretches as [t_start, t_end] [s], in time order."""
+    spans = {}
+    for name, mask in masks.items():
+        if not mask.any():
+            continue
+        edges = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
+        starts = np.flatnonzero(edges == 1)
+        ends = np.flatnonzero(edges == -1) - 1
+        order = np.argsort(ends - starts)[::-1][:top]
+        spans[name] = [[float(t[starts[i]]), float(t[ends[i]])] for i in sorted(order)]
+    return spans
 
 
 def summarize(sp: Setpoints, limits: Limits, *, scheduler: str, fluctuation: float, lower_bound: float | None, shares: dict) -> dict:
