@@ -4,7 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from nurbscli.constants import CHORD_NEWTON_CONVERGED, CHORD_NEWTON_STEPS, HERMITE_NEWTON_STEPS
+from nurbscli.constants import (
+    CHORD_NEWTON_CONVERGED,
+    CHORD_NEWTON_STEPS,
+    HERMITE_NEWTON_STEPS,
+    HERMITE_PROBES,
+)
 from nurbscli.nurbs import NurbsCurve, gauss_arc_lengths
 from nurbscli.pathgrid import PathGrid
 
@@ -101,7 +106,7 @@ def _hermite_offset_max(a_vec: np.ndarray, b_vec: np.ndarray) -> np.ndarray:
     # start from the best of a coarse sample, not t = 1/2: on a strongly
     # asymmetric or S-shaped segment log|n| is not concave at 1/2 and Newton
     # would stay there (12 % under the true maximum seen)
-    probe = np.arange(1, 16) / 16.0
+    probe = np.arange(1, HERMITE_PROBES + 1) / (HERMITE_PROBES + 1.0)
     q_probe = np.maximum(a2[:, None] - 2 * probe * ag[:, None] + probe * probe * g2[:, None], 0.0)
     t = probe[np.argmax(probe * (1 - probe) * np.sqrt(q_probe), axis=1)]
     for _ in range(HERMITE_NEWTON_STEPS):
