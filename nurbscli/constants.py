@@ -189,3 +189,7 @@ GRID_PER_SPEED_FOLD = 64
 # has at most two local maxima on [0, 1] (an S-shaped segment); 7 probes
 # put Newton in the right basin (15 gave the same maxima on the test corpus).
 HERMITE_PROBES = 7
+
+# Gauss nodes for the arc of one servo step (split at knots, so |C'| is
+# smooth on it): exact to degree 5, error ~1e-15 of a millimetre step.
+SEGMENT_GAUSS_NODES = 3

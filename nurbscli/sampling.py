@@ -165,10 +165,10 @@ def segment_arc_lengths(curve: NurbsCurve, u: np.ndarray) -> np.ndarray:
     u = np.asarray(u, dtype=float)
     inner = curve.breakpoints[1:-1]
     if inner.size == 0 or np.any(np.diff(u) < 0):
-        return gauss_arc_lengths(curve, u[:-1], u[1:], nodes=5)
+        return gauss_arc_lengths(curve, u[:-1], u[1:], nodes=SEGMENT_GAUSS_NODES)
     cuts = np.union1d(u, inner)
     at = np.searchsorted(cuts, u)
-    total = np.concatenate([[0.0], np.cumsum(gauss_arc_lengths(curve, cuts[:-1], cuts[1:], nodes=5))])
+    total = np.concatenate([[0.0], np.cumsum(gauss_arc_lengths(curve, cuts[:-1], cuts[1:], nodes=SEGMENT_GAUSS_NODES))])
     return total[at[1:]] - total[at[:-1]]
 
 
