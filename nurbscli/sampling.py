@@ -9,6 +9,7 @@ from nurbscli.constants import (
     CHORD_NEWTON_STEPS,
     HERMITE_NEWTON_STEPS,
     HERMITE_PROBES,
+    SEGMENT_GAUSS_NODES,
 )
 from nurbscli.nurbs import NurbsCurve, gauss_arc_lengths
 from nurbscli.pathgrid import PathGrid
