@@ -191,5 +191,6 @@ GRID_PER_SPEED_FOLD = 64
 HERMITE_PROBES = 7
 
 # Gauss nodes for the arc of one servo step (split at knots, so |C'| is
-# smooth on it): exact to degree 5, error ~1e-15 of a millimetre step.
-SEGMENT_GAUSS_NODES = 3
+# smooth on it): exact to degree 7; 1e-15 m on millimetre steps of a
+# rational circle, where 3 nodes left 1e-14.
+SEGMENT_GAUSS_NODES = 4
