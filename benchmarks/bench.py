@@ -169,6 +169,12 @@ def bench_long(results: dict) -> None:
     interpolate_lookahead(curve, limits)
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
+    # linear in the number of setpoints: the same figure on a quarter of the path
+    quarter = fit_waypoints(long_curve_points(100.0)).curve
+    tracemalloc.start()
+    small = interpolate_lookahead(quarter, limits).setpoints.count
+    peak_small = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
     t1 = time.perf_counter()
     paper = interpolate_paper(curve, Limits(period=T, tol=TOL, vmax=VMAX))
     dt_paper = time.perf_counter() - t1
@@ -178,6 +184,7 @@ def bench_long(results: dict) -> None:
         "lookahead_seconds": dt,
         "lookahead_setpoints_per_s": n / dt,
         "peak_MB_per_1e5_setpoints": peak / 1e6 / (n / 1e5),
+        "peak_MB_per_1e5_setpoints_quarter_path": peak_small / 1e6 / (small / 1e5),
         "paper_seconds": dt_paper,
         "paper_setpoints_per_s": paper.count / dt_paper,
         "max_chord_error_um": plan.setpoints.chord_error.max() * 1e6,
@@ -287,7 +294,10 @@ def print_table(results: dict) -> None:
         )
     lc = results["long_curve"]
     print(f"\nLong curve: {lc['path_length_m']:.1f} m, {lc['setpoints']} setpoints")
-    print(f"  look-ahead in-process  {lc['lookahead_seconds']:.3f} s = {lc['lookahead_setpoints_per_s']:.3g} setpoints/s, peak {lc['peak_MB_per_1e5_setpoints']:.1f} MB per 1e5 setpoints")
+    print(
+        f"  look-ahead in-process  {lc['lookahead_seconds']:.3f} s = {lc['lookahead_setpoints_per_s']:.3g} setpoints/s, peak "
+        f"{lc['peak_MB_per_1e5_setpoints']:.1f} MB per 1e5 setpoints ({lc['peak_MB_per_1e5_setpoints_quarter_path']:.1f} on a quarter of the path)"
+    )
     print(f"  paper in-process       {lc['paper_seconds']:.1f} s = {lc['paper_setpoints_per_s']:.3g} setpoints/s")
     print(f"  whole process (CSV)    look-ahead {lc['process_seconds']:.2f} s, paper {lc['process_paper_seconds']:.1f} s: {lc['process_speedup']:.1f}x")
     print(f"  max chord error        look-ahead {lc['max_chord_error_um']:.4f} um, paper {lc['paper_max_chord_error_um']:.4f} um")
