@@ -65,12 +65,6 @@ BIND_FRACTION = 0.01
 # grid, so its discretization error sits below the 1 % optimality figure.
 BOUND_GRID_REFINE = 2.0
 
-# Share of the local node spacing added to the one-step window in which the
-# smallest radius of curvature is sought for the chord limit. 0: the window
-# is exactly one step; curvature peaks between nodes are caught by the true
-# chord check and re-planned, which keeps the feed within ~0.5 % of optimal
-# instead of the ~2 % a spacing-wide safety band costs.
-WINDOW_SPACING_SHARE = 0.0
 
 # --- robot model and inverse kinematics (nurbscli/robot.py, nurbscli/ik.py) ---
 

@@ -18,7 +18,6 @@ from nurbscli.constants import (
     CHORD_TOL_MARGIN,
     GRID_STEPS_PER_NODE,
     REPLAN_ROUNDS,
-    WINDOW_SPACING_SHARE,
 )
 from nurbscli.errors import InfeasibleError
 from nurbscli.feedrate import (
@@ -124,18 +123,11 @@ def interpolate_lookahead(
     InfeasibleError
         When the chord tolerance cannot be met after re-planning.
     """
-    T, tol = limits.period, limits.tol
+    tol = limits.tol
     if grid is None:
         grid = build_grid(curve, grid_spacing(curve.length, limits))
     s = grid.s
-    # rho_min within one step of each node: the step at the node's own chord
-    # speed (an upper bound of the final one), plus the local node spacing
-    tol_plan = tol * (1.0 - CHORD_TOL_MARGIN)
-    h = np.diff(s)
-    spacing = np.maximum(np.concatenate([h, h[-1:]]), np.concatenate([h[:1], h]))
-    step = np.minimum(limits.vmax, chord_speed_limit(grid.kappa, tol_plan, T)) * T
-    kappa_win = _window_max(peak_curvature(grid.kappa), s, step + WINDOW_SPACING_SHARE * spacing)
-    v_chord = chord_speed_limit(kappa_win, tol_plan, T)
+    v_chord = chord_limit_on_grid(grid, limits)
     speed = np.minimum(limits.vmax, v_chord)
     sources = {"vmax": np.full(len(s), limits.vmax), "chord": v_chord}
     extra_bounds: list[LinearBounds] = []
@@ -143,8 +135,6 @@ def interpolate_lookahead(
         extra_speed, extra_bounds = extra_constraints(grid)
         speed = np.minimum(speed, extra_speed)
         sources["joint_vmax"] = extra_speed
-    if limits.jmax is not None and limits.amax is None:
-        raise InfeasibleError("jmax needs amax")
 
     cap = np.full(len(s), np.inf)  # re-planning caps on the speed limit [m/s]
     for rounds in range(1, REPLAN_ROUNDS + 1):  # noqa: B007 - reported after the loop
@@ -166,16 +156,7 @@ def interpolate_lookahead(
             ratio = np.concatenate([ratio, factor * (1.0 - margin)])
         if over.size == 0:
             break
-        # cap the speed around each offending segment below the feed it had
-        # there, then re-plan the whole profile (period lock, jerk kept)
-        over = np.maximum(over, 1)
-        ratio = ratio * np.maximum(sp.feed[over], sp.feed[over - 1])
-        lo = np.searchsorted(s, sp.s[over - 1], side="right") - 1
-        hi = np.searchsorted(s, sp.s[over], side="left")
-        first = np.maximum(lo, 0)
-        count = np.minimum(hi + 1, len(s)) - first
-        nodes = np.repeat(first, count) + (np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count))
-        np.minimum.at(cap, nodes, np.repeat(ratio, count))
+        _cap_segments(cap, s, sp, over, ratio)
     else:
         k = int(over[0])
         if err[k] > tol:
@@ -184,8 +165,8 @@ def interpolate_lookahead(
                 expected="a larger tolerance or a smoother path",
             )
         raise InfeasibleError(
-            f"a joint limit is still exceeded at t = {sp.t[k]:.4f} s after {REPLAN_ROUNDS} re-plans",
-            expected="joint limits the path can meet",
+            f"|a| or a joint's rate is still over its limit at t = {sp.t[k]:.4f} s after {REPLAN_ROUNDS} re-plans",
+            expected="limits the path can meet",
         )
     return Plan(
         setpoints=sp,
@@ -197,6 +178,34 @@ def interpolate_lookahead(
         rounds=rounds,
         extra={"sources": sources},
     )
+
+
+def chord_limit_on_grid(grid: PathGrid, limits: Limits) -> np.ndarray:
+    """The chord speed limit at each node, (M,) [m/s].
+
+    The exact circle relation with tol' = tol*(1 - CHORD_TOL_MARGIN) and
+    rho_min the smallest radius of curvature within one step of the node
+    (the step at the node's own chord speed, an upper bound of the final one;
+    curvature peaks between nodes raised to their parabola's vertex).
+    """
+    tol_plan = limits.tol * (1.0 - CHORD_TOL_MARGIN)
+    step = np.minimum(limits.vmax, chord_speed_limit(grid.kappa, tol_plan, limits.period)) * limits.period
+    kappa_win = _window_max(peak_curvature(grid.kappa), grid.s, step)
+    return chord_speed_limit(kappa_win, tol_plan, limits.period)
+
+
+def _cap_segments(cap: np.ndarray, grid_s: np.ndarray, sp: Setpoints, over: np.ndarray, ratio: np.ndarray) -> None:
+    """Cap the speed limit, in place, on the nodes around each offending segment.
+
+    Segment k runs from setpoint k-1 to k; its cap is ratio times the feed
+    it had, so the re-plan slows it down even where it was not at the limit.
+    """
+    over = np.maximum(over, 1)
+    value = ratio * np.maximum(sp.feed[over], sp.feed[over - 1])
+    first = np.maximum(np.searchsorted(grid_s, sp.s[over - 1], side="right") - 1, 0)
+    count = np.minimum(np.searchsorted(grid_s, sp.s[over], side="left") + 1, len(grid_s)) - first
+    nodes = np.repeat(first, count) + (np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count))
+    np.minimum.at(cap, nodes, np.repeat(value, count))
 
 
 def _plan_profile(grid: PathGrid, speed: np.ndarray, limits: Limits, extra_bounds: list[LinearBounds]) -> Profile:
