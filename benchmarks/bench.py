@@ -193,14 +193,29 @@ def bench_long(results: dict) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "long.yaml"
         write_curve(fit, str(path))
-        exe = [sys.executable, "-m", "nurbscli", "interpolate", str(path), "--quiet", "-o", str(Path(tmp) / "sp.csv")]
+        exe = [
+            sys.executable,
+            "-m",
+            "nurbscli",
+            "interpolate",
+            str(path),
+            "--quiet",
+            "-o",
+            str(Path(tmp) / "sp.csv"),
+        ]
         t2 = time.perf_counter()
         subprocess.run(exe + ["--amax", "5", "--jmax", "200"], check=True)
         wall = time.perf_counter() - t2
         t3 = time.perf_counter()
         subprocess.run(exe + ["--scheduler", "paper"], check=True)
         wall_paper = time.perf_counter() - t3
-    results["long_curve"].update({"process_seconds": wall, "process_paper_seconds": wall_paper, "process_speedup": wall_paper / wall})
+    results["long_curve"].update(
+        {
+            "process_seconds": wall,
+            "process_paper_seconds": wall_paper,
+            "process_speedup": wall_paper / wall,
+        }
+    )
 
 
 def bench_samples(results: dict) -> None:
@@ -227,10 +242,14 @@ def bench_samples(results: dict) -> None:
                 "duration": sp.t[-1],
                 "optimum": opt,
                 "ratio": sp.t[-1] / opt,
-                "within_target": bool(sp.t[-1] <= max(1.01 * opt, opt + T)) if label != "jmax" else None,
+                "within_target": bool(sp.t[-1] <= max(1.01 * opt, opt + T))
+                if label != "jmax"
+                else None,
                 "ratio_to_exact_chord_optimum": sp.t[-1] / v_exact if label == "vmax+tol" else None,
                 "max_chord_error_um": sp.chord_error.max() * 1e6,
-                "fluctuation": feed_fluctuation(segment_arc_lengths(curve, sp.u), np.diff(sp.s), VMAX * T),
+                "fluctuation": feed_fluctuation(
+                    segment_arc_lengths(curve, sp.u), np.diff(sp.s), VMAX * T
+                ),
             }
         paper = interpolate_paper(curve, Limits(period=T, tol=TOL, vmax=VMAX))
         arc = segment_arc_lengths(curve, paper.u)
@@ -247,8 +266,12 @@ def bench_samples(results: dict) -> None:
 def bench_line(results: dict) -> None:
     length = 1.0
     fit = fit_waypoints(np.array([[0, 0, 0], [length, 0, 0]]))
-    trap = interpolate_lookahead(fit.curve, Limits(period=T, tol=TOL, vmax=VMAX, amax=AMAX)).setpoints.t[-1]
-    scurve = interpolate_lookahead(fit.curve, Limits(period=T, tol=TOL, vmax=VMAX, amax=AMAX, jmax=JMAX)).setpoints.t[-1]
+    trap = interpolate_lookahead(
+        fit.curve, Limits(period=T, tol=TOL, vmax=VMAX, amax=AMAX)
+    ).setpoints.t[-1]
+    scurve = interpolate_lookahead(
+        fit.curve, Limits(period=T, tol=TOL, vmax=VMAX, amax=AMAX, jmax=JMAX)
+    ).setpoints.t[-1]
     results["straight_line"] = {
         "trapezoid": trap,
         "trapezoid_analytic": length / VMAX + VMAX / AMAX,
@@ -283,9 +306,15 @@ def main() -> None:
 def print_table(results: dict) -> None:
     line = results["straight_line"]
     print("\nStraight line 1 m (vmax 0.5 m/s, amax 5 m/s^2, jmax 200 m/s^3)")
-    print(f"  trapezoid {line['trapezoid']:.4f} s (analytic {line['trapezoid_analytic']:.4f}); 7-phase {line['s_curve']:.4f} s (analytic {line['s_curve_analytic']:.4f})")
-    print("\nSamples: duration / independent optimum (same chord rule; 'exact': the true-chord optimum), max chord error [um], fluctuation")
-    print(f"  {'sample':22s} {'vmax+tol':>10s} {'exact':>8s} {'amax':>10s} {'jmax/acc':>10s} {'paper':>10s} {'err la':>8s} {'err paper':>9s} {'fluct la':>9s} {'fluct paper':>11s}")
+    print(
+        f"  trapezoid {line['trapezoid']:.4f} s (analytic {line['trapezoid_analytic']:.4f}); 7-phase {line['s_curve']:.4f} s (analytic {line['s_curve_analytic']:.4f})"
+    )
+    print(
+        "\nSamples: duration / independent optimum (same chord rule; 'exact': the true-chord optimum), max chord error [um], fluctuation"
+    )
+    print(
+        f"  {'sample':22s} {'vmax+tol':>10s} {'exact':>8s} {'amax':>10s} {'jmax/acc':>10s} {'paper':>10s} {'err la':>8s} {'err paper':>9s} {'fluct la':>9s} {'fluct paper':>11s}"
+    )
     for name, row in results["samples"].items():
         print(
             f"  {name:22s} {row['vmax+tol']['ratio']:10.4f} {row['vmax+tol']['ratio_to_exact_chord_optimum']:8.4f} {row['amax']['ratio']:10.4f} {row['jmax']['ratio']:10.4f} "
@@ -298,9 +327,15 @@ def print_table(results: dict) -> None:
         f"  look-ahead in-process  {lc['lookahead_seconds']:.3f} s = {lc['lookahead_setpoints_per_s']:.3g} setpoints/s, peak "
         f"{lc['peak_MB_per_1e5_setpoints']:.1f} MB per 1e5 setpoints ({lc['peak_MB_per_1e5_setpoints_quarter_path']:.1f} on a quarter of the path)"
     )
-    print(f"  paper in-process       {lc['paper_seconds']:.1f} s = {lc['paper_setpoints_per_s']:.3g} setpoints/s")
-    print(f"  whole process (CSV)    look-ahead {lc['process_seconds']:.2f} s, paper {lc['process_paper_seconds']:.1f} s: {lc['process_speedup']:.1f}x")
-    print(f"  max chord error        look-ahead {lc['max_chord_error_um']:.4f} um, paper {lc['paper_max_chord_error_um']:.4f} um")
+    print(
+        f"  paper in-process       {lc['paper_seconds']:.1f} s = {lc['paper_setpoints_per_s']:.3g} setpoints/s"
+    )
+    print(
+        f"  whole process (CSV)    look-ahead {lc['process_seconds']:.2f} s, paper {lc['process_paper_seconds']:.1f} s: {lc['process_speedup']:.1f}x"
+    )
+    print(
+        f"  max chord error        look-ahead {lc['max_chord_error_um']:.4f} um, paper {lc['paper_max_chord_error_um']:.4f} um"
+    )
     ik = results.get("ik")
     if isinstance(ik, dict):
         print("\nIK")

@@ -35,8 +35,15 @@ def _version(value: bool) -> None:
 
 @app.callback()
 def _root(
-    version: Annotated[bool, typer.Option("--version", callback=_version, is_eager=True, help="Print the version and exit.")] = False,
-    debug: Annotated[bool, typer.Option("--debug", help="Show a full traceback on errors.")] = False,
+    version: Annotated[
+        bool,
+        typer.Option(
+            "--version", callback=_version, is_eager=True, help="Print the version and exit."
+        ),
+    ] = False,
+    debug: Annotated[
+        bool, typer.Option("--debug", help="Show a full traceback on errors.")
+    ] = False,
 ) -> None:
     """nurbs: smooth, exact, chord-error-bounded trajectories from taught points.
 
@@ -53,24 +60,48 @@ def parse_vector(text: str | None, what: str):
     try:
         values = [float(p) for p in parts]
     except ValueError:
-        raise InputError(f"{what} {text!r} is not three numbers", expected="X,Y,Z, e.g. 1,0,0") from None
+        raise InputError(
+            f"{what} {text!r} is not three numbers", expected="X,Y,Z, e.g. 1,0,0"
+        ) from None
     if len(values) != 3:
         raise InputError(f"{what} {text!r} has {len(values)} components", expected="X,Y,Z")
     return values
 
 
-OutOpt = Annotated[str | None, typer.Option("-o", "--output", help="Output file; '-' or omitted: stdout.")]
+OutOpt = Annotated[
+    str | None, typer.Option("-o", "--output", help="Output file; '-' or omitted: stdout.")
+]
 
 
 @app.command("fit")
 def fit_command(
-    waypoints: Annotated[str, typer.Argument(help="Waypoint file (.yaml or .csv), or '-' for stdin.")],
+    waypoints: Annotated[
+        str, typer.Argument(help="Waypoint file (.yaml or .csv), or '-' for stdin.")
+    ],
     output: OutOpt = None,
-    units: Annotated[str | None, typer.Option("--units", help="Length unit of the coordinates (default m), e.g. mm; a YAML file's own units key must agree.")] = None,
-    param: Annotated[str, typer.Option("--param", help="Parametrization: chord (paper eq. 6), centripetal or uniform.")] = "chord",
-    end: Annotated[str, typer.Option("--end", help="End conditions: natural (C''=0) or tangent.")] = "natural",
-    start_tangent: Annotated[str | None, typer.Option("--start-tangent", help="Start direction X,Y,Z (with --end tangent).")] = None,
-    end_tangent: Annotated[str | None, typer.Option("--end-tangent", help="End direction X,Y,Z (with --end tangent).")] = None,
+    units: Annotated[
+        str | None,
+        typer.Option(
+            "--units",
+            help="Length unit of the coordinates (default m), e.g. mm; a YAML file's own units key must agree.",
+        ),
+    ] = None,
+    param: Annotated[
+        str,
+        typer.Option(
+            "--param", help="Parametrization: chord (paper eq. 6), centripetal or uniform."
+        ),
+    ] = "chord",
+    end: Annotated[
+        str, typer.Option("--end", help="End conditions: natural (C''=0) or tangent.")
+    ] = "natural",
+    start_tangent: Annotated[
+        str | None,
+        typer.Option("--start-tangent", help="Start direction X,Y,Z (with --end tangent)."),
+    ] = None,
+    end_tangent: Annotated[
+        str | None, typer.Option("--end-tangent", help="End direction X,Y,Z (with --end tangent).")
+    ] = None,
 ) -> None:
     """Fit a cubic NURBS through waypoints (paper section 2.2).
 
@@ -78,13 +109,17 @@ def fit_command(
     """
     # options first: their errors name the option, and stdin is not read in vain
     if param not in ("chord", "centripetal", "uniform"):
-        raise InputError(f"unknown parametrization --param {param!r}", expected="chord, centripetal or uniform")
+        raise InputError(
+            f"unknown parametrization --param {param!r}", expected="chord, centripetal or uniform"
+        )
     if end not in ("natural", "tangent"):
         raise InputError(f"unknown end condition --end {end!r}", expected="natural or tangent")
     t0 = parse_vector(start_tangent, "--start-tangent")
     t1 = parse_vector(end_tangent, "--end-tangent")
     if end != "tangent" and (t0 is not None or t1 is not None):
-        raise InputError("--start-tangent/--end-tangent given without --end tangent", expected="--end tangent")
+        raise InputError(
+            "--start-tangent/--end-tangent given without --end tangent", expected="--end tangent"
+        )
     from nurbscli.io.waypoints import load_waypoints
 
     points, name = load_waypoints(waypoints, units)
@@ -104,17 +139,58 @@ def interpolate_command(
     output: OutOpt = None,
     period: Annotated[str, typer.Option("--period", help="Servo period T, e.g. 2ms.")] = "2ms",
     tol: Annotated[str, typer.Option("--tol", help="Chord tolerance, e.g. 2um.")] = "2um",
-    vmax: Annotated[str, typer.Option("--vmax", help="Path speed limit, e.g. 500mm/s.")] = "500mm/s",
-    amax: Annotated[str | None, typer.Option("--amax", help="Bound on |tool acceleration| (tangential and centripetal), e.g. 5m/s^2. Off unless given.")] = None,
-    jmax: Annotated[str | None, typer.Option("--jmax", help="Bound on the tangential jerk, e.g. 200m/s^3; needs --amax.")] = None,
-    scheduler: Annotated[str, typer.Option("--scheduler", help="lookahead (default: time-optimal, chord error guaranteed) or paper (the seed paper's baseline).")] = "lookahead",
-    no_adapt: Annotated[bool, typer.Option("--no-adapt", help="Paper scheduler at constant feed (Fig. 7's comparison).")] = False,
-    vstep: Annotated[str | None, typer.Option("--vstep", help="Paper scheduler's velocity decrement (default 1% of vmax).")] = None,
-    robot: Annotated[str | None, typer.Option("--robot", help="Robot file (D-H): add joint setpoints and honour joint limits.")] = None,
-    joint_limits: Annotated[str, typer.Option("--joint-limits", help="slow (lower the feed where a joint needs it) or error (exit 1 at the first violation).")] = "slow",
-    summary: Annotated[str | None, typer.Option("--summary", help="Write the summary as JSON to this file.")] = None,
-    name: Annotated[str | None, typer.Option("--name", help="Job name written into the metadata (titles of plots).")] = None,
-    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No summary line on stderr.")] = False,
+    vmax: Annotated[
+        str, typer.Option("--vmax", help="Path speed limit, e.g. 500mm/s.")
+    ] = "500mm/s",
+    amax: Annotated[
+        str | None,
+        typer.Option(
+            "--amax",
+            help="Bound on |tool acceleration| (tangential and centripetal), e.g. 5m/s^2. Off unless given.",
+        ),
+    ] = None,
+    jmax: Annotated[
+        str | None,
+        typer.Option("--jmax", help="Bound on the tangential jerk, e.g. 200m/s^3; needs --amax."),
+    ] = None,
+    scheduler: Annotated[
+        str,
+        typer.Option(
+            "--scheduler",
+            help="lookahead (default: time-optimal, chord error guaranteed) or paper (the seed paper's baseline).",
+        ),
+    ] = "lookahead",
+    no_adapt: Annotated[
+        bool,
+        typer.Option("--no-adapt", help="Paper scheduler at constant feed (Fig. 7's comparison)."),
+    ] = False,
+    vstep: Annotated[
+        str | None,
+        typer.Option("--vstep", help="Paper scheduler's velocity decrement (default 1% of vmax)."),
+    ] = None,
+    robot: Annotated[
+        str | None,
+        typer.Option(
+            "--robot", help="Robot file (D-H): add joint setpoints and honour joint limits."
+        ),
+    ] = None,
+    joint_limits: Annotated[
+        str,
+        typer.Option(
+            "--joint-limits",
+            help="slow (lower the feed where a joint needs it) or error (exit 1 at the first violation).",
+        ),
+    ] = "slow",
+    summary: Annotated[
+        str | None, typer.Option("--summary", help="Write the summary as JSON to this file.")
+    ] = None,
+    name: Annotated[
+        str | None,
+        typer.Option("--name", help="Job name written into the metadata (titles of plots)."),
+    ] = None,
+    quiet: Annotated[
+        bool, typer.Option("--quiet", "-q", help="No summary line on stderr.")
+    ] = False,
 ) -> None:
     """Sample the curve at the servo period with an adaptive feed (paper sections 2.3, 3).
 
@@ -130,7 +206,9 @@ def interpolate_command(
     from nurbscli.summary import human_line
 
     limits = parse_limits(period=period, tol=tol, vmax=vmax, amax=amax, jmax=jmax)
-    vstep_value = None if vstep is None else parse_quantity(vstep, "speed", what="--vstep", positive=True)
+    vstep_value = (
+        None if vstep is None else parse_quantity(vstep, "speed", what="--vstep", positive=True)
+    )
     if joint_limits not in ("slow", "error"):
         raise InputError(f"--joint-limits {joint_limits!r}", expected="slow or error")
     if robot is None and joint_limits != "slow":
@@ -165,11 +243,28 @@ def interpolate_command(
 
 @app.command("plot")
 def plot_command(
-    setpoints: Annotated[str, typer.Argument(help="Setpoint CSV from 'nurbs interpolate', or '-' for stdin.")],
-    output: Annotated[str | None, typer.Option("-o", "--output", help="Folder for the plots (default: plots/ beside the input, ./plots for stdin).")] = None,
+    setpoints: Annotated[
+        str, typer.Argument(help="Setpoint CSV from 'nurbs interpolate', or '-' for stdin.")
+    ],
+    output: Annotated[
+        str | None,
+        typer.Option(
+            "-o",
+            "--output",
+            help="Folder for the plots (default: plots/ beside the input, ./plots for stdin).",
+        ),
+    ] = None,
     fmt: Annotated[str, typer.Option("--format", help="png or svg.")] = "png",
-    dpi: Annotated[int, typer.Option("--dpi", help="Resolution; at 100 each figure is 1100x650 px.")] = 100,
-    compare: Annotated[str | None, typer.Option("--compare", help="A constant-feed setpoint CSV to draw beside the chord error (Fig. 7).")] = None,
+    dpi: Annotated[
+        int, typer.Option("--dpi", help="Resolution; at 100 each figure is 1100x650 px.")
+    ] = 100,
+    compare: Annotated[
+        str | None,
+        typer.Option(
+            "--compare",
+            help="A constant-feed setpoint CSV to draw beside the chord error (Fig. 7).",
+        ),
+    ] = None,
 ) -> None:
     """Draw the path, chord error, feed and joints as headless PNG (or SVG) plots.
 
@@ -187,20 +282,42 @@ def plot_command(
 
 @app.command("run")
 def run_command(
-    job: Annotated[str, typer.Argument(help="A job file (YAML), or a waypoint file with --robot and options.")],
-    output: Annotated[str | None, typer.Option("-o", "--output", help="Output folder (default out/<name>/).")] = None,
-    robot: Annotated[str | None, typer.Option("--robot", help="Robot file (overrides the job's).")] = None,
-    name: Annotated[str | None, typer.Option("--name", help="Job name (default: the file's stem).")] = None,
+    job: Annotated[
+        str, typer.Argument(help="A job file (YAML), or a waypoint file with --robot and options.")
+    ],
+    output: Annotated[
+        str | None, typer.Option("-o", "--output", help="Output folder (default out/<name>/).")
+    ] = None,
+    robot: Annotated[
+        str | None, typer.Option("--robot", help="Robot file (overrides the job's).")
+    ] = None,
+    name: Annotated[
+        str | None, typer.Option("--name", help="Job name (default: the file's stem).")
+    ] = None,
     period: Annotated[str | None, typer.Option("--period", help="Servo period, e.g. 2ms.")] = None,
     tol: Annotated[str | None, typer.Option("--tol", help="Chord tolerance, e.g. 2um.")] = None,
-    vmax: Annotated[str | None, typer.Option("--vmax", help="Path speed limit, e.g. 500mm/s.")] = None,
-    amax: Annotated[str | None, typer.Option("--amax", help="|tool acceleration| bound, e.g. 5m/s^2.")] = None,
-    jmax: Annotated[str | None, typer.Option("--jmax", help="Tangential jerk bound, e.g. 200m/s^3.")] = None,
-    scheduler: Annotated[str | None, typer.Option("--scheduler", help="lookahead or paper.")] = None,
-    units: Annotated[str | None, typer.Option("--units", help="Length unit of CSV waypoints.")] = None,
+    vmax: Annotated[
+        str | None, typer.Option("--vmax", help="Path speed limit, e.g. 500mm/s.")
+    ] = None,
+    amax: Annotated[
+        str | None, typer.Option("--amax", help="|tool acceleration| bound, e.g. 5m/s^2.")
+    ] = None,
+    jmax: Annotated[
+        str | None, typer.Option("--jmax", help="Tangential jerk bound, e.g. 200m/s^3.")
+    ] = None,
+    scheduler: Annotated[
+        str | None, typer.Option("--scheduler", help="lookahead or paper.")
+    ] = None,
+    units: Annotated[
+        str | None, typer.Option("--units", help="Length unit of CSV waypoints.")
+    ] = None,
     end: Annotated[str | None, typer.Option("--end", help="natural or tangent.")] = None,
-    param: Annotated[str | None, typer.Option("--param", help="chord, centripetal or uniform.")] = None,
-    joint_limits: Annotated[str | None, typer.Option("--joint-limits", help="slow or error.")] = None,
+    param: Annotated[
+        str | None, typer.Option("--param", help="chord, centripetal or uniform.")
+    ] = None,
+    joint_limits: Annotated[
+        str | None, typer.Option("--joint-limits", help="slow or error.")
+    ] = None,
     fmt: Annotated[str, typer.Option("--format", help="Plot format: png or svg.")] = "png",
     no_plots: Annotated[bool, typer.Option("--no-plots", help="Skip the plots.")] = False,
 ) -> None:
@@ -220,8 +337,18 @@ def run_command(
         stem = Path(job).stem if job != "-" else "job"
         spec = Job(name=stem, waypoints=job, source=job)
     spec = spec.with_overrides(
-        robot=robot, name=name, period=period, tol=tol, vmax=vmax, amax=amax, jmax=jmax, scheduler=scheduler,
-        units=units, end=end, param=param, joint_limits=joint_limits,
+        robot=robot,
+        name=name,
+        period=period,
+        tol=tol,
+        vmax=vmax,
+        amax=amax,
+        jmax=jmax,
+        scheduler=scheduler,
+        units=units,
+        end=end,
+        param=param,
+        joint_limits=joint_limits,
     )
     out = output if output is not None else str(Path("out") / spec.name)
     summary = run_job(spec, out, plots=not no_plots, fmt=fmt)
@@ -239,7 +366,11 @@ def _is_job_file(path: str) -> bool:
         head = p.read_text(encoding="utf-8", errors="replace")[:65536]
     except OSError:
         return False
-    return any(line.split(":")[0].strip() in ("waypoints", "format") and ("nurbs-job" in line or line.startswith("waypoints")) for line in head.splitlines())
+    return any(
+        line.split(":")[0].strip() in ("waypoints", "format")
+        and ("nurbs-job" in line or line.startswith("waypoints"))
+        for line in head.splitlines()
+    )
 
 
 def parse_limits(*, period, tol, vmax, amax=None, jmax=None):
@@ -279,7 +410,10 @@ def main(argv: list[str] | None = None) -> None:
         code = command.main(args=args, prog_name="nurbs", standalone_mode=False)
     except click_exceptions.UsageError as exc:
         where = exc.ctx.command_path if exc.ctx is not None else "nurbs"
-        print(f"error: {where}: {_one_line(exc.format_message())} (see '{where} --help')", file=sys.stderr)
+        print(
+            f"error: {where}: {_one_line(exc.format_message())} (see '{where} --help')",
+            file=sys.stderr,
+        )
         sys.exit(2)
     except typer.Abort:
         print("error: aborted", file=sys.stderr)
@@ -301,6 +435,9 @@ def main(argv: list[str] | None = None) -> None:
     except Exception as exc:  # a bug: say so in one line, traceback only with --debug
         if debug:
             raise
-        print(f"error: internal error: {type(exc).__name__}: {_one_line(exc)} (rerun with --debug and report it)", file=sys.stderr)
+        print(
+            f"error: internal error: {type(exc).__name__}: {_one_line(exc)} (rerun with --debug and report it)",
+            file=sys.stderr,
+        )
         sys.exit(1)
     sys.exit(code if isinstance(code, int) else 0)

@@ -55,7 +55,10 @@ class Limits:
             if not (isinstance(value, int | float) and np.isfinite(value) and value > 0):
                 raise InputError(f"--{name} is {value!r}", expected="a finite value > 0")
         if self.jmax is not None and self.amax is None:
-            raise InputError("--jmax given without --amax", expected="--amax as well: the jerk-limited profile needs an acceleration bound")
+            raise InputError(
+                "--jmax given without --amax",
+                expected="--amax as well: the jerk-limited profile needs an acceleration bound",
+            )
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -68,7 +71,9 @@ class LinearBounds:
     name: str = "accel"
 
     def take(self, idx: np.ndarray) -> LinearBounds:
-        pick = [x if np.ndim(x) < 2 or x.shape[0] == 1 else x[idx] for x in (self.a, self.b, self.c)]
+        pick = [
+            x if np.ndim(x) < 2 or x.shape[0] == 1 else x[idx] for x in (self.a, self.b, self.c)
+        ]
         return LinearBounds(a=pick[0], b=pick[1], c=pick[2], name=self.name)
 
     def interval(self, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -101,7 +106,13 @@ class CirclePolygon:
     name: str = "amax"
 
     def take(self, idx: np.ndarray) -> CirclePolygon:
-        return CirclePolygon(kappa=self.kappa[idx], amax=self.amax, edges=self.edges, inscribed=self.inscribed, name=self.name)
+        return CirclePolygon(
+            kappa=self.kappa[idx],
+            amax=self.amax,
+            edges=self.edges,
+            inscribed=self.inscribed,
+            name=self.name,
+        )
 
     def interval(self, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         half = self.edges // 2
@@ -112,7 +123,6 @@ class CirclePolygon:
         hi = radius * np.interp(n / radius, np.sin(theta), np.cos(theta))
         hi = np.where(n > radius * (1.0 + 1e-12), -np.inf, hi)
         return -hi, hi
-
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -131,7 +141,9 @@ class PathConstraints:
     speed_sources: dict | None = None
 
 
-def accel_polygon(kappa: np.ndarray, amax: float, edges: int = ACCEL_POLYGON_EDGES, *, inscribed: bool = True) -> LinearBounds:
+def accel_polygon(
+    kappa: np.ndarray, amax: float, edges: int = ACCEL_POLYGON_EDGES, *, inscribed: bool = True
+) -> LinearBounds:
     """|(s'', kappa*s'^2)| <= amax as a polygon of linear rows.
 
     Inscribed (the planner's, conservative): vertices on the circle at angles
@@ -141,17 +153,29 @@ def accel_polygon(kappa: np.ndarray, amax: float, edges: int = ACCEL_POLYGON_EDG
     """
     phi = (np.arange(edges) + 0.5) * np.pi / edges  # edge normals
     reach = amax * np.cos(0.5 * np.pi / edges) if inscribed else amax
-    return LinearBounds(a=np.cos(phi)[None, :], b=kappa[:, None] * np.sin(phi)[None, :], c=np.full((1, edges), reach), name="amax")
+    return LinearBounds(
+        a=np.cos(phi)[None, :],
+        b=kappa[:, None] * np.sin(phi)[None, :],
+        c=np.full((1, edges), reach),
+        name="amax",
+    )
 
 
 def joint_bounds(q_s: np.ndarray, q_ss: np.ndarray, amax: np.ndarray) -> LinearBounds:
     """|q_s*s'' + q_ss*s'^2| <= amax_j per joint, (M, 2n) rows; joints without amax are dropped."""
     keep = np.isfinite(amax)
     qs, qss, am = q_s[:, keep], q_ss[:, keep], amax[keep]
-    return LinearBounds(a=np.hstack([qs, -qs]), b=np.hstack([qss, -qss]), c=np.concatenate([am, am])[None, :], name="joint_amax")
+    return LinearBounds(
+        a=np.hstack([qs, -qs]),
+        b=np.hstack([qss, -qss]),
+        c=np.concatenate([am, am])[None, :],
+        name="joint_amax",
+    )
 
 
-def accel_interval(bounds, b: np.ndarray, idx: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+def accel_interval(
+    bounds, b: np.ndarray, idx: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """Feasible s'' interval [lo, hi] at each node for squared speed b, (M,) each."""
     lo = np.full(len(b), -np.inf)
     hi = np.full(len(b), np.inf)
@@ -278,7 +302,9 @@ def _pass(limit: np.ndarray, h: np.ndarray, bounds, forward: bool) -> np.ndarray
         if forward:
             new = _affine_min_scan(limit[1:], alpha, beta, float(limit[0]))
         else:
-            new = _affine_min_scan(limit[:-1][::-1], alpha[::-1], beta[::-1], float(limit[-1]))[::-1]
+            new = _affine_min_scan(limit[:-1][::-1], alpha[::-1], beta[::-1], float(limit[-1]))[
+                ::-1
+            ]
         new = np.maximum(np.where(np.isnan(new), 0.0, new), 0.0)
         done = np.max(np.abs(new - est)) <= SCAN_CONVERGED * max(float(limit.max()), 1e-300)
         est = new
@@ -396,7 +422,10 @@ def profile_from_speed(grid_s: np.ndarray, b: np.ndarray, tj: float = 0.0) -> Pr
         k = int(np.flatnonzero(vsum <= 0)[0])
         from nurbscli.errors import InfeasibleError
 
-        raise InfeasibleError(f"the feed falls to zero at s = {grid_s[k] * 1e3:.3f} mm", expected="a path the limits allow to traverse")
+        raise InfeasibleError(
+            f"the feed falls to zero at s = {grid_s[k] * 1e3:.3f} mm",
+            expected="a path the limits allow to traverse",
+        )
     dt = 2.0 * h / vsum
     tau = np.concatenate([[0.0], np.cumsum(dt)])
     acc = (v[1:] - v[:-1]) / dt

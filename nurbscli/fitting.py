@@ -46,7 +46,9 @@ def waypoint_params(points: np.ndarray, method: str = "chord") -> np.ndarray:
     ``centripetal`` uses its square root (Lee 1989); ``uniform`` equal steps.
     """
     if method not in PARAMETRIZATIONS:
-        raise InputError(f"unknown parametrization {method!r}", expected="one of " + ", ".join(PARAMETRIZATIONS))
+        raise InputError(
+            f"unknown parametrization {method!r}", expected="one of " + ", ".join(PARAMETRIZATIONS)
+        )
     chords = np.linalg.norm(np.diff(points, axis=0), axis=1)
     if method == "centripetal":
         steps = np.sqrt(chords)
@@ -123,19 +125,28 @@ def fit_waypoints(
     """
     q = np.asarray(points, dtype=float)
     if q.ndim != 2 or q.shape[1] != 3 or len(q) < 2:
-        raise InputError(f"waypoints have shape {q.shape}", expected="at least 2 points of 3 coordinates")
+        raise InputError(
+            f"waypoints have shape {q.shape}", expected="at least 2 points of 3 coordinates"
+        )
     if end not in END_CONDITIONS:
         raise InputError(f"unknown end condition {end!r}", expected="natural or tangent")
     if end != "tangent" and (start_tangent is not None or end_tangent is not None):
-        raise InputError("--start-tangent/--end-tangent given without --end tangent", expected="--end tangent")
+        raise InputError(
+            "--start-tangent/--end-tangent given without --end tangent", expected="--end tangent"
+        )
     chords = np.linalg.norm(np.diff(q, axis=0), axis=1)
     same = np.flatnonzero(chords <= 1e-12 * max(1.0, float(np.abs(q).max())))
     if same.size:
         i = int(same[0])
-        raise InputError(f"waypoints {i} and {i + 1} are the same point", expected="distinct consecutive waypoints")
+        raise InputError(
+            f"waypoints {i} and {i + 1} are the same point",
+            expected="distinct consecutive waypoints",
+        )
     u = waypoint_params(q, param)
     if len(q) == 2:
-        curve = NurbsCurve(degree=1, knots=np.array([0.0, 0.0, 1.0, 1.0]), control_points=q, weights=np.ones(2))
+        curve = NurbsCurve(
+            degree=1, knots=np.array([0.0, 0.0, 1.0, 1.0]), control_points=q, weights=np.ones(2)
+        )
         return Fit(curve=curve, waypoints=q, params=u, parametrization=param, end=end)
 
     p = 3

@@ -189,12 +189,17 @@ def chord_limit_on_grid(grid: PathGrid, limits: Limits) -> np.ndarray:
     curvature peaks between nodes raised to their parabola's vertex).
     """
     tol_plan = limits.tol * (1.0 - CHORD_TOL_MARGIN)
-    step = np.minimum(limits.vmax, chord_speed_limit(grid.kappa, tol_plan, limits.period)) * limits.period
+    step = (
+        np.minimum(limits.vmax, chord_speed_limit(grid.kappa, tol_plan, limits.period))
+        * limits.period
+    )
     kappa_win = _window_max(peak_curvature(grid.kappa), grid.s, step)
     return chord_speed_limit(kappa_win, tol_plan, limits.period)
 
 
-def _cap_segments(cap: np.ndarray, grid_s: np.ndarray, sp: Setpoints, over: np.ndarray, ratio: np.ndarray) -> None:
+def _cap_segments(
+    cap: np.ndarray, grid_s: np.ndarray, sp: Setpoints, over: np.ndarray, ratio: np.ndarray
+) -> None:
     """Cap the speed limit, in place, on the nodes around each offending segment.
 
     Segment k runs from setpoint k-1 to k; its cap is ratio times the feed
@@ -204,16 +209,24 @@ def _cap_segments(cap: np.ndarray, grid_s: np.ndarray, sp: Setpoints, over: np.n
     value = ratio * np.maximum(sp.feed[over], sp.feed[over - 1])
     first = np.maximum(np.searchsorted(grid_s, sp.s[over - 1], side="right") - 1, 0)
     count = np.minimum(np.searchsorted(grid_s, sp.s[over], side="left") + 1, len(grid_s)) - first
-    nodes = np.repeat(first, count) + (np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count))
+    nodes = np.repeat(first, count) + (
+        np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
+    )
     np.minimum.at(cap, nodes, np.repeat(value, count))
 
 
-def _plan_profile(grid: PathGrid, speed: np.ndarray, limits: Limits, extra_bounds: list[LinearBounds]) -> Profile:
+def _plan_profile(
+    grid: PathGrid, speed: np.ndarray, limits: Limits, extra_bounds: list[LinearBounds]
+) -> Profile:
     s = grid.s
     rest = limits.amax is not None
     if limits.jmax is None:
         bounds = [CirclePolygon(kappa=grid.kappa, amax=limits.amax)] if rest else []
-        b = plan_speed(s, PathConstraints(speed_limit=speed, bounds=tuple(bounds + extra_bounds)), rest_ends=rest)
+        b = plan_speed(
+            s,
+            PathConstraints(speed_limit=speed, bounds=tuple(bounds + extra_bounds)),
+            rest_ends=rest,
+        )
         return profile_from_speed(s, b)
 
     def raw_plan(tj: float) -> Profile:
@@ -221,8 +234,13 @@ def _plan_profile(grid: PathGrid, speed: np.ndarray, limits: Limits, extra_bound
         # the averaged speed and centripetal term under their limits (see the
         # module docstring of feedrate); joint terms are checked on the samples
         eroded = variable_min_filter(speed, s, speed * tj)
-        bounds = tuple([CirclePolygon(kappa=_window_max(grid.kappa, s, speed * tj), amax=limits.amax)] + extra_bounds)
-        return profile_from_speed(s, plan_speed(s, PathConstraints(speed_limit=eroded, bounds=bounds), rest_ends=True))
+        bounds = tuple(
+            [CirclePolygon(kappa=_window_max(grid.kappa, s, speed * tj), amax=limits.amax)]
+            + extra_bounds
+        )
+        return profile_from_speed(
+            s, plan_speed(s, PathConstraints(speed_limit=eroded, bounds=bounds), rest_ends=True)
+        )
 
     # jerk: the moving-average length must cover the largest acceleration
     # jump of the raw profile within one window (see feedrate's docstring)
@@ -254,7 +272,9 @@ def cartesian_violations(sp: Setpoints, limits: Limits) -> tuple[np.ndarray, np.
     return bad + 1, np.sqrt(ratio[bad])
 
 
-def _sample(curve: NurbsCurve, grid: PathGrid, profile: Profile, limits: Limits) -> tuple[Setpoints, float]:
+def _sample(
+    curve: NurbsCurve, grid: PathGrid, profile: Profile, limits: Limits
+) -> tuple[Setpoints, float]:
     """Period-locked samples: stretch time by lam >= 1 so the end lands on k*T."""
     T = limits.period
     duration = profile.duration
@@ -292,7 +312,9 @@ def _sample(curve: NurbsCurve, grid: PathGrid, profile: Profile, limits: Limits)
     return sp, lam
 
 
-def time_optimal_bound(curve: NurbsCurve, limits: Limits, *, extra_constraints: ExtraConstraints | None = None) -> float:
+def time_optimal_bound(
+    curve: NurbsCurve, limits: Limits, *, extra_constraints: ExtraConstraints | None = None
+) -> float:
     """The tool's own fine-grid lower bound on the traversal time [s].
 
     A relaxation of what the look-ahead plans: the chord limit from the

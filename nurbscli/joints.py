@@ -39,7 +39,11 @@ class JointContext:
     def solve(self, grid: PathGrid):
         from nurbscli.ik import singular_check, solve_path
 
-        if self.path is None or len(self.path.s) != len(grid.s) or not np.array_equal(self.path.s, grid.s):
+        if (
+            self.path is None
+            or len(self.path.s) != len(grid.s)
+            or not np.array_equal(self.path.s, grid.s)
+        ):
             self.path = solve_path(self.robot, grid.s, grid.point)
             if self.mode == "slow":
                 singular_check(self.path, self.robot, self.limits.vmax)
@@ -93,7 +97,10 @@ class JointContext:
         T = self.limits.period
         slack = 1.0 + LIMIT_CHECK_SLACK
         names = [f"q{j + 1}" for j in range(q.shape[1])]
-        checks = [("speed", np.abs(np.diff(q, axis=0)) / T, self.robot.vmax, 1), ("acceleration", np.abs(np.diff(q, 2, axis=0)) / T**2, self.robot.amax, 1)]
+        checks = [
+            ("speed", np.abs(np.diff(q, axis=0)) / T, self.robot.vmax, 1),
+            ("acceleration", np.abs(np.diff(q, 2, axis=0)) / T**2, self.robot.amax, 1),
+        ]
         first = None
         for label, value, lim, offset in checks:
             over = value > slack * lim[None, :]
@@ -114,14 +121,22 @@ class JointContext:
     def attach(self, sp: Setpoints, plan) -> tuple[Setpoints, dict]:
         """Joint columns and the joint part of the summary."""
         if self.path is None:
-            grid = plan.grid if plan is not None else build_grid(self.curve, max(self.limits.vmax * self.limits.period, self.curve.length / 2000))
+            grid = (
+                plan.grid
+                if plan is not None
+                else build_grid(
+                    self.curve, max(self.limits.vmax * self.limits.period, self.curve.length / 2000)
+                )
+            )
             self.solve(grid)
         if self.mode == "error":
             self.first_violation(sp)
         q, residual = self.joints(sp)
         path = self.path
         q_s = np.column_stack([np.interp(sp.s, path.s, path.q_s[:, j]) for j in range(q.shape[1])])
-        q_ss = np.column_stack([np.interp(sp.s, path.s, path.q_ss[:, j]) for j in range(q.shape[1])])
+        q_ss = np.column_stack(
+            [np.interp(sp.s, path.s, path.q_ss[:, j]) for j in range(q.shape[1])]
+        )
         dq = q_s * sp.feed[:, None]
         ddq = q_s * sp.accel[:, None] + q_ss * np.square(sp.feed)[:, None]
         names = [f"q{j + 1}" for j in range(q.shape[1])]

@@ -22,7 +22,9 @@ def _as_array(name: str, value, ndim: int) -> np.ndarray:
     try:
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError):
-        raise InputError(f"{name} is not numeric", expected=f"a {ndim}-D array of numbers") from None
+        raise InputError(
+            f"{name} is not numeric", expected=f"a {ndim}-D array of numbers"
+        ) from None
     if arr.ndim != ndim:
         raise InputError(f"{name} has shape {arr.shape}", expected=f"a {ndim}-D array")
     if not np.all(np.isfinite(arr)):
@@ -55,7 +57,11 @@ class NurbsCurve:
     _cache: dict = field(default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        if isinstance(self.degree, bool) or not isinstance(self.degree, int | np.integer) or self.degree < 1:
+        if (
+            isinstance(self.degree, bool)
+            or not isinstance(self.degree, int | np.integer)
+            or self.degree < 1
+        ):
             raise InputError(f"degree is {self.degree!r}", expected="an integer >= 1")
         object.__setattr__(self, "degree", int(self.degree))
         knots = _as_array("knots", self.knots, 1)
@@ -68,7 +74,10 @@ class NurbsCurve:
         if n1 < p + 1:
             raise InputError(f"{n1} control points for degree {p}", expected=f"at least {p + 1}")
         if len(weights) != n1:
-            raise InputError(f"{len(weights)} weights for {n1} control points", expected="one weight per control point")
+            raise InputError(
+                f"{len(weights)} weights for {n1} control points",
+                expected="one weight per control point",
+            )
         if len(knots) != n1 + p + 1:
             raise InputError(
                 f"{len(knots)} knots for {n1} control points of degree {p}",
@@ -77,18 +86,26 @@ class NurbsCurve:
         drops = np.flatnonzero(np.diff(knots) < 0)
         if drops.size:
             i = int(drops[0])
-            raise InputError(f"knots[{i + 1}] = {knots[i + 1]!r} < knots[{i}] = {knots[i]!r}", expected="a non-decreasing knot vector")
+            raise InputError(
+                f"knots[{i + 1}] = {knots[i + 1]!r} < knots[{i}] = {knots[i]!r}",
+                expected="a non-decreasing knot vector",
+            )
         bad_w = np.flatnonzero(weights <= 0)
         if bad_w.size:
             i = int(bad_w[0])
             raise InputError(f"weights[{i}] = {weights[i]!r}", expected="weights > 0")
         if not knots[p] < knots[-p - 1]:
-            raise InputError("the knot vector spans an empty domain", expected="knots[degree] < knots[-degree-1]")
+            raise InputError(
+                "the knot vector spans an empty domain", expected="knots[degree] < knots[-degree-1]"
+            )
         interior = knots[p + 1 : -p - 1]
         if interior.size:
             _, counts = np.unique(interior, return_counts=True)
             if counts.max() > p:
-                raise InputError(f"an interior knot repeats {int(counts.max())} times", expected=f"at most {p} (the degree)")
+                raise InputError(
+                    f"an interior knot repeats {int(counts.max())} times",
+                    expected=f"at most {p} (the degree)",
+                )
         object.__setattr__(self, "knots", knots)
         object.__setattr__(self, "control_points", cps)
         object.__setattr__(self, "weights", weights)

@@ -34,7 +34,9 @@ def paper_chord_estimate(rho: float, step: float) -> float:
     return rho - math.sqrt(rho * rho - half * half)
 
 
-def interpolate_paper(curve: NurbsCurve, limits: Limits, *, adapt: bool = True, vstep: float | None = None) -> Setpoints:
+def interpolate_paper(
+    curve: NurbsCurve, limits: Limits, *, adapt: bool = True, vstep: float | None = None
+) -> Setpoints:
     """Run the paper's interpolator.
 
     Parameters

@@ -96,7 +96,9 @@ def build_grid(curve: NurbsCurve, spacing: float) -> PathGrid:
     log_speed = np.log(np.maximum(np.linalg.norm(p1, axis=1), 1e-300)).reshape(len(bp) - 1, -1)
     speed_folds = np.abs(np.diff(log_speed, axis=1)).sum(axis=1)
     span_len = gauss_arc_lengths(curve, bp[:-1], bp[1:])
-    pieces = np.maximum(np.ceil(span_len / spacing), np.ceil(span_len * kappa_probe * GRID_PER_RADIUS))
+    pieces = np.maximum(
+        np.ceil(span_len / spacing), np.ceil(span_len * kappa_probe * GRID_PER_RADIUS)
+    )
     pieces = np.maximum(pieces, np.ceil(speed_folds * GRID_PER_SPEED_FOLD))
     pieces = np.maximum(pieces, GRID_PER_SPAN).astype(np.int64)
     total = int(pieces.sum()) + 1
@@ -125,5 +127,12 @@ def build_grid(curve: NurbsCurve, spacing: float) -> PathGrid:
         left_u_s[at_knot] = 1.0 / sp
         left_u_ss[at_knot] = -np.einsum("ij,ij->i", l1, l2) / sp**4
     return PathGrid(
-        s=s, u=u, point=point, d1=d1, d2=d2, kappa=grid.kappa, u_s_left=left_u_s, u_ss_left=left_u_ss
+        s=s,
+        u=u,
+        point=point,
+        d1=d1,
+        d2=d2,
+        kappa=grid.kappa,
+        u_s_left=left_u_s,
+        u_ss_left=left_u_ss,
     )

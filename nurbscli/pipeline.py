@@ -23,20 +23,29 @@ class Interpolation:
     extra: dict = field(default_factory=dict)
 
 
-def check_scheduler_options(scheduler: str, limits: Limits, *, adapt: bool, vstep: float | None) -> None:
+def check_scheduler_options(
+    scheduler: str, limits: Limits, *, adapt: bool, vstep: float | None
+) -> None:
     """Reject option combinations that do not belong together (exit 2)."""
     if scheduler not in SCHEDULERS:
         raise InputError(f"--scheduler {scheduler!r}", expected="lookahead or paper")
     if scheduler == "paper":
         if limits.amax is not None or limits.jmax is not None:
-            raise InputError("--scheduler paper takes no --amax or --jmax", expected="the paper's limits only: period, tol, vmax")
+            raise InputError(
+                "--scheduler paper takes no --amax or --jmax",
+                expected="the paper's limits only: period, tol, vmax",
+            )
         if vstep is not None and not vstep > 0:
             raise InputError(f"--vstep {vstep!r}", expected="a speed > 0")
     else:
         if not adapt:
-            raise InputError("--no-adapt belongs to --scheduler paper", expected="--scheduler paper --no-adapt")
+            raise InputError(
+                "--no-adapt belongs to --scheduler paper", expected="--scheduler paper --no-adapt"
+            )
         if vstep is not None:
-            raise InputError("--vstep belongs to --scheduler paper", expected="--scheduler paper --vstep V")
+            raise InputError(
+                "--vstep belongs to --scheduler paper", expected="--scheduler paper --vstep V"
+            )
 
 
 def interpolate(
@@ -79,7 +88,10 @@ def interpolate(
         from nurbscli.interpolation import interpolate_lookahead
 
         plan = interpolate_lookahead(
-            curve, limits, extra_constraints=extra, verify=joint_ctx.violations if extra is not None else None
+            curve,
+            limits,
+            extra_constraints=extra,
+            verify=joint_ctx.violations if extra is not None else None,
         )
         sp = plan.setpoints
         arc = segment_arc_lengths(curve, sp.u)
@@ -91,7 +103,14 @@ def interpolate(
         from nurbscli.interpolation import time_optimal_bound
 
         lower = time_optimal_bound(curve, limits, extra_constraints=extra)
-    summary = summarize(sp, limits, scheduler=label, fluctuation=fluct, lower_bound=lower, shares=binding_shares(masks))
+    summary = summarize(
+        sp,
+        limits,
+        scheduler=label,
+        fluctuation=fluct,
+        lower_bound=lower,
+        shares=binding_shares(masks),
+    )
     summary["binding_spans"] = binding_spans(sp.t, masks)
     if joint_ctx is not None:
         sp, joint_summary = joint_ctx.attach(sp, plan)
@@ -148,7 +167,13 @@ def run_job(job, out_dir: str, *, plots: bool = True, fmt: str = "png", dpi: int
     check_scheduler_options(job.scheduler, limits, adapt=True, vstep=vstep)
     points, wp_name = load_waypoints(job.waypoints, job.units)
     try:
-        fit = fit_waypoints(points, param=job.param, end=job.end, start_tangent=job.start_tangent, end_tangent=job.end_tangent)
+        fit = fit_waypoints(
+            points,
+            param=job.param,
+            end=job.end,
+            start_tangent=job.start_tangent,
+            end_tangent=job.end_tangent,
+        )
     except InputError as exc:
         raise exc.located(file=wp_name) from None
     robot = None
@@ -157,12 +182,21 @@ def run_job(job, out_dir: str, *, plots: bool = True, fmt: str = "png", dpi: int
 
         robot = load_robot(job.robot)
     result = interpolate(
-        fit, limits, scheduler=job.scheduler, vstep=vstep, source=job.waypoints, name=job.name, robot=robot, joint_limits=job.joint_limits
+        fit,
+        limits,
+        scheduler=job.scheduler,
+        vstep=vstep,
+        source=job.waypoints,
+        name=job.name,
+        robot=robot,
+        joint_limits=job.joint_limits,
     )
     # the paper's Fig. 7 comparison: the same path at constant feed vmax
     from nurbscli.paper import interpolate_paper
 
-    constant = interpolate_paper(fit.curve, Limits(period=limits.period, tol=limits.tol, vmax=limits.vmax), adapt=False)
+    constant = interpolate_paper(
+        fit.curve, Limits(period=limits.period, tol=limits.tol, vmax=limits.vmax), adapt=False
+    )
     summary = dict(result.summary)
     summary["name"] = job.name
     summary["constant_feed"] = {
@@ -190,7 +224,9 @@ def run_job(job, out_dir: str, *, plots: bool = True, fmt: str = "png", dpi: int
             comp_path.write_text(format_setpoints(constant, comp_meta))
             comparison, _ = read_setpoints(str(comp_path))
             comp_path.unlink()
-            render_plots(columns, meta, tmp / "plots", fmt=fmt, dpi=dpi, comparison=comparison, job=job.name)
+            render_plots(
+                columns, meta, tmp / "plots", fmt=fmt, dpi=dpi, comparison=comparison, job=job.name
+            )
         old = None
         if target.exists():
             old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old.", dir=target.parent))
@@ -207,7 +243,12 @@ def run_job(job, out_dir: str, *, plots: bool = True, fmt: str = "png", dpi: int
 def run_line(summary: dict) -> str:
     """The short human summary of `nurbs run`."""
     spans = summary.get("binding_spans", {})
-    where = "; ".join(f"{k} at " + ", ".join(f"{a:.2f}-{b:.2f} s" for a, b in v) for k, v in spans.items()) or "no limit binds"
+    where = (
+        "; ".join(
+            f"{k} at " + ", ".join(f"{a:.2f}-{b:.2f} s" for a, b in v) for k, v in spans.items()
+        )
+        or "no limit binds"
+    )
     cf = summary.get("constant_feed", {})
     text = (
         f"{summary['name']}: {summary['duration']:.3f} s, {summary['setpoints']} setpoints, "

@@ -52,7 +52,9 @@ def param_from_length(grid: PathGrid, s) -> np.ndarray:
     return np.clip(out, lo, hi)
 
 
-def chord_errors(curve: NurbsCurve, u: np.ndarray, points: np.ndarray | None = None, d1: np.ndarray | None = None) -> np.ndarray:
+def chord_errors(
+    curve: NurbsCurve, u: np.ndarray, points: np.ndarray | None = None, d1: np.ndarray | None = None
+) -> np.ndarray:
     """TRUE chord error of each segment [u_{k-1}, u_k], (N,) [m]; 0 for the first row.
 
     The largest distance between the arc and its chord's line, maximized on
@@ -129,7 +131,9 @@ def _curve_newton_max(curve, ua, ub, p0, e) -> np.ndarray:
     best = np.zeros(len(ua))
     active = np.arange(len(ua))
     for _ in range(CHORD_NEWTON_STEPS):
-        d, new_u, step = _chord_newton(curve, uu[active], p0[active], e[active], ua[active], ub[active])
+        d, new_u, step = _chord_newton(
+            curve, uu[active], p0[active], e[active], ua[active], ub[active]
+        )
         best[active] = np.maximum(best[active], d)
         uu[active] = new_u
         active = active[np.abs(step) > CHORD_NEWTON_CONVERGED * (ub[active] - ua[active])]
@@ -169,7 +173,9 @@ def segment_arc_lengths(curve: NurbsCurve, u: np.ndarray) -> np.ndarray:
         return gauss_arc_lengths(curve, u[:-1], u[1:], nodes=SEGMENT_GAUSS_NODES)
     cuts = np.union1d(u, inner)
     at = np.searchsorted(cuts, u)
-    total = np.concatenate([[0.0], np.cumsum(gauss_arc_lengths(curve, cuts[:-1], cuts[1:], nodes=SEGMENT_GAUSS_NODES))])
+    total = np.concatenate(
+        [[0.0], np.cumsum(gauss_arc_lengths(curve, cuts[:-1], cuts[1:], nodes=SEGMENT_GAUSS_NODES))]
+    )
     return total[at[1:]] - total[at[:-1]]
 
 

@@ -47,7 +47,9 @@ class Setpoints:
             raise ValueError(f"setpoints: {n} rows, expected at least 2")
         for name in ("u", "s", "feed", "accel", "accel_normal", "jerk", "chord_error"):
             if getattr(self, name).shape != (n,):
-                raise ValueError(f"setpoints.{name} has shape {getattr(self, name).shape}, expected ({n},)")
+                raise ValueError(
+                    f"setpoints.{name} has shape {getattr(self, name).shape}, expected ({n},)"
+                )
         if self.xyz.shape != (n, 3):
             raise ValueError(f"setpoints.xyz has shape {self.xyz.shape}, expected ({n}, 3)")
         if self.q is not None:
@@ -66,4 +68,6 @@ class Setpoints:
     def with_joints(self, q, dq, ddq, names, units) -> Setpoints:
         from dataclasses import replace
 
-        return replace(self, q=q, dq=dq, ddq=ddq, joint_names=tuple(names), joint_units=tuple(units))
+        return replace(
+            self, q=q, dq=dq, ddq=ddq, joint_names=tuple(names), joint_units=tuple(units)
+        )

@@ -18,13 +18,17 @@ def servo_differences(sp: Setpoints, period: float) -> dict:
     x = sp.xyz
     out = {
         "fd_speed_max": float(np.max(np.linalg.norm(np.diff(x, axis=0), axis=1)) / period),
-        "fd_accel_max": float(np.max(np.linalg.norm(np.diff(x, 2, axis=0), axis=1), initial=0.0) / period**2),
+        "fd_accel_max": float(
+            np.max(np.linalg.norm(np.diff(x, 2, axis=0), axis=1), initial=0.0) / period**2
+        ),
         "fd_jerk_max": float(np.max(np.abs(np.diff(sp.s, 3)), initial=0.0) / period**3),
     }
     return out
 
 
-def binding_masks(sp: Setpoints, limits: Limits, speed_sources: dict | None = None, s_grid=None) -> dict:
+def binding_masks(
+    sp: Setpoints, limits: Limits, speed_sources: dict | None = None, s_grid=None
+) -> dict:
     """Where each limit binds: {name: (N,) bool}, within BIND_FRACTION of it."""
     near = 1.0 - BIND_FRACTION
     masks = {"vmax": sp.feed >= near * limits.vmax}
@@ -58,7 +62,15 @@ def binding_spans(t: np.ndarray, masks: dict, top: int = 3) -> dict:
     return spans
 
 
-def summarize(sp: Setpoints, limits: Limits, *, scheduler: str, fluctuation: float, lower_bound: float | None, shares: dict) -> dict:
+def summarize(
+    sp: Setpoints,
+    limits: Limits,
+    *,
+    scheduler: str,
+    fluctuation: float,
+    lower_bound: float | None,
+    shares: dict,
+) -> dict:
     """The interpolation summary (JSON-ready, SI units)."""
     amag = np.hypot(sp.accel, sp.accel_normal)
     duration = float(sp.t[-1])
@@ -89,7 +101,9 @@ def summarize(sp: Setpoints, limits: Limits, *, scheduler: str, fluctuation: flo
 def human_line(summary: dict) -> str:
     """One line for stderr."""
     ratio = summary.get("ratio_to_optimum")
-    binds = ", ".join(f"{k} {v:.0%}" for k, v in summary["binding_share"].items() if v > 0) or "none"
+    binds = (
+        ", ".join(f"{k} {v:.0%}" for k, v in summary["binding_share"].items() if v > 0) or "none"
+    )
     text = (
         f"{summary['scheduler']}: {summary['duration']:.3f} s, {summary['setpoints']} setpoints, "
         f"{summary['path_length'] * 1e3:.1f} mm; max chord error {summary['max_chord_error'] * 1e6:.3f} um "

@@ -92,16 +92,23 @@ def unit_scale(unit: str) -> tuple[float, tuple[int, int, int]]:
     text = unit.strip().replace("²", "^2").replace("³", "^3")
     m = _UNIT.match(text)
     if not m:
-        raise InputError(f"unknown unit {unit!r}", expected="a unit such as mm, ms, deg, mm/s, m/s^2")
+        raise InputError(
+            f"unknown unit {unit!r}", expected="a unit such as mm, ms, deg, mm/s, m/s^2"
+        )
     num, den, power = m.group(1), m.group(2), m.group(3)
     base = _base_unit(num)
     if base is None:
         where = "" if num == text else f" in {unit!r}"
-        raise InputError(f"unknown unit {num!r}{where}", expected="m, mm, um, in, s, ms, rad or deg")
+        raise InputError(
+            f"unknown unit {num!r}{where}", expected="m, mm, um, in, s, ms, rad or deg"
+        )
     scale, dim = base
     if den is not None:
         if den not in _TIME:
-            raise InputError(f"unknown unit {den!r} after '/' in {unit!r}", expected="a time unit: s, ms, us, min")
+            raise InputError(
+                f"unknown unit {den!r} after '/' in {unit!r}",
+                expected="a time unit: s, ms, us, min",
+            )
         p = int(power) if power else 1
         scale /= _TIME[den] ** p
         dim = (dim[0], dim[1] - p, dim[2])
@@ -111,10 +118,16 @@ def unit_scale(unit: str) -> tuple[float, tuple[int, int, int]]:
 def parse_unit(unit: str, kind: str, *, what: str = "unit") -> float:
     """Scale factor to SI of a unit name of the given kind (``mm`` -> 1e-3)."""
     if not isinstance(unit, str):
-        raise InputError(f"{what} {unit!r} is not a unit name", expected=f"a {kind} unit such as {_SI_NAMES[kind]}")
+        raise InputError(
+            f"{what} {unit!r} is not a unit name",
+            expected=f"a {kind} unit such as {_SI_NAMES[kind]}",
+        )
     scale, dim = unit_scale(unit)
     if dim != KINDS[kind]:
-        raise InputError(f"{what} {unit!r} is not a {kind.replace('_', ' ')} unit", expected=f"a unit like {_SI_NAMES[kind]}")
+        raise InputError(
+            f"{what} {unit!r} is not a {kind.replace('_', ' ')} unit",
+            expected=f"a unit like {_SI_NAMES[kind]}",
+        )
     return scale
 
 
@@ -151,7 +164,9 @@ def parse_quantity(
         raise ValueError(f"unknown quantity kind {kind!r}")
     bare_scale = 1.0 if default_unit is None else parse_unit(default_unit, kind)
     if isinstance(value, bool) or value is None:
-        raise InputError(f"{what} is {value!r}", expected=f"a {kind.replace('_', ' ')} ({_EXAMPLES[kind]})")
+        raise InputError(
+            f"{what} is {value!r}", expected=f"a {kind.replace('_', ' ')} ({_EXAMPLES[kind]})"
+        )
     if isinstance(value, int | float):
         try:
             result = float(value) * bare_scale
@@ -160,13 +175,18 @@ def parse_quantity(
     elif isinstance(value, str):
         m = _QUANTITY.match(value)
         if not m:
-            raise InputError(f"{what} {value!r} is not a number with an optional unit", expected=_EXAMPLES[kind])
+            raise InputError(
+                f"{what} {value!r} is not a number with an optional unit", expected=_EXAMPLES[kind]
+            )
         number, unit = float(m.group(1)), m.group(2)
         if unit:
             try:
                 scale, dim = unit_scale(unit)
             except InputError as exc:
-                raise InputError(f"{what} {value!r}: {exc.what}", expected=f"a {kind.replace('_', ' ')} ({_EXAMPLES[kind]})") from None
+                raise InputError(
+                    f"{what} {value!r}: {exc.what}",
+                    expected=f"a {kind.replace('_', ' ')} ({_EXAMPLES[kind]})",
+                ) from None
             if dim != KINDS[kind]:
                 raise InputError(
                     f"{what} {value!r} has a unit of the wrong kind",
@@ -176,7 +196,10 @@ def parse_quantity(
         else:
             result = number * bare_scale
     else:
-        raise InputError(f"{what} {value!r} is not a number", expected=f"a {kind.replace('_', ' ')} ({_EXAMPLES[kind]})")
+        raise InputError(
+            f"{what} {value!r} is not a number",
+            expected=f"a {kind.replace('_', ' ')} ({_EXAMPLES[kind]})",
+        )
     if not math.isfinite(result):
         raise InputError(f"{what} {value!r} is not finite", expected="a finite number")
     if positive and not result > 0:

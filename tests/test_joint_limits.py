@@ -17,14 +17,18 @@ NURBS = [sys.executable, "-m", "nurbscli"]
 
 
 def run(args, **kw):
-    return subprocess.run(NURBS + [str(a) for a in args], capture_output=True, text=True, cwd=ROOT, **kw)
+    return subprocess.run(
+        NURBS + [str(a) for a in args], capture_output=True, text=True, cwd=ROOT, **kw
+    )
 
 
 @pytest.fixture(scope="module")
 def slow_robot(tmp_path_factory):
     """The demo arm with joint accelerations low enough to bind in the demo's bend."""
     text = (ROOT / "configs/robots/ffsr4.yaml").read_text()
-    text = text.replace("amax: 720deg/s^2", "amax: 300deg/s^2").replace("amax: 960deg/s^2", "amax: 400deg/s^2")
+    text = text.replace("amax: 720deg/s^2", "amax: 300deg/s^2").replace(
+        "amax: 960deg/s^2", "amax: 400deg/s^2"
+    )
     path = tmp_path_factory.mktemp("robot") / "slow_ffsr4.yaml"
     path.write_text(text)
     return path
@@ -40,7 +44,22 @@ def demo_curve(tmp_path_factory):
 
 def test_joint_limits_slow_the_feed_where_a_joint_needs_it(tmp_path, slow_robot, demo_curve):
     out, summ = tmp_path / "sp.csv", tmp_path / "s.json"
-    proc = run(["interpolate", demo_curve, "--robot", slow_robot, "--amax", "5m/s^2", "--jmax", "200m/s^3", "-o", out, "--summary", summ])
+    proc = run(
+        [
+            "interpolate",
+            demo_curve,
+            "--robot",
+            slow_robot,
+            "--amax",
+            "5m/s^2",
+            "--jmax",
+            "200m/s^3",
+            "-o",
+            out,
+            "--summary",
+            summ,
+        ]
+    )
     assert proc.returncode == 0, proc.stderr
     cols, meta = read_setpoints(str(out))
     summary = json.loads(summ.read_text())
@@ -52,7 +71,9 @@ def test_joint_limits_slow_the_feed_where_a_joint_needs_it(tmp_path, slow_robot,
     assert np.all(np.abs(np.diff(q, axis=0)) / T <= 1.01 * vmax)
     assert np.all(ddq <= 1.01 * amax)
     assert ddq.max(axis=0).max() / amax.min() > 0.5
-    assert summary["joint_binding_share"]["joint_amax"] > 0, "the joint limits must actually bind here"
+    assert summary["joint_binding_share"]["joint_amax"] > 0, (
+        "the joint limits must actually bind here"
+    )
     # Cartesian limits, the chord tolerance and the exact end still hold
     x = np.column_stack([cols["x"], cols["y"], cols["z"]])
     assert np.max(np.linalg.norm(np.diff(x, 2, axis=0), axis=1)) / T**2 <= 1.01 * 5.0
@@ -68,7 +89,20 @@ def test_joint_limits_slow_the_feed_where_a_joint_needs_it(tmp_path, slow_robot,
 
 def test_joint_limits_error_mode_reports_the_first_violation(tmp_path, slow_robot, demo_curve):
     out = tmp_path / "sp.csv"
-    proc = run(["interpolate", demo_curve, "--robot", slow_robot, "--amax", "5m/s^2", "--joint-limits", "error", "-o", out])
+    proc = run(
+        [
+            "interpolate",
+            demo_curve,
+            "--robot",
+            slow_robot,
+            "--amax",
+            "5m/s^2",
+            "--joint-limits",
+            "error",
+            "-o",
+            out,
+        ]
+    )
     assert proc.returncode == 1, proc.stderr
     line = proc.stderr.strip()
     assert line.startswith("error: ") and "\n" not in line
@@ -78,7 +112,9 @@ def test_joint_limits_error_mode_reports_the_first_violation(tmp_path, slow_robo
 
 def test_unreachable_path_is_exit_1_and_writes_nothing(tmp_path):
     far = tmp_path / "far.yaml"
-    far.write_text("units: mm\npoints:\n  - [742, 0, 144]\n  - [1000, 0, 400]\n  - [1700, 0, 400]\n")
+    far.write_text(
+        "units: mm\npoints:\n  - [742, 0, 144]\n  - [1000, 0, 400]\n  - [1700, 0, 400]\n"
+    )
     curve = tmp_path / "far_curve.yaml"
     assert run(["fit", far, "-o", curve]).returncode == 0
     out = tmp_path / "sp.csv"
@@ -96,7 +132,16 @@ def test_path_through_a_singularity_is_exit_1(tmp_path):
     line.write_text("units: mm\npoints:\n  - [300, 0, 700]\n  - [-300, 0, 700]\n")
     curve = tmp_path / "axis_curve.yaml"
     assert run(["fit", line, "-o", curve]).returncode == 0
-    proc = run(["interpolate", curve, "--robot", ROOT / "configs/robots/ffsr4.yaml", "-o", tmp_path / "sp.csv"])
+    proc = run(
+        [
+            "interpolate",
+            curve,
+            "--robot",
+            ROOT / "configs/robots/ffsr4.yaml",
+            "-o",
+            tmp_path / "sp.csv",
+        ]
+    )
     assert proc.returncode == 1, proc.stderr
     assert proc.stderr.startswith("error: ") and len(proc.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "sp.csv").exists()

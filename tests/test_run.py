@@ -17,7 +17,13 @@ NURBS = [sys.executable, "-m", "nurbscli"]
 
 
 def run(args, **kw):
-    return subprocess.run(NURBS + [str(a) for a in args], capture_output=True, text=True, cwd=kw.pop("cwd", ROOT), **kw)
+    return subprocess.run(
+        NURBS + [str(a) for a in args],
+        capture_output=True,
+        text=True,
+        cwd=kw.pop("cwd", ROOT),
+        **kw,
+    )
 
 
 @pytest.fixture(scope="module")
@@ -34,10 +40,18 @@ def test_demo_writes_the_full_folder(demo):
     assert (out / "setpoints.csv").is_file()
     assert (out / "summary.json").is_file()
     names = sorted(p.name for p in (out / "plots").iterdir())
-    assert names == ["chord_error.png", "feedrate.png", "joint_velocity.png", "joints.png", "path.png"]
+    assert names == [
+        "chord_error.png",
+        "feedrate.png",
+        "joint_velocity.png",
+        "joints.png",
+        "path.png",
+    ]
     assert len(proc.stderr.strip().splitlines()) == 1
     assert "ffsr_demo" in proc.stderr and "setpoints" in proc.stderr
-    assert not [p for p in out.parent.iterdir() if p.name.startswith(".")], "no temporary folders left behind"
+    assert not [p for p in out.parent.iterdir() if p.name.startswith(".")], (
+        "no temporary folders left behind"
+    )
 
 
 def test_demo_summary_agrees_with_the_csv(demo):
@@ -49,7 +63,9 @@ def test_demo_summary_agrees_with_the_csv(demo):
     assert summary["max_chord_error"] == pytest.approx(cols["chord_error"].max(), rel=1e-6)
     assert summary["max_feed"] == pytest.approx(cols["feed"].max(), rel=1e-6)
     assert summary["max_chord_error"] <= 2e-6
-    assert summary["constant_feed"]["max_chord_error"] > 2e-6, "the demo's bend must exceed tol at constant feed (Fig. 7)"
+    assert summary["constant_feed"]["max_chord_error"] > 2e-6, (
+        "the demo's bend must exceed tol at constant feed (Fig. 7)"
+    )
     assert {"q1", "q2", "q3", "q4", "dq1", "ddq4"} <= set(cols)
     assert meta["name"] == "ffsr_demo" and meta["robot"] == "ffsr4"
     for j in range(1, 5):
@@ -82,7 +98,11 @@ def test_pipeline_through_stdin_and_stdout(tmp_path):
     assert interp.stdout.startswith("# format: nurbs-setpoints/1")
     plots = run(["plot", "-", "-o", tmp_path / "plots"], input=interp.stdout)
     assert plots.returncode == 0, plots.stderr
-    assert sorted(p.name for p in (tmp_path / "plots").iterdir()) == ["chord_error.png", "feedrate.png", "path.png"]
+    assert sorted(p.name for p in (tmp_path / "plots").iterdir()) == [
+        "chord_error.png",
+        "feedrate.png",
+        "path.png",
+    ]
 
 
 def test_unreachable_job_leaves_no_folder(tmp_path):
@@ -143,7 +163,17 @@ def test_command_line_overrides_the_job(tmp_path):
 
 def test_shorthand_without_a_job_file(tmp_path):
     out = tmp_path / "short"
-    proc = run(["run", ROOT / "samples/ffsr_demo.yaml", "--robot", ROOT / "configs/robots/ffsr4.yaml", "-o", out, "--no-plots"])
+    proc = run(
+        [
+            "run",
+            ROOT / "samples/ffsr_demo.yaml",
+            "--robot",
+            ROOT / "configs/robots/ffsr4.yaml",
+            "-o",
+            out,
+            "--no-plots",
+        ]
+    )
     assert proc.returncode == 0, proc.stderr
     cols, meta = read_setpoints(str(out / "setpoints.csv"))
     assert "q4" in cols and meta["name"] == "ffsr_demo"
@@ -157,7 +187,9 @@ def test_units_disagreeing_with_yaml_waypoints_is_exit_2(tmp_path):
     assert "units" in proc.stderr
 
 
-@pytest.mark.parametrize("job", sorted(p.name for p in (ROOT / "configs/jobs").glob("*.yaml") if p.stem != "ffsr_demo"))
+@pytest.mark.parametrize(
+    "job", sorted(p.name for p in (ROOT / "configs/jobs").glob("*.yaml") if p.stem != "ffsr_demo")
+)
 def test_every_shipped_job_runs(tmp_path, job):
     out = tmp_path / "out"
     proc = run(["run", ROOT / "configs/jobs" / job, "-o", out, "--no-plots"])

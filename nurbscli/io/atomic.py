@@ -38,17 +38,23 @@ def write_bytes(path: str | os.PathLike, data: bytes) -> None:
             with open(target, "wb") as fh:
                 fh.write(data)
         except OSError as exc:
-            raise InputError(f"cannot write: {exc.strerror}", expected="a writable output", file=name) from None
+            raise InputError(
+                f"cannot write: {exc.strerror}", expected="a writable output", file=name
+            ) from None
         return
     if target.is_symlink():  # replace the file the link points to, not the link
         target = Path(os.path.realpath(target))
     folder = target.parent if str(target.parent) else Path(".")
     if not folder.is_dir():
-        raise InputError(f"folder {str(folder)!r} does not exist", expected="an existing folder", file=name)
+        raise InputError(
+            f"folder {str(folder)!r} does not exist", expected="an existing folder", file=name
+        )
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
     except OSError as exc:
-        raise InputError(f"cannot write: {exc.strerror}", expected="a writable folder", file=name) from None
+        raise InputError(
+            f"cannot write: {exc.strerror}", expected="a writable folder", file=name
+        ) from None
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
@@ -61,7 +67,9 @@ def write_bytes(path: str | os.PathLike, data: bytes) -> None:
         except OSError:
             pass
         if isinstance(exc, OSError):
-            raise InputError(f"cannot write: {exc.strerror}", expected="a writable file", file=name) from None
+            raise InputError(
+                f"cannot write: {exc.strerror}", expected="a writable file", file=name
+            ) from None
         raise
 
 
@@ -85,7 +93,9 @@ def read_text(path: str | os.PathLike) -> tuple[str, str]:
     try:
         return data.decode("utf-8-sig"), name
     except UnicodeDecodeError as exc:
-        raise InputError(f"not UTF-8 text (byte {exc.start})", expected="a text file", file=name) from None
+        raise InputError(
+            f"not UTF-8 text (byte {exc.start})", expected="a text file", file=name
+        ) from None
 
 
 def _read_file(p: Path, name: str) -> bytes:
@@ -96,4 +106,6 @@ def _read_file(p: Path, name: str) -> bytes:
     try:
         return p.read_bytes()
     except OSError as exc:
-        raise InputError(f"cannot read: {exc.strerror}", expected="a readable file", file=name) from None
+        raise InputError(
+            f"cannot read: {exc.strerror}", expected="a readable file", file=name
+        ) from None

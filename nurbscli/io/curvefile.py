@@ -66,7 +66,9 @@ def load_curve(path: str) -> Fit:
         try:
             doc = json.loads(text)
         except json.JSONDecodeError as exc:
-            raise InputError(f"malformed JSON: {exc.msg}", expected="valid JSON", file=name, line=exc.lineno) from None
+            raise InputError(
+                f"malformed JSON: {exc.msg}", expected="valid JSON", file=name, line=exc.lineno
+            ) from None
         except RecursionError:
             raise InputError("JSON nested too deeply", expected="a curve file", file=name) from None
     else:
@@ -76,37 +78,61 @@ def load_curve(path: str) -> Fit:
 
 def curve_from_document(doc, name: str) -> Fit:
     if not isinstance(doc, dict):
-        raise InputError(f"the document is a {type(doc).__name__}", expected="a mapping with degree, knots, control_points", file=name)
+        raise InputError(
+            f"the document is a {type(doc).__name__}",
+            expected="a mapping with degree, knots, control_points",
+            file=name,
+        )
     check_keys(doc, _KEYS, name)
     fmt = doc.get("format", CURVE_FORMAT)
     if fmt != CURVE_FORMAT:
         raise InputError(f"format {fmt!r}", expected=CURVE_FORMAT, file=name)
     for key in ("degree", "knots", "control_points"):
         if key not in doc:
-            raise InputError(f"missing key {key!r}", expected="degree, knots and control_points", file=name)
+            raise InputError(
+                f"missing key {key!r}", expected="degree, knots and control_points", file=name
+            )
     try:
         scale = parse_unit(doc.get("units", "m"), "length", what="units")
         cps = np.asarray(doc["control_points"], dtype=float) * scale
         weights = doc.get("weights")
         if weights is None:
             weights = np.ones(len(cps))
-        curve = NurbsCurve(degree=doc["degree"], knots=doc["knots"], control_points=cps, weights=weights)
+        curve = NurbsCurve(
+            degree=doc["degree"], knots=doc["knots"], control_points=cps, weights=weights
+        )
         wps = doc.get("waypoints")
-        waypoints = np.zeros((0, 3)) if wps is None else np.asarray(wps, dtype=float).reshape(-1, 3) * scale
+        waypoints = (
+            np.zeros((0, 3)) if wps is None else np.asarray(wps, dtype=float).reshape(-1, 3) * scale
+        )
         params = doc.get("waypoint_params")
         params = np.zeros(0) if params is None else np.asarray(params, dtype=float).ravel()
     except InputError as exc:
         raise exc.located(file=name) from None
     except (TypeError, ValueError) as exc:
-        raise InputError(f"malformed curve data: {exc}", expected="numeric arrays", file=name) from None
+        raise InputError(
+            f"malformed curve data: {exc}", expected="numeric arrays", file=name
+        ) from None
     if len(params) != len(waypoints):
-        raise InputError(f"{len(params)} waypoint_params for {len(waypoints)} waypoints", expected="one each", file=name)
+        raise InputError(
+            f"{len(params)} waypoint_params for {len(waypoints)} waypoints",
+            expected="one each",
+            file=name,
+        )
     if not (np.all(np.isfinite(waypoints)) and np.all(np.isfinite(params))):
-        raise InputError("waypoints or waypoint_params not finite", expected="finite numbers", file=name)
+        raise InputError(
+            "waypoints or waypoint_params not finite", expected="finite numbers", file=name
+        )
     parametrization = doc.get("parametrization", "chord")
     end = doc.get("end", "natural")
     if parametrization not in PARAMETRIZATIONS:
-        raise InputError(f"parametrization {parametrization!r}", expected=" or ".join(PARAMETRIZATIONS), file=name)
+        raise InputError(
+            f"parametrization {parametrization!r}",
+            expected=" or ".join(PARAMETRIZATIONS),
+            file=name,
+        )
     if end not in END_CONDITIONS:
         raise InputError(f"end {end!r}", expected=" or ".join(END_CONDITIONS), file=name)
-    return Fit(curve=curve, waypoints=waypoints, params=params, parametrization=parametrization, end=end)
+    return Fit(
+        curve=curve, waypoints=waypoints, params=params, parametrization=parametrization, end=end
+    )

@@ -65,13 +65,21 @@ def load_job(path: str) -> Job:
     text, name = read_text(path)
     doc = load_yaml(text, name)
     if not isinstance(doc, dict):
-        raise InputError(f"the document is a {type(doc).__name__}", expected="a mapping with waypoints, robot, period, ...", file=name)
+        raise InputError(
+            f"the document is a {type(doc).__name__}",
+            expected="a mapping with waypoints, robot, period, ...",
+            file=name,
+        )
     check_keys(doc, _KEYS, name)
     fmt = doc.get("format", JOB_FORMAT)
     if fmt != JOB_FORMAT:
         raise InputError(f"format {fmt!r}", expected=JOB_FORMAT, file=name)
     if "waypoints" not in doc:
-        raise InputError("missing key 'waypoints'", expected="waypoints: a path relative to the job file", file=name)
+        raise InputError(
+            "missing key 'waypoints'",
+            expected="waypoints: a path relative to the job file",
+            file=name,
+        )
     base = Path(path).resolve().parent
     values: dict = {"source": name}
     for key in ("waypoints", "robot"):
@@ -79,8 +87,17 @@ def load_job(path: str) -> Job:
             continue
         if not isinstance(doc[key], str) or not doc[key]:
             raise InputError(f"key '{key}' is {doc[key]!r}", expected="a file path", file=name)
-        values[key] = str((base / doc[key]).resolve()) if not Path(doc[key]).is_absolute() else doc[key]
-    kinds = {"period": "time", "tol": "length", "vmax": "speed", "amax": "accel", "jmax": "jerk", "vstep": "speed"}
+        values[key] = (
+            str((base / doc[key]).resolve()) if not Path(doc[key]).is_absolute() else doc[key]
+        )
+    kinds = {
+        "period": "time",
+        "tol": "length",
+        "vmax": "speed",
+        "amax": "accel",
+        "jmax": "jerk",
+        "vstep": "speed",
+    }
     for key, kind in kinds.items():
         if doc.get(key) is not None:
             try:
@@ -97,7 +114,9 @@ def load_job(path: str) -> Job:
     for key, allowed in choices.items():
         if key in doc:
             if doc[key] not in allowed:
-                raise InputError(f"key '{key}' is {doc[key]!r}", expected=" or ".join(allowed), file=name)
+                raise InputError(
+                    f"key '{key}' is {doc[key]!r}", expected=" or ".join(allowed), file=name
+                )
             values[key] = doc[key]
     for key in ("start_tangent", "end_tangent"):
         if doc.get(key) is not None:
@@ -107,12 +126,20 @@ def load_job(path: str) -> Job:
             try:
                 values[key] = [float(x) for x in vec]
             except (TypeError, ValueError):
-                raise InputError(f"key '{key}' is {doc[key]!r}", expected="[x, y, z]", file=name) from None
+                raise InputError(
+                    f"key '{key}' is {doc[key]!r}", expected="[x, y, z]", file=name
+                ) from None
             if len(values[key]) != 3:
-                raise InputError(f"key '{key}' has {len(values[key])} components", expected="[x, y, z]", file=name)
+                raise InputError(
+                    f"key '{key}' has {len(values[key])} components",
+                    expected="[x, y, z]",
+                    file=name,
+                )
     if doc.get("units") is not None:
         if not isinstance(doc["units"], str):
-            raise InputError(f"key 'units' is {doc['units']!r}", expected="a length unit such as mm", file=name)
+            raise InputError(
+                f"key 'units' is {doc['units']!r}", expected="a length unit such as mm", file=name
+            )
         values["units"] = doc["units"]
     job_name = doc.get("name", Path(path).stem if path != "-" else "job")
     if not isinstance(job_name, str) or not job_name or "/" in job_name:

@@ -43,10 +43,26 @@ def setpoint_table(sp: Setpoints) -> tuple[list[str], list[str], np.ndarray]:
     """Column names, formats and the (N, ncol) data matrix."""
     names = [c for c, _ in _BASE_COLUMNS]
     fmts = [f for _, f in _BASE_COLUMNS]
-    cols = [sp.t, sp.u, sp.s, sp.xyz[:, 0], sp.xyz[:, 1], sp.xyz[:, 2], sp.feed, sp.accel, sp.accel_normal, sp.jerk, sp.chord_error]
+    cols = [
+        sp.t,
+        sp.u,
+        sp.s,
+        sp.xyz[:, 0],
+        sp.xyz[:, 1],
+        sp.xyz[:, 2],
+        sp.feed,
+        sp.accel,
+        sp.accel_normal,
+        sp.jerk,
+        sp.chord_error,
+    ]
     if sp.q is not None:
         n = sp.q.shape[1]
-        for prefix, arr, fmt in (("q", sp.q, "%.11f"), ("dq", sp.dq, "%.9g"), ("ddq", sp.ddq, "%.9g")):
+        for prefix, arr, fmt in (
+            ("q", sp.q, "%.11f"),
+            ("dq", sp.dq, "%.9g"),
+            ("ddq", sp.ddq, "%.9g"),
+        ):
             names += [f"{prefix}{j + 1}" for j in range(n)]
             fmts += [fmt] * n
             cols += [arr[:, j] for j in range(n)]
@@ -84,7 +100,11 @@ def format_rows(data: np.ndarray, row: str) -> str:
     worker while this process does the first (the machine has 2 cores).
     """
     n = len(data)
-    if n < PARALLEL_FORMAT_ROWS or (os.cpu_count() or 1) < 2 or "fork" not in mp.get_all_start_methods():
+    if (
+        n < PARALLEL_FORMAT_ROWS
+        or (os.cpu_count() or 1) < 2
+        or "fork" not in mp.get_all_start_methods()
+    ):
         return _format_block(data, row)
     half = n // 2
     try:
@@ -125,7 +145,9 @@ def read_setpoints(path: str) -> tuple[dict[str, np.ndarray], dict]:
         comments.append(lines[i])
         i += 1
     if i >= len(lines):
-        raise InputError("no header row", expected="a setpoint CSV from nurbs interpolate", file=name)
+        raise InputError(
+            "no header row", expected="a setpoint CSV from nurbs interpolate", file=name
+        )
     header = [h.strip() for h in lines[i].split(",")]
     meta = parse_metadata([c for c in comments if c.strip()])
     fmt = meta.get("format", SETPOINTS_FORMAT)
@@ -133,14 +155,25 @@ def read_setpoints(path: str) -> tuple[dict[str, np.ndarray], dict]:
         raise InputError(f"format {fmt!r}", expected=SETPOINTS_FORMAT, file=name)
     for col in ("t", "x", "y", "z"):
         if col not in header:
-            raise InputError(f"header lacks column {col!r}", expected="t,u,s,x,y,z,feed,... columns", file=name, line=i + 1)
+            raise InputError(
+                f"header lacks column {col!r}",
+                expected="t,u,s,x,y,z,feed,... columns",
+                file=name,
+                line=i + 1,
+            )
     body = "\n".join(lines[i + 1 :])
     try:
         data = np.loadtxt(io.StringIO(body), delimiter=",", ndmin=2, comments="#")
     except ValueError as exc:
-        raise InputError(f"malformed row: {exc}", expected=f"{len(header)} numbers per row", file=name) from None
+        raise InputError(
+            f"malformed row: {exc}", expected=f"{len(header)} numbers per row", file=name
+        ) from None
     if data.shape[0] < 2 or data.shape[1] != len(header):
-        raise InputError(f"{data.shape[0]} rows of {data.shape[1]} columns", expected=f"at least 2 rows of {len(header)}", file=name)
+        raise InputError(
+            f"{data.shape[0]} rows of {data.shape[1]} columns",
+            expected=f"at least 2 rows of {len(header)}",
+            file=name,
+        )
     if not np.all(np.isfinite(data)):
         raise InputError("a value is not finite", expected="finite numbers", file=name)
     return {h: data[:, k] for k, h in enumerate(header)}, meta

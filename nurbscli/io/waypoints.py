@@ -79,20 +79,37 @@ def _parse_csv(text: str, name: str, units: str) -> np.ndarray:
             continue
         if len(cells) != len(header):
             raise InputError(
-                f"row has {len(cells)} cells, the header has {len(header)}", expected="rows as long as the header", file=name, line=lineno
+                f"row has {len(cells)} cells, the header has {len(header)}",
+                expected="rows as long as the header",
+                file=name,
+                line=lineno,
             )
         row = []
         for axis, c in zip("xyz", cols, strict=True):
             try:
                 value = float(cells[c])
             except ValueError:
-                raise InputError(f"{axis} = {cells[c]!r} is not a number", expected="a number", file=name, line=lineno) from None
+                raise InputError(
+                    f"{axis} = {cells[c]!r} is not a number",
+                    expected="a number",
+                    file=name,
+                    line=lineno,
+                ) from None
             if not math.isfinite(value):
-                raise InputError(f"{axis} = {cells[c]!r} is not finite", expected="a finite number", file=name, line=lineno)
+                raise InputError(
+                    f"{axis} = {cells[c]!r} is not finite",
+                    expected="a finite number",
+                    file=name,
+                    line=lineno,
+                )
             row.append(value * scale)
         rows.append(row)
     if header is None:
-        raise InputError("no header row and no points", expected="a header row x,y,z and at least 2 points", file=name)
+        raise InputError(
+            "no header row and no points",
+            expected="a header row x,y,z and at least 2 points",
+            file=name,
+        )
     if len(rows) < 2:
         raise InputError(f"{len(rows)} point(s)", expected="at least 2 waypoints", file=name)
     return np.array(rows, dtype=float)
@@ -101,10 +118,16 @@ def _parse_csv(text: str, name: str, units: str) -> np.ndarray:
 def _parse_yaml(text: str, name: str, units: str | None) -> np.ndarray:
     doc = load_yaml(text, name)
     if doc is None:
-        raise InputError("the file is empty", expected="a mapping {units: mm, points: [[x, y, z], ...]}", file=name)
+        raise InputError(
+            "the file is empty",
+            expected="a mapping {units: mm, points: [[x, y, z], ...]}",
+            file=name,
+        )
     if not isinstance(doc, dict):
         raise InputError(
-            f"the document is a {type(doc).__name__}", expected="a mapping {units: mm, points: [[x, y, z], ...]}", file=name
+            f"the document is a {type(doc).__name__}",
+            expected="a mapping {units: mm, points: [[x, y, z], ...]}",
+            file=name,
         )
     check_keys(doc, {"format", "units", "points", "name"}, name)
     fmt = doc.get("format", "nurbs-waypoints/1")
@@ -114,24 +137,35 @@ def _parse_yaml(text: str, name: str, units: str | None) -> np.ndarray:
     file_units = doc.get("units", "m" if units is None else units)
     try:
         file_scale = parse_unit(file_units, "length", what="units" if "units" in doc else "--units")
-        if units is not None and "units" in doc and parse_unit(units, "length", what="--units") != file_scale:
+        if (
+            units is not None
+            and "units" in doc
+            and parse_unit(units, "length", what="--units") != file_scale
+        ):
             raise InputError(
-                f"--units {units} disagrees with the file's units {file_units}", expected="the same units or no --units"
+                f"--units {units} disagrees with the file's units {file_units}",
+                expected="the same units or no --units",
             )
     except InputError as exc:
         raise exc.located(file=name) from None
     pts = doc.get("points")
     if not isinstance(pts, list):
-        raise InputError("'points' is missing or not a list", expected="points: [[x, y, z], ...]", file=name)
+        raise InputError(
+            "'points' is missing or not a list", expected="points: [[x, y, z], ...]", file=name
+        )
     if len(pts) < 2:
         raise InputError(f"{len(pts)} point(s)", expected="at least 2 waypoints", file=name)
     out = np.empty((len(pts), 3))
     for i, p in enumerate(pts):
         if not isinstance(p, list) or len(p) != 3:
-            raise InputError(f"points[{i}] is {p!r}", expected="a list of 3 coordinates [x, y, z]", file=name)
+            raise InputError(
+                f"points[{i}] is {p!r}", expected="a list of 3 coordinates [x, y, z]", file=name
+            )
         for j, v in enumerate(p):
             try:
-                out[i, j] = parse_quantity(v, "length", what=f"points[{i}][{j}]", default_unit=file_units)
+                out[i, j] = parse_quantity(
+                    v, "length", what=f"points[{i}][{j}]", default_unit=file_units
+                )
             except InputError as exc:
                 raise exc.located(file=name) from None
     return out
@@ -140,15 +174,29 @@ def _parse_yaml(text: str, name: str, units: str | None) -> np.ndarray:
 def validate_waypoints(points: np.ndarray, name: str) -> None:
     """At least 2 finite 3-D points, no two consecutive ones identical."""
     if points.ndim != 2 or points.shape[1] != 3 or len(points) < 2:
-        raise InputError(f"waypoints have shape {points.shape}", expected="at least 2 points of 3 coordinates", file=name)
+        raise InputError(
+            f"waypoints have shape {points.shape}",
+            expected="at least 2 points of 3 coordinates",
+            file=name,
+        )
     bad = np.flatnonzero(~np.isfinite(points).all(axis=1))
     if bad.size:
-        raise InputError(f"point {int(bad[0])} is not finite", expected="finite coordinates", file=name)
+        raise InputError(
+            f"point {int(bad[0])} is not finite", expected="finite coordinates", file=name
+        )
     scale = max(1.0, float(np.abs(points).max()))
     # Below 1e150 no difference or squared distance can overflow (nor warn on stderr).
     if not scale < 1e150:
-        raise InputError("coordinates too large: distances overflow", expected="coordinates below 1e150", file=name)
+        raise InputError(
+            "coordinates too large: distances overflow",
+            expected="coordinates below 1e150",
+            file=name,
+        )
     same = np.flatnonzero(np.linalg.norm(np.diff(points, axis=0), axis=1) <= 1e-12 * scale)
     if same.size:
         i = int(same[0])
-        raise InputError(f"waypoints {i} and {i + 1} are the same point", expected="distinct consecutive waypoints", file=name)
+        raise InputError(
+            f"waypoints {i} and {i + 1} are the same point",
+            expected="distinct consecutive waypoints",
+            file=name,
+        )

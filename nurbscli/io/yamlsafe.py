@@ -39,7 +39,9 @@ def _check_size(doc, name: str) -> None:
         nid = id(node)
         if leaving:
             open_ids.discard(nid)
-            total = 1 + sum(sizes[id(c)] if isinstance(c, containers) else 1 for c in _children(node))
+            total = 1 + sum(
+                sizes[id(c)] if isinstance(c, containers) else 1 for c in _children(node)
+            )
             if total > YAML_MAX_NODES:
                 raise too_big()
             sizes[nid] = total
@@ -47,12 +49,24 @@ def _check_size(doc, name: str) -> None:
         if nid in sizes:
             continue
         if nid in open_ids:
-            raise InputError("a recursive alias makes the document infinite", expected="a plain YAML document", file=name)
+            raise InputError(
+                "a recursive alias makes the document infinite",
+                expected="a plain YAML document",
+                file=name,
+            )
         if depth > YAML_MAX_DEPTH:
-            raise InputError(f"YAML nested too deeply (over {YAML_MAX_DEPTH} levels)", expected="a plain YAML document", file=name)
+            raise InputError(
+                f"YAML nested too deeply (over {YAML_MAX_DEPTH} levels)",
+                expected="a plain YAML document",
+                file=name,
+            )
         open_ids.add(nid)
         stack.append((node, True, depth))
-        stack.extend((c, False, depth + 1) for c in _children(node) if isinstance(c, containers) and id(c) not in sizes)
+        stack.extend(
+            (c, False, depth + 1)
+            for c in _children(node)
+            if isinstance(c, containers) and id(c) not in sizes
+        )
 
 
 def _safe_load(text: str):
@@ -82,17 +96,29 @@ def load_yaml(text: str, name: str):
         problem = exc.problem or "cannot construct a value"
         if "constructor for the tag" in problem:
             raise InputError(
-                f"YAML tag not allowed: {problem}", expected="plain YAML without !!python tags", file=name, line=line
+                f"YAML tag not allowed: {problem}",
+                expected="plain YAML without !!python tags",
+                file=name,
+                line=line,
             ) from None
-        raise InputError(f"malformed YAML: {problem}", expected="valid YAML", file=name, line=line) from None
+        raise InputError(
+            f"malformed YAML: {problem}", expected="valid YAML", file=name, line=line
+        ) from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         line = mark.line + 1 if mark else None
         problem = getattr(exc, "problem", None) or getattr(exc, "reason", None) or "malformed YAML"
-        raise InputError(f"malformed YAML: {problem}", expected="valid YAML", file=name, line=line) from None
+        raise InputError(
+            f"malformed YAML: {problem}", expected="valid YAML", file=name, line=line
+        ) from None
     except RecursionError:
-        raise InputError("YAML nested too deeply", expected="a plain YAML document", file=name) from None
-    except (ValueError, OverflowError) as exc:  # a scalar the resolver accepted but cannot convert (2001-13-45)
+        raise InputError(
+            "YAML nested too deeply", expected="a plain YAML document", file=name
+        ) from None
+    except (
+        ValueError,
+        OverflowError,
+    ) as exc:  # a scalar the resolver accepted but cannot convert (2001-13-45)
         raise InputError(f"malformed YAML value: {exc}", expected="valid YAML", file=name) from None
     _check_size(doc, name)
     return doc
