@@ -30,8 +30,8 @@ bench: $(STAMP_DEV)
 	$(BIN)/python benchmarks/bench.py
 
 lint: $(STAMP_DEV)
-	$(BIN)/ruff check nurbscli tests benchmarks
-	$(BIN)/ruff format --check nurbscli tests benchmarks
+	$(BIN)/ruff check nurbscli tests benchmarks docs
+	$(BIN)/ruff format --check nurbscli tests benchmarks docs
 
 docs: $(STAMP_RUN)
 	$(BIN)/python docs/make_docs.py
