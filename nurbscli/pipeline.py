@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -146,9 +147,16 @@ def run_job(job, out_dir: str, *, plots: bool = True, fmt: str = "png", dpi: int
 
     from nurbscli.fitting import fit_waypoints
     from nurbscli.io.curvefile import write_curve
-    from nurbscli.io.setpoints import format_setpoints, read_setpoints, write_setpoints
+    from nurbscli.io.setpoints import (
+        format_setpoints,
+        parse_setpoints,
+        read_setpoints,
+        write_setpoints,
+    )
     from nurbscli.io.waypoints import load_waypoints
     from nurbscli.units import parse_quantity
+
+    check_run_folder(out_dir)  # before any work: refuse to clobber what is there
 
     def q(key, kind, optional=False):
         value = getattr(job, key)
@@ -209,9 +217,11 @@ def run_job(job, out_dir: str, *, plots: bool = True, fmt: str = "png", dpi: int
     sp = result.setpoints
 
     target = Path(out_dir)
+    check_run_folder(target)
     target.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
     try:
+        os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes it private; a result is not
         write_curve(fit, str(tmp / "curve.yaml"))
         write_setpoints(str(tmp / "setpoints.csv"), sp, result.meta)
         (tmp / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
@@ -220,24 +230,62 @@ def run_job(job, out_dir: str, *, plots: bool = True, fmt: str = "png", dpi: int
 
             columns, meta = read_setpoints(str(tmp / "setpoints.csv"))
             comp_meta = dict(result.meta, scheduler="constant feed")
-            comp_path = tmp / ".constant.csv"
-            comp_path.write_text(format_setpoints(constant, comp_meta))
-            comparison, _ = read_setpoints(str(comp_path))
-            comp_path.unlink()
-            render_plots(
-                columns, meta, tmp / "plots", fmt=fmt, dpi=dpi, comparison=comparison, job=job.name
-            )
-        old = None
-        if target.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old.", dir=target.parent))
-            target.rename(old / target.name)
-        tmp.rename(target)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
+            comparison, _ = parse_setpoints(format_setpoints(constant, comp_meta), "constant feed")
+            render_plots(columns, meta, tmp / "plots", fmt=fmt, dpi=dpi, comparison=comparison, job=job.name)
+        _replace_folder(tmp, target)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     return summary
+
+
+RUN_FOLDER_ENTRIES = {"curve.yaml", "setpoints.csv", "summary.json", "plots"}
+
+
+def check_run_folder(target) -> None:
+    """The output folder of a run must be new, or one a previous run wrote.
+
+    A run replaces its folder as a whole; anything else at that path (a
+    file, a device, a folder with other files) is refused rather than lost.
+    """
+    from pathlib import Path
+
+    target = Path(target)
+    if not target.exists() and not target.is_symlink():
+        return
+    if target.is_symlink() or not target.is_dir():
+        raise InputError(
+            "exists and is not a folder", expected="a new folder, or one written by nurbs run", file=str(target)
+        )
+    extra = sorted(p.name for p in target.iterdir() if p.name not in RUN_FOLDER_ENTRIES)
+    if extra:
+        raise InputError(
+            f"exists and holds other files ({', '.join(extra[:3])}{', ...' if len(extra) > 3 else ''})",
+            expected="a new folder, or one written by nurbs run (curve.yaml, setpoints.csv, summary.json, plots/)",
+            file=str(target),
+        )
+
+
+def _replace_folder(tmp, target) -> None:
+    """Move the finished folder into place, replacing a previous run's."""
+    import shutil
+    import tempfile
+    from pathlib import Path
+
+    check_run_folder(target)
+    old = None
+    if target.exists():
+        old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old.", dir=target.parent))
+        target.rename(old / target.name)
+    tmp.rename(target)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 def run_line(summary: dict) -> str:

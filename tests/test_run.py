@@ -197,3 +197,36 @@ def test_every_shipped_job_runs(tmp_path, job):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["max_chord_error"] <= summary["tol"]
     assert summary["fd_jerk_max"] <= 1.01 * summary["jmax"]
+
+
+@pytest.mark.parametrize("kind", ["file", "folder_with_files", "device"])
+def test_run_refuses_to_replace_what_it_did_not_write(tmp_path, kind):
+    if kind == "file":
+        target = tmp_path / "afile.txt"
+        target.write_text("keep me\n")
+    elif kind == "folder_with_files":
+        target = tmp_path / "victim"
+        target.mkdir()
+        (target / "notes.txt").write_text("keep me\n")
+    else:
+        target = Path("/dev/null")
+    proc = run(["run", ROOT / "samples/square.csv", "--units", "mm", "-o", target, "--no-plots"])
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.startswith("error: ") and len(proc.stderr.strip().splitlines()) == 1
+    if kind == "file":
+        assert target.read_text() == "keep me\n"
+    elif kind == "folder_with_files":
+        assert (target / "notes.txt").read_text() == "keep me\n"
+    else:
+        assert target.is_char_device()
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
+
+
+def test_run_replaces_its_own_previous_folder(tmp_path):
+    out = tmp_path / "again"
+    for _ in range(2):
+        proc = run(["run", ROOT / "samples/square.csv", "--units", "mm", "-o", out, "--no-plots"])
+        assert proc.returncode == 0, proc.stderr
+    assert sorted(p.name for p in out.iterdir()) == ["curve.yaml", "setpoints.csv", "summary.json"]
+    assert oct(out.stat().st_mode & 0o777) != oct(0o700)
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]

@@ -138,6 +138,11 @@ def parse_metadata(lines: list[str]) -> dict:
 def read_setpoints(path: str) -> tuple[dict[str, np.ndarray], dict]:
     """Read a setpoint CSV: ({column: (N,) array}, metadata)."""
     text, name = read_text(path)
+    return parse_setpoints(text, name)
+
+
+def parse_setpoints(text: str, name: str) -> tuple[dict[str, np.ndarray], dict]:
+    """Parse setpoint CSV text: ({column: (N,) array}, metadata)."""
     lines = text.splitlines()
     i = 0
     comments = []
