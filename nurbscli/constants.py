@@ -188,3 +188,7 @@ HERMITE_PROBES = 7
 # smooth on it): exact to degree 7; 1e-15 m on millimetre steps of a
 # rational circle, where 3 nodes left 1e-14.
 SEGMENT_GAUSS_NODES = 4
+
+# The summary line says how far the robot at home is from the first waypoint
+# when it is more than this: the robot must be brought there first.
+START_DISTANCE_NOTE = 1e-3

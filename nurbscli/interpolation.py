@@ -219,9 +219,11 @@ def _plan_profile(
     grid: PathGrid, speed: np.ndarray, limits: Limits, extra_bounds: list[LinearBounds]
 ) -> Profile:
     s = grid.s
-    rest = limits.amax is not None
+    # any acceleration bound (Cartesian or a joint's) means starting and
+    # stopping at rest: a standing robot cannot jump to speed
+    rest = limits.amax is not None or bool(extra_bounds)
     if limits.jmax is None:
-        bounds = [CirclePolygon(kappa=grid.kappa, amax=limits.amax)] if rest else []
+        bounds = [CirclePolygon(kappa=grid.kappa, amax=limits.amax)] if limits.amax is not None else []
         b = plan_speed(
             s,
             PathConstraints(speed_limit=speed, bounds=tuple(bounds + extra_bounds)),
@@ -255,6 +257,12 @@ def _plan_profile(
     tj = 2.0 * limits.amax / limits.jmax
     raw = raw_plan(tj)
     return Profile(tau=raw.tau, s=raw.s, v=raw.v, acc=raw.acc, tj=tj)
+
+
+def _difference_rate(values: np.ndarray, period: float) -> np.ndarray:
+    """(v_k - v_{k-1})/T, 0 on the first row: without a jerk limit the planned
+    acceleration steps, and this is the jerk the servo sees."""
+    return np.concatenate([[0.0], np.diff(values) / period])
 
 
 def cartesian_violations(sp: Setpoints, limits: Limits) -> tuple[np.ndarray, np.ndarray]:
@@ -306,7 +314,7 @@ def _sample(
         feed=feed,
         accel=acc / lam**2,
         accel_normal=feed**2 * kappa,
-        jerk=jerk / lam**3,
+        jerk=jerk / lam**3 if profile.tj > 0 else _difference_rate(acc / lam**2, T),
         chord_error=chord_errors(curve, u, xyz, d1),
     )
     return sp, lam
@@ -328,8 +336,8 @@ def time_optimal_bound(
     if extra_constraints is not None:
         extra_speed, bounds = extra_constraints(grid)
         speed = np.minimum(speed, extra_speed)
-    rest = limits.amax is not None
-    if rest:
+    rest = limits.amax is not None or bool(bounds)
+    if limits.amax is not None:
         bounds = [CirclePolygon(kappa=grid.kappa, amax=limits.amax, inscribed=False)] + list(bounds)
     b = plan_speed(grid.s, PathConstraints(speed_limit=speed, bounds=tuple(bounds)), rest_ends=rest)
     return profile_from_speed(grid.s, b).duration

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from nurbscli.constants import BIND_FRACTION
+from nurbscli.constants import BIND_FRACTION, START_DISTANCE_NOTE
 from nurbscli.feedrate import Limits
 from nurbscli.setpoints import Setpoints
 
@@ -113,4 +113,7 @@ def human_line(summary: dict) -> str:
     if ratio:
         text += f"; {ratio:.4f}x optimum"
     text += f"; fluctuation {summary['feed_fluctuation']:.1e}"
+    start = summary.get("start_distance")
+    if start is not None and start > START_DISTANCE_NOTE:
+        text += f"; the robot at home is {start * 1e3:.1f} mm from the first waypoint: move it there first"
     return text

@@ -145,3 +145,16 @@ def test_path_through_a_singularity_is_exit_1(tmp_path):
     assert proc.returncode == 1, proc.stderr
     assert proc.stderr.startswith("error: ") and len(proc.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "sp.csv").exists()
+
+
+def test_joint_amax_alone_starts_and_stops_at_rest(tmp_path, slow_robot, demo_curve):
+    """No Cartesian --amax: the joints' amax still forbids jumping to speed."""
+    out = tmp_path / "sp.csv"
+    proc = run(["interpolate", demo_curve, "--robot", slow_robot, "-o", out, "--quiet"])
+    assert proc.returncode == 0, proc.stderr
+    cols, meta = read_setpoints(str(out))
+    assert cols["feed"][0] == 0.0 and cols["feed"][-1] == pytest.approx(0.0, abs=1e-12)
+    T = meta["period"]
+    q = np.column_stack([cols[f"q{j}"] for j in range(1, 5)])
+    amax = np.array(meta["joint_amax"], dtype=float)
+    assert np.all(np.abs(np.diff(q, 2, axis=0)) / T**2 <= 1.01 * amax)
