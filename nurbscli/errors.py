@@ -58,3 +58,10 @@ class InfeasibleError(NurbsError):
     """A valid job that cannot be done (unreachable, singular, tolerance unmet): exit 1."""
 
     exit_code = 1
+
+
+def warn(message: str) -> None:
+    """One 'warning: ...' line on stderr: the job goes on."""
+    import sys
+
+    print(f"warning: {' '.join(str(message).split())}", file=sys.stderr)

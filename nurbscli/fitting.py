@@ -139,7 +139,7 @@ def fit_waypoints(
     if same.size:
         i = int(same[0])
         raise InputError(
-            f"waypoints {i} and {i + 1} are the same point",
+            f"waypoints #{i + 1} and #{i + 2} (counting from 1) are the same point",
             expected="distinct consecutive waypoints",
         )
     u = waypoint_params(q, param)

@@ -238,7 +238,7 @@ def test_tangent_directions_without_tangent_end_are_an_error():
         ({"points": [[0, 0], [1, 1]]}, "at least 2 points of 3"),
         (
             {"points": [[0, 0, 0], [1, 0, 0], [1, 0, 0], [2, 0, 0]]},
-            "waypoints 1 and 2 are the same",
+            "waypoints #2 and #3",
         ),
         ({"points": HAND, "end": "clamped"}, "end condition"),
         ({"points": HAND, "param": "foley"}, "parametrization"),

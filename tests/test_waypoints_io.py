@@ -134,7 +134,7 @@ def test_csv_header_any_order_extra_columns_comments_bom(tmp_path):
         ("x,y,z\n0,0,0\n1,0,-inf\n", "not finite", 3),
         ("x,y,z\n0,0,0\n1,0,1e400\n", "not finite", 3),
         ("x,y,z\n1e308,0,0\n-1e308,0,0\n", "overflow", None),
-        ("x,y,z\n0,0,0\n1,0,0\n1,0,0\n", "waypoints 1 and 2", None),
+        ("x,y,z\n0,0,0\n1,0,0\n1,0,0\n", "waypoints #2 and #3", 4),
         ("x,y,z\n0,0,0\n1,2mm,0\n", "not a number", 3),
     ],
 )

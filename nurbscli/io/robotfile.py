@@ -21,12 +21,11 @@ and the field.
 
 from __future__ import annotations
 
-import warnings
 from pathlib import Path
 
 from nurbscli.errors import InputError
 from nurbscli.io.atomic import read_text
-from nurbscli.io.yamlsafe import load_yaml
+from nurbscli.io.yamlsafe import check_keys, load_yaml
 from nurbscli.robot import CONVENTIONS, JOINT_TYPES, Joint, Robot, transform_from_xyz_rpy
 from nurbscli.units import parse_quantity
 
@@ -37,9 +36,7 @@ _FRAME_KEYS = {"xyz", "rpy"}
 
 
 def _warn_unknown(doc: dict, known: set[str], name: str, where: str) -> None:
-    for key in doc:
-        if key not in known:
-            warnings.warn(f"{name}: {where}unknown key {key!r} ignored", stacklevel=2)
+    check_keys(doc, known, f"{name}: {where}".rstrip(": "), "key")
 
 
 def _vector3(value, kind: str, name: str, what: str) -> list[float]:

@@ -59,6 +59,7 @@ def _parse_csv(text: str, name: str, units: str) -> np.ndarray:
     header: list[str] | None = None
     cols: list[int] = []
     rows: list[list[float]] = []
+    row_lines: list[int] = []
     for lineno, line in enumerate(text.splitlines(), start=1):
         stripped = line.strip()
         if not stripped or stripped.startswith("#"):
@@ -104,6 +105,7 @@ def _parse_csv(text: str, name: str, units: str) -> np.ndarray:
                 )
             row.append(value * scale)
         rows.append(row)
+        row_lines.append(lineno)
     if header is None:
         raise InputError(
             "no header row and no points",
@@ -112,7 +114,9 @@ def _parse_csv(text: str, name: str, units: str) -> np.ndarray:
         )
     if len(rows) < 2:
         raise InputError(f"{len(rows)} point(s)", expected="at least 2 waypoints", file=name)
-    return np.array(rows, dtype=float)
+    points = np.array(rows, dtype=float)
+    validate_waypoints(points, name, row_lines)
+    return points
 
 
 def _parse_yaml(text: str, name: str, units: str | None) -> np.ndarray:
@@ -171,8 +175,11 @@ def _parse_yaml(text: str, name: str, units: str | None) -> np.ndarray:
     return out
 
 
-def validate_waypoints(points: np.ndarray, name: str) -> None:
-    """At least 2 finite 3-D points, no two consecutive ones identical."""
+def validate_waypoints(points: np.ndarray, name: str, lines: list[int] | None = None) -> None:
+    """At least 2 finite 3-D points, no two consecutive ones identical.
+
+    ``lines`` are the points' line numbers in the file (CSV), for messages.
+    """
     if points.ndim != 2 or points.shape[1] != 3 or len(points) < 2:
         raise InputError(
             f"waypoints have shape {points.shape}",
@@ -182,7 +189,7 @@ def validate_waypoints(points: np.ndarray, name: str) -> None:
     bad = np.flatnonzero(~np.isfinite(points).all(axis=1))
     if bad.size:
         raise InputError(
-            f"point {int(bad[0])} is not finite", expected="finite coordinates", file=name
+            f"waypoint #{int(bad[0]) + 1} is not finite", expected="finite coordinates", file=name
         )
     scale = max(1.0, float(np.abs(points).max()))
     # Below 1e150 no difference or squared distance can overflow (nor warn on stderr).
@@ -196,7 +203,8 @@ def validate_waypoints(points: np.ndarray, name: str) -> None:
     if same.size:
         i = int(same[0])
         raise InputError(
-            f"waypoints {i} and {i + 1} are the same point",
+            f"waypoints #{i + 1} and #{i + 2} (counting from 1) are the same point",
             expected="distinct consecutive waypoints",
             file=name,
+            line=None if lines is None else lines[i + 1],
         )

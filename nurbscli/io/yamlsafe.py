@@ -5,7 +5,7 @@ from __future__ import annotations
 import yaml
 
 from nurbscli.constants import YAML_MAX_DEPTH, YAML_MAX_NODES
-from nurbscli.errors import InputError
+from nurbscli.errors import InputError, warn
 
 
 def _children(node) -> list:
@@ -125,9 +125,11 @@ def load_yaml(text: str, name: str):
 
 
 def check_keys(doc: dict, known: set[str], name: str, what: str = "key") -> None:
-    """Warn about unknown keys (newer formats may add some) and go on."""
-    import sys
+    """Warn about unknown keys (newer formats may add some) and go on; suggest a near miss."""
+    import difflib
 
     for key in doc:
         if key not in known:
-            print(f"warning: {name}: unknown {what} {key!r} ignored", file=sys.stderr)
+            near = difflib.get_close_matches(str(key), sorted(known), n=1)
+            hint = f" (did you mean {near[0]!r}?)" if near else ""
+            warn(f"{name}: unknown {what} {key!r} ignored{hint}")
