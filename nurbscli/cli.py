@@ -356,21 +356,20 @@ def run_command(
 
 
 def _is_job_file(path: str) -> bool:
-    """A job file is YAML with a 'waypoints' key (a waypoint file has 'points')."""
+    """A job file is a YAML mapping of job keys; a waypoint file has 'points'."""
     from pathlib import Path
+
+    from nurbscli.io.jobfile import JOB_KEYS
+    from nurbscli.io.yamlsafe import load_yaml
 
     p = Path(path)
     if path == "-" or p.suffix.lower() not in (".yaml", ".yml") or not p.is_file():
         return False
     try:
-        head = p.read_text(encoding="utf-8", errors="replace")[:65536]
-    except OSError:
-        return False
-    return any(
-        line.split(":")[0].strip() in ("waypoints", "format")
-        and ("nurbs-job" in line or line.startswith("waypoints"))
-        for line in head.splitlines()
-    )
+        doc = load_yaml(p.read_text(encoding="utf-8", errors="replace"), path)
+    except (InputError, OSError):
+        return False  # the waypoint loader reports it properly
+    return isinstance(doc, dict) and "points" not in doc and any(k in doc for k in JOB_KEYS - {"format", "name", "units"})
 
 
 def parse_limits(*, period, tol, vmax, amax=None, jmax=None):

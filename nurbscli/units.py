@@ -54,6 +54,18 @@ _SI_NAMES = {
     "dimensionless": "a plain number",
 }
 
+_ARTICLE_NAMES = {
+    "length": "a length",
+    "time": "a time",
+    "speed": "a speed",
+    "accel": "an acceleration",
+    "jerk": "a jerk",
+    "angle": "an angle",
+    "angular_speed": "an angular speed",
+    "angular_accel": "an angular acceleration",
+    "dimensionless": "a plain number",
+}
+
 _EXAMPLES = {
     "length": "e.g. 2um, 431.8 mm, 0.1",
     "time": "e.g. 2ms, 0.002",
@@ -100,7 +112,7 @@ def unit_scale(unit: str) -> tuple[float, tuple[int, int, int]]:
     if base is None:
         where = "" if num == text else f" in {unit!r}"
         raise InputError(
-            f"unknown unit {num!r}{where}", expected="m, mm, um, in, s, ms, rad or deg"
+            f"unknown unit {num!r}{where}", expected="a length (m, mm, um, in), time (s, ms), angle (rad, deg) or their rates (mm/s, m/s^2, deg/s)"
         )
     scale, dim = base
     if den is not None:
@@ -125,7 +137,7 @@ def parse_unit(unit: str, kind: str, *, what: str = "unit") -> float:
     scale, dim = unit_scale(unit)
     if dim != KINDS[kind]:
         raise InputError(
-            f"{what} {unit!r} is not a {kind.replace('_', ' ')} unit",
+            f"{what} {unit!r} is not {_ARTICLE_NAMES[kind]} unit",
             expected=f"a unit like {_SI_NAMES[kind]}",
         )
     return scale
@@ -165,7 +177,7 @@ def parse_quantity(
     bare_scale = 1.0 if default_unit is None else parse_unit(default_unit, kind)
     if isinstance(value, bool) or value is None:
         raise InputError(
-            f"{what} is {value!r}", expected=f"a {kind.replace('_', ' ')} ({_EXAMPLES[kind]})"
+            f"{what} is {value!r}", expected=f"{_ARTICLE_NAMES[kind]} ({_EXAMPLES[kind]})"
         )
     if isinstance(value, int | float):
         try:
@@ -185,12 +197,12 @@ def parse_quantity(
             except InputError as exc:
                 raise InputError(
                     f"{what} {value!r}: {exc.what}",
-                    expected=f"a {kind.replace('_', ' ')} ({_EXAMPLES[kind]})",
+                    expected=f"{_ARTICLE_NAMES[kind]} ({_EXAMPLES[kind]})",
                 ) from None
             if dim != KINDS[kind]:
                 raise InputError(
                     f"{what} {value!r} has a unit of the wrong kind",
-                    expected=f"a {kind.replace('_', ' ')} ({_EXAMPLES[kind]})",
+                    expected=f"{_ARTICLE_NAMES[kind]} ({_EXAMPLES[kind]})",
                 )
             result = number * scale
         else:
@@ -198,7 +210,7 @@ def parse_quantity(
     else:
         raise InputError(
             f"{what} {value!r} is not a number",
-            expected=f"a {kind.replace('_', ' ')} ({_EXAMPLES[kind]})",
+            expected=f"{_ARTICLE_NAMES[kind]} ({_EXAMPLES[kind]})",
         )
     if not math.isfinite(result):
         raise InputError(f"{what} {value!r} is not finite", expected="a finite number")

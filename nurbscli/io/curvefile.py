@@ -10,7 +10,7 @@ import numpy as np
 from nurbscli.errors import InputError
 from nurbscli.fitting import END_CONDITIONS, PARAMETRIZATIONS, Fit
 from nurbscli.io.atomic import read_text, write_text
-from nurbscli.io.yamlsafe import check_keys, load_yaml, safe_dump
+from nurbscli.io.yamlsafe import check_keys, load_yaml, require_kind, safe_dump
 from nurbscli.nurbs import NurbsCurve
 from nurbscli.units import parse_unit
 
@@ -77,12 +77,7 @@ def load_curve(path: str) -> Fit:
 
 
 def curve_from_document(doc, name: str) -> Fit:
-    if not isinstance(doc, dict):
-        raise InputError(
-            f"the document is a {type(doc).__name__}",
-            expected="a mapping with degree, knots, control_points",
-            file=name,
-        )
+    doc = require_kind(doc, "curve", name, "a mapping with degree, knots, control_points")
     check_keys(doc, _KEYS, name)
     fmt = doc.get("format", CURVE_FORMAT)
     if fmt != CURVE_FORMAT:

@@ -7,11 +7,11 @@ from pathlib import Path
 
 from nurbscli.errors import InputError
 from nurbscli.io.atomic import read_text
-from nurbscli.io.yamlsafe import check_keys, load_yaml
+from nurbscli.io.yamlsafe import check_keys, load_yaml, require_kind
 from nurbscli.units import parse_quantity
 
 JOB_FORMAT = "nurbs-job/1"
-_KEYS = {
+JOB_KEYS = {
     "format",
     "name",
     "waypoints",
@@ -64,13 +64,8 @@ def load_job(path: str) -> Job:
     """Read a job file; relative paths are relative to the job file."""
     text, name = read_text(path)
     doc = load_yaml(text, name)
-    if not isinstance(doc, dict):
-        raise InputError(
-            f"the document is a {type(doc).__name__}",
-            expected="a mapping with waypoints, robot, period, ...",
-            file=name,
-        )
-    check_keys(doc, _KEYS, name)
+    doc = require_kind(doc, "job", name, "a mapping with waypoints, robot, period, ...")
+    check_keys(doc, JOB_KEYS, name)
     fmt = doc.get("format", JOB_FORMAT)
     if fmt != JOB_FORMAT:
         raise InputError(f"format {fmt!r}", expected=JOB_FORMAT, file=name)
@@ -90,6 +85,12 @@ def load_job(path: str) -> Job:
         values[key] = (
             str((base / doc[key]).resolve()) if not Path(doc[key]).is_absolute() else doc[key]
         )
+        if not Path(values[key]).is_file():
+            raise InputError(
+                f"key '{key}': {doc[key]} (resolved to {values[key]}) is not a file",
+                expected="a path relative to the job file",
+                file=name,
+            )
     kinds = {
         "period": "time",
         "tol": "length",

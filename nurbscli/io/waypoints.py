@@ -11,7 +11,7 @@ import numpy as np
 
 from nurbscli.errors import InputError
 from nurbscli.io.atomic import read_text
-from nurbscli.io.yamlsafe import check_keys, load_yaml
+from nurbscli.io.yamlsafe import check_keys, load_yaml, require_kind
 from nurbscli.units import parse_quantity, parse_unit
 
 
@@ -127,12 +127,7 @@ def _parse_yaml(text: str, name: str, units: str | None) -> np.ndarray:
             expected="a mapping {units: mm, points: [[x, y, z], ...]}",
             file=name,
         )
-    if not isinstance(doc, dict):
-        raise InputError(
-            f"the document is a {type(doc).__name__}",
-            expected="a mapping {units: mm, points: [[x, y, z], ...]}",
-            file=name,
-        )
+    doc = require_kind(doc, "waypoint", name, "a mapping {units: mm, points: [[x, y, z], ...]}")
     check_keys(doc, {"format", "units", "points", "name"}, name)
     fmt = doc.get("format", "nurbs-waypoints/1")
     if fmt != "nurbs-waypoints/1":
