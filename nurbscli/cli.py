@@ -69,11 +69,12 @@ def parse_vector(text: str | None, what: str):
 
 
 OutOpt = Annotated[
-    str | None, typer.Option("-o", "--output", help="Output file; '-' or omitted: stdout.")
+    str | None,
+    typer.Option("-o", "--output", metavar="PATH", help="Output file; '-' or omitted: stdout."),
 ]
 
 
-@app.command("fit")
+@app.command("fit", short_help="Waypoints (YAML/CSV) to a cubic NURBS curve file.")
 def fit_command(
     waypoints: Annotated[
         str, typer.Argument(help="Waypoint file (.yaml or .csv), or '-' for stdin.")
@@ -83,24 +84,35 @@ def fit_command(
         str | None,
         typer.Option(
             "--units",
+            metavar="UNIT",
             help="Length unit of the coordinates (default m), e.g. mm; a YAML file's own units key must agree.",
         ),
     ] = None,
     param: Annotated[
         str,
         typer.Option(
-            "--param", help="Parametrization: chord (paper eq. 6), centripetal or uniform."
+            "--param",
+            metavar="chord|centripetal|uniform",
+            help="Parametrization: chord (paper eq. 6), centripetal or uniform.",
         ),
     ] = "chord",
     end: Annotated[
-        str, typer.Option("--end", help="End conditions: natural (C''=0) or tangent.")
+        str,
+        typer.Option(
+            "--end", metavar="natural|tangent", help="End conditions: natural (C''=0) or tangent."
+        ),
     ] = "natural",
     start_tangent: Annotated[
         str | None,
-        typer.Option("--start-tangent", help="Start direction X,Y,Z (with --end tangent)."),
+        typer.Option(
+            "--start-tangent", metavar="X,Y,Z", help="Start direction X,Y,Z (with --end tangent)."
+        ),
     ] = None,
     end_tangent: Annotated[
-        str | None, typer.Option("--end-tangent", help="End direction X,Y,Z (with --end tangent).")
+        str | None,
+        typer.Option(
+            "--end-tangent", metavar="X,Y,Z", help="End direction X,Y,Z (with --end tangent)."
+        ),
     ] = None,
 ) -> None:
     """Fit a cubic NURBS through waypoints (paper section 2.2).
@@ -133,30 +145,42 @@ def fit_command(
     write_curve(fit, output)
 
 
-@app.command("interpolate")
+@app.command("interpolate", short_help="A curve to servo setpoints (CSV), joints with --robot.")
 def interpolate_command(
-    curve: Annotated[str, typer.Argument(help="Curve file from 'nurbs fit', or '-' for stdin.")],
+    curve: Annotated[
+        str, typer.Argument(metavar="CURVE", help="Curve file from 'nurbs fit', or '-' for stdin.")
+    ],
     output: OutOpt = None,
-    period: Annotated[str, typer.Option("--period", help="Servo period T, e.g. 2ms.")] = "2ms",
-    tol: Annotated[str, typer.Option("--tol", help="Chord tolerance, e.g. 2um.")] = "2um",
+    period: Annotated[
+        str, typer.Option("--period", metavar="TIME", help="Servo period T, e.g. 2ms.")
+    ] = "2ms",
+    tol: Annotated[
+        str, typer.Option("--tol", metavar="LENGTH", help="Chord tolerance, e.g. 2um.")
+    ] = "2um",
     vmax: Annotated[
-        str, typer.Option("--vmax", help="Path speed limit, e.g. 500mm/s.")
+        str, typer.Option("--vmax", metavar="SPEED", help="Path speed limit, e.g. 500mm/s.")
     ] = "500mm/s",
     amax: Annotated[
         str | None,
         typer.Option(
             "--amax",
+            metavar="ACCEL",
             help="Bound on |tool acceleration| (tangential and centripetal), e.g. 5m/s^2. Off unless given.",
         ),
     ] = None,
     jmax: Annotated[
         str | None,
-        typer.Option("--jmax", help="Bound on the tangential jerk, e.g. 200m/s^3; needs --amax."),
+        typer.Option(
+            "--jmax",
+            metavar="JERK",
+            help="Bound on the tangential jerk, e.g. 200m/s^3; needs --amax.",
+        ),
     ] = None,
     scheduler: Annotated[
         str,
         typer.Option(
             "--scheduler",
+            metavar="lookahead|paper",
             help="lookahead (default: time-optimal, chord error guaranteed) or paper (the seed paper's baseline).",
         ),
     ] = "lookahead",
@@ -166,27 +190,37 @@ def interpolate_command(
     ] = False,
     vstep: Annotated[
         str | None,
-        typer.Option("--vstep", help="Paper scheduler's velocity decrement (default 1% of vmax)."),
+        typer.Option(
+            "--vstep",
+            metavar="SPEED",
+            help="Paper scheduler's velocity decrement (default 1% of vmax).",
+        ),
     ] = None,
     robot: Annotated[
         str | None,
         typer.Option(
-            "--robot", help="Robot file (D-H): add joint setpoints and honour joint limits."
+            "--robot",
+            metavar="ROBOT",
+            help="Robot file (D-H): add joint setpoints and honour joint limits.",
         ),
     ] = None,
     joint_limits: Annotated[
         str,
         typer.Option(
             "--joint-limits",
+            metavar="slow|error",
             help="slow (lower the feed where a joint needs it) or error (exit 1 at the first violation).",
         ),
     ] = "slow",
     summary: Annotated[
-        str | None, typer.Option("--summary", help="Write the summary as JSON to this file.")
+        str | None,
+        typer.Option("--summary", metavar="FILE", help="Write the summary as JSON to this file."),
     ] = None,
     name: Annotated[
         str | None,
-        typer.Option("--name", help="Job name written into the metadata (titles of plots)."),
+        typer.Option(
+            "--name", metavar="NAME", help="Job name written into the metadata (titles of plots)."
+        ),
     ] = None,
     quiet: Annotated[
         bool, typer.Option("--quiet", "-q", help="No summary line on stderr.")
@@ -241,7 +275,7 @@ def interpolate_command(
         print(human_line(result.summary), file=sys.stderr)
 
 
-@app.command("plot")
+@app.command("plot", short_help="Setpoints to PNG/SVG plots: path, chord error, feed, joints.")
 def plot_command(
     setpoints: Annotated[
         str, typer.Argument(help="Setpoint CSV from 'nurbs interpolate', or '-' for stdin.")
@@ -251,17 +285,20 @@ def plot_command(
         typer.Option(
             "-o",
             "--output",
+            metavar="PATH",
             help="Folder for the plots (default: plots/ beside the input, ./plots for stdin).",
         ),
     ] = None,
-    fmt: Annotated[str, typer.Option("--format", help="png or svg.")] = "png",
+    fmt: Annotated[str, typer.Option("--format", metavar="png|svg", help="png or svg.")] = "png",
     dpi: Annotated[
-        int, typer.Option("--dpi", help="Resolution; at 100 each figure is 1100x650 px.")
+        int,
+        typer.Option("--dpi", metavar="N", help="Resolution; at 100 each figure is 1100x650 px."),
     ] = 100,
     compare: Annotated[
         str | None,
         typer.Option(
             "--compare",
+            metavar="CSV",
             help="A constant-feed setpoint CSV to draw beside the chord error (Fig. 7).",
         ),
     ] = None,
@@ -280,45 +317,62 @@ def plot_command(
         print(path, file=sys.stderr)
 
 
-@app.command("run")
+@app.command("run", short_help="A job file to curve, setpoints, summary and plots.")
 def run_command(
     job: Annotated[
         str, typer.Argument(help="A job file (YAML), or a waypoint file with --robot and options.")
     ],
     output: Annotated[
-        str | None, typer.Option("-o", "--output", help="Output folder (default out/<name>/).")
+        str | None,
+        typer.Option("-o", "--output", metavar="PATH", help="Output folder (default out/<name>/)."),
     ] = None,
     robot: Annotated[
-        str | None, typer.Option("--robot", help="Robot file (overrides the job's).")
+        str | None,
+        typer.Option("--robot", metavar="ROBOT", help="Robot file (overrides the job's)."),
     ] = None,
     name: Annotated[
-        str | None, typer.Option("--name", help="Job name (default: the file's stem).")
+        str | None,
+        typer.Option("--name", metavar="NAME", help="Job name (default: the file's stem)."),
     ] = None,
-    period: Annotated[str | None, typer.Option("--period", help="Servo period, e.g. 2ms.")] = None,
-    tol: Annotated[str | None, typer.Option("--tol", help="Chord tolerance, e.g. 2um.")] = None,
+    period: Annotated[
+        str | None, typer.Option("--period", metavar="TIME", help="Servo period, e.g. 2ms.")
+    ] = None,
+    tol: Annotated[
+        str | None, typer.Option("--tol", metavar="LENGTH", help="Chord tolerance, e.g. 2um.")
+    ] = None,
     vmax: Annotated[
-        str | None, typer.Option("--vmax", help="Path speed limit, e.g. 500mm/s.")
+        str | None, typer.Option("--vmax", metavar="SPEED", help="Path speed limit, e.g. 500mm/s.")
     ] = None,
     amax: Annotated[
-        str | None, typer.Option("--amax", help="|tool acceleration| bound, e.g. 5m/s^2.")
+        str | None,
+        typer.Option("--amax", metavar="ACCEL", help="|tool acceleration| bound, e.g. 5m/s^2."),
     ] = None,
     jmax: Annotated[
-        str | None, typer.Option("--jmax", help="Tangential jerk bound, e.g. 200m/s^3.")
+        str | None,
+        typer.Option("--jmax", metavar="JERK", help="Tangential jerk bound, e.g. 200m/s^3."),
     ] = None,
     scheduler: Annotated[
-        str | None, typer.Option("--scheduler", help="lookahead or paper.")
+        str | None,
+        typer.Option("--scheduler", metavar="lookahead|paper", help="lookahead or paper."),
     ] = None,
     units: Annotated[
-        str | None, typer.Option("--units", help="Length unit of CSV waypoints.")
+        str | None, typer.Option("--units", metavar="UNIT", help="Length unit of CSV waypoints.")
     ] = None,
-    end: Annotated[str | None, typer.Option("--end", help="natural or tangent.")] = None,
+    end: Annotated[
+        str | None, typer.Option("--end", metavar="natural|tangent", help="natural or tangent.")
+    ] = None,
     param: Annotated[
-        str | None, typer.Option("--param", help="chord, centripetal or uniform.")
+        str | None,
+        typer.Option(
+            "--param", metavar="chord|centripetal|uniform", help="chord, centripetal or uniform."
+        ),
     ] = None,
     joint_limits: Annotated[
-        str | None, typer.Option("--joint-limits", help="slow or error.")
+        str | None, typer.Option("--joint-limits", metavar="slow|error", help="slow or error.")
     ] = None,
-    fmt: Annotated[str, typer.Option("--format", help="Plot format: png or svg.")] = "png",
+    fmt: Annotated[
+        str, typer.Option("--format", metavar="png|svg", help="Plot format: png or svg.")
+    ] = "png",
     no_plots: Annotated[bool, typer.Option("--no-plots", help="Skip the plots.")] = False,
 ) -> None:
     """Run a whole job: fit, interpolate, IK, a constant-feed comparison and plots.
@@ -369,7 +423,11 @@ def _is_job_file(path: str) -> bool:
         doc = load_yaml(p.read_text(encoding="utf-8", errors="replace"), path)
     except (InputError, OSError):
         return False  # the waypoint loader reports it properly
-    return isinstance(doc, dict) and "points" not in doc and any(k in doc for k in JOB_KEYS - {"format", "name", "units"})
+    return (
+        isinstance(doc, dict)
+        and "points" not in doc
+        and any(k in doc for k in JOB_KEYS - {"format", "name", "units"})
+    )
 
 
 def parse_limits(*, period, tol, vmax, amax=None, jmax=None):

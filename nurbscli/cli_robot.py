@@ -13,7 +13,7 @@ import typer
 
 robot_app = typer.Typer(
     name="robot",
-    help="Inspect robot files (nurbs-robot/1 YAML: D-H table, limits, tool, home).",
+    help="Check a robot file: nurbs robot show ROBOT.",
     add_completion=False,
     no_args_is_help=True,
     rich_markup_mode=None,

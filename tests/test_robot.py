@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import replace
 from pathlib import Path
 
@@ -391,7 +390,7 @@ def test_missing_file_and_directory_name_the_file(tmp_path):
         load_robot(tmp_path)
 
 
-def test_unknown_keys_warn_and_go_on(tmp_path):
+def test_unknown_keys_warn_and_go_on(tmp_path, capsys):
     f = tmp_path / "w.yaml"
     f.write_text(
         "convention: standard\ncolour: red\n"
@@ -399,10 +398,9 @@ def test_unknown_keys_warn_and_go_on(tmp_path):
         "tool: {xyz: [0, 0, 0], scale: 2}\n"
         "home: [0]\n"
     )
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        robot = load_robot(f)
-    text = " ".join(str(w.message) for w in caught)
+    robot = load_robot(f)
+    text = capsys.readouterr().err
+    assert all(line.startswith("warning: ") for line in text.strip().splitlines())
     assert robot.n == 1
     for key in ("colour", "stiffness", "scale"):
         assert key in text
