@@ -236,7 +236,7 @@ def interpolate_command(
     from nurbscli.io.atomic import write_text
     from nurbscli.io.curvefile import load_curve
     from nurbscli.io.setpoints import write_setpoints
-    from nurbscli.pipeline import interpolate
+    from nurbscli.pipeline import interpolate, parse_limits
     from nurbscli.summary import human_line
 
     limits = parse_limits(period=period, tol=tol, vmax=vmax, amax=amax, jmax=jmax)
@@ -427,19 +427,6 @@ def _is_job_file(path: str) -> bool:
         isinstance(doc, dict)
         and "points" not in doc
         and any(k in doc for k in JOB_KEYS - {"format", "name", "units"})
-    )
-
-
-def parse_limits(*, period, tol, vmax, amax=None, jmax=None):
-    """The Cartesian limits from option strings, through the one unit parser."""
-    from nurbscli.feedrate import Limits
-
-    return Limits(
-        period=parse_quantity(period, "time", what="--period", positive=True),
-        tol=parse_quantity(tol, "length", what="--tol", positive=True),
-        vmax=parse_quantity(vmax, "speed", what="--vmax", positive=True),
-        amax=None if amax is None else parse_quantity(amax, "accel", what="--amax", positive=True),
-        jmax=None if jmax is None else parse_quantity(jmax, "jerk", what="--jmax", positive=True),
     )
 
 

@@ -192,3 +192,7 @@ SEGMENT_GAUSS_NODES = 4
 # The summary line says how far the robot at home is from the first waypoint
 # when it is more than this: the robot must be brought there first.
 START_DISTANCE_NOTE = 1e-3
+
+# CSV coordinates are metres unless --units says otherwise; beyond this
+# (metres, larger than any arm's workspace) they are probably millimetres.
+CSV_METRES_NOTE = 10.0

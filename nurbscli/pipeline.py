@@ -25,6 +25,33 @@ class Interpolation:
     extra: dict = field(default_factory=dict)
 
 
+def parse_limits(*, period, tol, vmax, amax=None, jmax=None, label=lambda name: f"--{name}"):
+    """The Cartesian limits from option (or job-file) values, through the one unit parser.
+
+    A bare number is SI; one that is implausibly large for its kind (--vmax 500)
+    gets a warning line, since it is probably in another unit.
+    """
+    from nurbscli.errors import warn
+    from nurbscli.units import implausible_bare_number, parse_quantity
+
+    def value(raw, kind, name):
+        if raw is None:
+            return None
+        si = parse_quantity(raw, kind, what=label(name), positive=True)
+        note = implausible_bare_number(raw, kind, si, label(name))
+        if note:
+            warn(note)
+        return si
+
+    return Limits(
+        period=value(period, "time", "period"),
+        tol=value(tol, "length", "tol"),
+        vmax=value(vmax, "speed", "vmax"),
+        amax=value(amax, "accel", "amax"),
+        jmax=value(jmax, "jerk", "jmax"),
+    )
+
+
 def check_scheduler_options(
     scheduler: str, limits: Limits, *, adapt: bool, vstep: float | None
 ) -> None:
@@ -165,12 +192,13 @@ def run_job(job, out_dir: str, *, plots: bool = True, fmt: str = "png", dpi: int
             return None
         return parse_quantity(value, kind, what=f"{key}", positive=True)
 
-    limits = Limits(
-        period=q("period", "time"),
-        tol=q("tol", "length"),
-        vmax=q("vmax", "speed"),
-        amax=q("amax", "accel", True),
-        jmax=q("jmax", "jerk", True),
+    limits = parse_limits(
+        period=job.period,
+        tol=job.tol,
+        vmax=job.vmax,
+        amax=job.amax,
+        jmax=job.jmax,
+        label=lambda name: f"key '{name}'",
     )
     vstep = q("vstep", "speed", True)
     check_scheduler_options(job.scheduler, limits, adapt=True, vstep=vstep)
@@ -232,7 +260,9 @@ def run_job(job, out_dir: str, *, plots: bool = True, fmt: str = "png", dpi: int
             columns, meta = read_setpoints(str(tmp / "setpoints.csv"))
             comp_meta = dict(result.meta, scheduler="constant feed")
             comparison, _ = parse_setpoints(format_setpoints(constant, comp_meta), "constant feed")
-            render_plots(columns, meta, tmp / "plots", fmt=fmt, dpi=dpi, comparison=comparison, job=job.name)
+            render_plots(
+                columns, meta, tmp / "plots", fmt=fmt, dpi=dpi, comparison=comparison, job=job.name
+            )
         _replace_folder(tmp, target)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
@@ -256,7 +286,9 @@ def check_run_folder(target) -> None:
         return
     if target.is_symlink() or not target.is_dir():
         raise InputError(
-            "exists and is not a folder", expected="a new folder, or one written by nurbs run", file=str(target)
+            "exists and is not a folder",
+            expected="a new folder, or one written by nurbs run",
+            file=str(target),
         )
     extra = sorted(p.name for p in target.iterdir() if p.name not in RUN_FOLDER_ENTRIES)
     if extra:

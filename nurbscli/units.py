@@ -224,3 +224,21 @@ def parse_quantity(
 def si_name(kind: str) -> str:
     """The SI unit written in files and messages for a kind."""
     return _SI_NAMES[kind]
+
+
+# Bare numbers above these (SI) are probably in another unit: 500 meant as
+# mm/s, 2 meant as um. A warning, not an error: the value is legal.
+_PLAUSIBLE_MAX = {"speed": 10.0, "length": 1e-2, "time": 1.0, "accel": 500.0, "jerk": 1e5}
+_LIKELY_UNIT = {"speed": "mm/s", "length": "um", "time": "ms", "accel": "mm/s^2", "jerk": "mm/s^3"}
+
+
+def implausible_bare_number(value: object, kind: str, si_value: float, what: str) -> str | None:
+    """A warning text when a unit-less value is suspiciously large for its kind, else None."""
+    bare = isinstance(value, int | float) or (isinstance(value, str) and _QUANTITY.match(value) and not _QUANTITY.match(value).group(2))
+    limit = _PLAUSIBLE_MAX.get(kind)
+    if not bare or limit is None or not si_value > limit:
+        return None
+    return (
+        f"{what} {value} is read as {si_value:g} {_SI_NAMES[kind]} (a bare number is SI); "
+        f"if you meant {value}{_LIKELY_UNIT[kind]}, write the unit"
+    )

@@ -9,7 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
-from nurbscli.errors import InputError
+from nurbscli.constants import CSV_METRES_NOTE
+from nurbscli.errors import InputError, warn
 from nurbscli.io.atomic import read_text
 from nurbscli.io.yamlsafe import check_keys, load_yaml, require_kind
 from nurbscli.units import parse_quantity, parse_unit
@@ -45,6 +46,11 @@ def load_waypoints(path: str, units: str | None = None) -> tuple[np.ndarray, str
     suffix = Path(path).suffix.lower() if path != "-" else ""
     if suffix == ".csv" or (suffix not in (".yaml", ".yml", ".json") and _looks_like_csv(text)):
         points = _parse_csv(text, name, units or "m")
+        if units is None and float(np.abs(points).max()) > CSV_METRES_NOTE:
+            warn(
+                f"{name}: no --units given, so the coordinates are metres (up to {np.abs(points).max():g} m); "
+                "if they are millimetres, pass --units mm"
+            )
     else:
         points = _parse_yaml(text, name, units)
     validate_waypoints(points, name)
