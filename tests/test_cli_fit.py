@@ -41,7 +41,8 @@ def nurbs_subprocess(args, *, stdin: bytes | None = None, cwd=None) -> subproces
 
 def assert_one_error_line(err: str, name: str) -> None:
     assert "Traceback" not in err
-    lines = err.splitlines()
+    # warnings may come first (e.g. CSV metres that look like mm); the error is one line
+    lines = [line for line in err.splitlines() if not line.startswith("warning: ")]
     assert len(lines) == 1, err
     assert lines[0].startswith("error: "), err
     assert name in lines[0], err
