@@ -144,6 +144,7 @@ def interpolate(
     if joint_ctx is not None:
         sp, joint_summary = joint_ctx.attach(sp, plan)
         summary["binding_spans"].update(joint_summary.pop("joint_binding_spans"))
+        summary["binding_share"].update(joint_summary["joint_binding_share"])
         summary.update(joint_summary)
     meta = {
         "name": name,
@@ -223,7 +224,7 @@ def run_job(job, out_dir: str, *, plots: bool = True, fmt: str = "png", dpi: int
         limits,
         scheduler=job.scheduler,
         vstep=vstep,
-        source=job.waypoints,
+        source="curve.yaml",
         name=job.name,
         robot=robot,
         joint_limits=job.joint_limits,
