@@ -66,7 +66,7 @@ BIND_FRACTION = 0.01
 BOUND_GRID_REFINE = 2.0
 
 
-# --- robot model and inverse kinematics (nurbscli/robot.py, nurbscli/ik.py) ---
+# --- robot model and inverse kinematics (nurbscli/robot.py, nurbscli/ik/) ---
 
 # Orthonormality of a base/tool rotation given as a matrix: rpy input is exact
 # to round-off; 1e-9 still admits a matrix typed with ten significant digits.

@@ -11,7 +11,6 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from nurbscli import ik
 from nurbscli.constants import IK_OPTIMALITY_TOL, IK_POSITION_TOL, SINGULAR_FEED_FRACTION
 from nurbscli.errors import InfeasibleError, InputError
 from nurbscli.ik import (
@@ -22,6 +21,7 @@ from nurbscli.ik import (
     singular_check,
     solve_path,
 )
+from nurbscli.ik import path as ik
 from nurbscli.io.robotfile import load_robot
 from nurbscli.robot import position_jacobian, tool_positions
 
