@@ -43,7 +43,8 @@ def describe_robot(robot) -> str:
 
     import numpy as np
 
-    from nurbscli.robot import fk, rpy_from_rotation, tool_positions
+    from nurbscli.kinematics import fk, tool_positions
+    from nurbscli.robot import rpy_from_rotation
 
     deg = 180.0 / math.pi
     lines = [

@@ -23,7 +23,7 @@ from nurbscli.ik import (
 )
 from nurbscli.ik import path as ik
 from nurbscli.io.robotfile import load_robot
-from nurbscli.robot import position_jacobian, tool_positions
+from nurbscli.kinematics import position_jacobian, tool_positions
 
 ROBOTS = Path(__file__).resolve().parents[1] / "configs" / "robots"
 SHIPPED = ["ffsr4", "puma560", "ur5", "scara"]

@@ -11,17 +11,14 @@ import pytest
 
 from nurbscli.errors import InputError
 from nurbscli.io.robotfile import load_robot, parse_robot
+from nurbscli.kinematics import fk, jacobian, position_jacobian, tool_positions
 from nurbscli.robot import (
     Joint,
     Robot,
-    fk,
-    jacobian,
-    position_jacobian,
     rot_x,
     rot_y,
     rot_z,
     rpy_from_rotation,
-    tool_positions,
     transform_from_xyz_rpy,
 )
 
@@ -244,7 +241,7 @@ def test_jacobian_matches_finite_differences(name):
 def test_chain_hessian_matches_finite_differences():
     """The exact curvature the IK's Newton uses: d2p/dqa dqb = z_a x J_b (a <= b)."""
     from nurbscli.ik import Criterion, _hessian, _jac_array
-    from nurbscli.robot import chain
+    from nurbscli.kinematics import chain
 
     for name in SHIPPED:
         robot = shipped(name)

@@ -10,7 +10,7 @@ from nurbscli.constants import IK_HOMOTOPY_STEP, IK_MAX_STEP_FRACTION, IK_NEWTON
 from nurbscli.errors import InfeasibleError
 from nurbscli.ik.criterion import Criterion
 from nurbscli.ik.newton import _newton
-from nurbscli.robot import tool_positions
+from nurbscli.kinematics import tool_positions
 
 # Sub-step levels (2, 4, ..., 64 sub-steps) for a failed continuation step.
 _SUBSTEP_LEVELS = 6

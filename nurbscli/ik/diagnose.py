@@ -8,7 +8,7 @@ from nurbscli.constants import IK_MAX_STEP_FRACTION, IK_POSITION_TOL
 from nurbscli.errors import InfeasibleError
 from nurbscli.ik.continuation import _track
 from nurbscli.ik.kkt import _jac_array, sigma_min
-from nurbscli.robot import chain
+from nurbscli.kinematics import chain
 
 # Iterations of the Levenberg-Marquardt that measures how far a failing point
 # is missed (one point, only on the error path).

@@ -10,7 +10,8 @@ from nurbscli.constants import SINGULAR_FEED_FRACTION
 from nurbscli.errors import InfeasibleError, InputError
 from nurbscli.ik.diagnose import _fmt_mm
 from nurbscli.ik.jointpath import JointPath
-from nurbscli.robot import Robot, tool_positions
+from nurbscli.kinematics import tool_positions
+from nurbscli.robot import Robot
 
 
 def feed_limit_from_joints(path: JointPath, vmax_joint) -> np.ndarray:

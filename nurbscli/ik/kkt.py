@@ -16,7 +16,7 @@ from nurbscli.robot import Robot
 def _jac_array(robot: Robot, ch, n_pts: int, n_cols: int | None = None) -> np.ndarray:
     """(n_cols, 3, N) Jacobian columns of the tool point, component-major:
     ``z_j x (tip - o_j)`` (revolute) or ``z_j`` (prismatic), for the first
-    ``n_cols`` joints (default all), as :func:`nurbscli.robot.jacobian_columns`.
+    ``n_cols`` joints (default all), as :func:`nurbscli.kinematics.jacobian_columns`.
     """
     n_cols = robot.n if n_cols is None else n_cols
     jac = np.empty((n_cols, 3, n_pts))

@@ -28,7 +28,8 @@ from nurbscli.ik.kkt import (
     _lsq_multiplier,
     sigma_min,
 )
-from nurbscli.robot import Robot, chain
+from nurbscli.kinematics import chain
+from nurbscli.robot import Robot
 
 # Points per vectorized Newton block: (N,) temporaries of 64 kB, so a step's
 # working set (a few hundred of them) stays in the caches and is reused from
