@@ -94,8 +94,14 @@ def _rtb_compare(
         from spatialmath import SE3
     except ImportError:
         return {"rtb": "roboticstoolbox is not installed"}
-    model = rtb.models.DH.UR5()
-    # same tool point: the flange; the published d1 differs from RTB's 0.089459
+    robot = load_robot(robot_file)
+    # the same D-H table as ours (RTB's bundled UR5 has d1 = 89.459 mm, the
+    # published one 89.159 mm), so both solve the same problem
+    model = rtb.DHRobot(
+        [rtb.RevoluteDH(d=j.d, a=j.a, alpha=j.alpha, offset=j.offset) for j in robot.joints],
+        base=SE3(robot.base),
+        tool=SE3(robot.tool),
+    )
     q = q_ref[0].copy()
     out = np.empty((count, 6))
     start = time.perf_counter()
@@ -104,7 +110,6 @@ def _rtb_compare(
         q = sol[0]
         out[i] = q
     elapsed = time.perf_counter() - start
-    robot = load_robot(robot_file)
     err = np.linalg.norm(tool_positions(robot, out) - xk[:count], axis=1)
     return {
         "rtb_setpoints_per_s": count / elapsed,
