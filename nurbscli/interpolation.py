@@ -223,7 +223,9 @@ def _plan_profile(
     # stopping at rest: a standing robot cannot jump to speed
     rest = limits.amax is not None or bool(extra_bounds)
     if limits.jmax is None:
-        bounds = [CirclePolygon(kappa=grid.kappa, amax=limits.amax)] if limits.amax is not None else []
+        bounds = (
+            [CirclePolygon(kappa=grid.kappa, amax=limits.amax)] if limits.amax is not None else []
+        )
         b = plan_speed(
             s,
             PathConstraints(speed_limit=speed, bounds=tuple(bounds + extra_bounds)),

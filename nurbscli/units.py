@@ -112,7 +112,8 @@ def unit_scale(unit: str) -> tuple[float, tuple[int, int, int]]:
     if base is None:
         where = "" if num == text else f" in {unit!r}"
         raise InputError(
-            f"unknown unit {num!r}{where}", expected="a length (m, mm, um, in), time (s, ms), angle (rad, deg) or their rates (mm/s, m/s^2, deg/s)"
+            f"unknown unit {num!r}{where}",
+            expected="a length (m, mm, um, in), time (s, ms), angle (rad, deg) or their rates (mm/s, m/s^2, deg/s)",
         )
     scale, dim = base
     if den is not None:
@@ -234,7 +235,9 @@ _LIKELY_UNIT = {"speed": "mm/s", "length": "um", "time": "ms", "accel": "mm/s^2"
 
 def implausible_bare_number(value: object, kind: str, si_value: float, what: str) -> str | None:
     """A warning text when a unit-less value is suspiciously large for its kind, else None."""
-    bare = isinstance(value, int | float) or (isinstance(value, str) and _QUANTITY.match(value) and not _QUANTITY.match(value).group(2))
+    bare = isinstance(value, int | float) or (
+        isinstance(value, str) and _QUANTITY.match(value) and not _QUANTITY.match(value).group(2)
+    )
     limit = _PLAUSIBLE_MAX.get(kind)
     if not bare or limit is None or not si_value > limit:
         return None

@@ -150,17 +150,27 @@ def describe_document(doc, expected: str) -> str:
     if isinstance(doc, dict):
         for kind, (key, use) in _FILE_KINDS.items():
             if kind != expected and key in doc:
-                fix = " (run 'nurbs fit' on it first)" if kind == "waypoint" and expected == "curve" else ""
+                fix = (
+                    " (run 'nurbs fit' on it first)"
+                    if kind == "waypoint" and expected == "curve"
+                    else ""
+                )
                 return f"this is a {kind} file, for {use}, not a {expected} file{fix}"
         return f"this is not a {expected} file"
-    shape = {str: "plain text", list: "a list", int: "a number", float: "a number"}.get(type(doc), "not a mapping")
+    shape = {str: "plain text", list: "a list", int: "a number", float: "a number"}.get(
+        type(doc), "not a mapping"
+    )
     return f"the document is {shape}, not a {expected} file"
 
 
 def require_kind(doc, expected: str, name: str, what: str) -> dict:
     """The document as a mapping of the expected kind of file, or an InputError saying what it is."""
     own_key = _FILE_KINDS[expected][0]
-    other = isinstance(doc, dict) and own_key not in doc and any(k in doc for k, _ in _FILE_KINDS.values())
+    other = (
+        isinstance(doc, dict)
+        and own_key not in doc
+        and any(k in doc for k, _ in _FILE_KINDS.values())
+    )
     if not isinstance(doc, dict) or other:
         raise InputError(describe_document(doc, expected), expected=what, file=name)
     return doc
