@@ -7,7 +7,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from nurbscli.constants import START_DISTANCE_NOTE
 from nurbscli.errors import InputError
 from nurbscli.feedrate import Limits
 from nurbscli.fitting import Fit
@@ -339,7 +338,6 @@ def run_line(summary: dict) -> str:
     if cf:
         text += f"; constant feed: {cf['max_chord_error'] * 1e6:.3f} um at {cf['time_of_max_chord_error']:.3f} s"
     text += f"); binds: {where}"
-    start = summary.get("start_distance")
-    if start is not None and start > START_DISTANCE_NOTE:
-        text += f"; the robot at home is {start * 1e3:.1f} mm from the first waypoint: move it there first"
-    return text
+    from nurbscli.summary import start_note
+
+    return text + start_note(summary)

@@ -1,21 +1,9 @@
 """Serial-chain robot model: joints, D-H table, base and tool frames, home.
 
-The kinematics (forward kinematics, Jacobians) live in nurbscli.kinematics.
-
-Conventions (exactly):
-
-* standard D-H: ``A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)``;
-* modified D-H (Craig): ``A_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i)``,
-  where each row's ``a`` and ``alpha`` are those of the axis *before* the
-  joint (as roboticstoolbox's ``RevoluteMDH``);
-* joint variable: ``theta_i = q_i + offset`` (revolute), ``d_i = q_i + offset``
-  (prismatic); the row's ``d`` (revolute) or ``theta`` (prismatic) is fixed;
-* world pose ``T = base . A_1 ... A_n . tool``;
-* ``rpy = [roll, pitch, yaw]`` means ``R = Rz(yaw) Ry(pitch) Rx(roll)`` (URDF).
-
-All functions take joints with the sample axis first, ``q`` of shape (N, n),
-in SI units (rad for revolute, m for prismatic joints), and are vectorized
-across samples: the only Python loop is over the n <= 7 joints.
+Values are SI (rad for revolute, m for prismatic joints); ``rpy = [roll,
+pitch, yaw]`` means ``R = Rz(yaw) Ry(pitch) Rx(roll)`` (URDF). The D-H
+conventions and the kinematics (forward kinematics, Jacobians) are in
+:mod:`nurbscli.kinematics`.
 """
 
 from __future__ import annotations

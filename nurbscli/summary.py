@@ -113,7 +113,14 @@ def human_line(summary: dict) -> str:
     if ratio:
         text += f"; {ratio:.4f}x optimum"
     text += f"; fluctuation {summary['feed_fluctuation']:.1e}"
+    return text + start_note(summary)
+
+
+def start_note(summary: dict) -> str:
+    """'; the robot at home is ... from the first waypoint' when it is far enough to matter."""
     start = summary.get("start_distance")
-    if start is not None and start > START_DISTANCE_NOTE:
-        text += f"; the robot at home is {start * 1e3:.1f} mm from the first waypoint: move it there first"
-    return text
+    if start is None or not start > START_DISTANCE_NOTE:
+        return ""
+    return (
+        f"; the robot at home is {start * 1e3:.1f} mm from the first waypoint: move it there first"
+    )
