@@ -281,7 +281,9 @@ def _fig_joint_velocity(cols: dict, meta: dict, joints: list[_Joint], job: str, 
         for j in group:
             if j.index in limit_of:
                 by_value.setdefault(round(limit_of[j.index], 9), []).append(j)
-        for value, owners in sorted(by_value.items()):
+        # distinct limits also differ in dash pattern, so shared ones stay apart
+        dashes = [(0, (5, 3)), (0, (1.5, 2)), (0, (8, 2, 1.5, 2)), (0, (10, 4))]
+        for k, (value, owners) in enumerate(sorted(by_value.items())):
             who = ", ".join(f"q{j.index}" for j in owners)
             color = owners[0].color if len(owners) == 1 else COLORS["limit"]
             _hlimits(
@@ -290,7 +292,7 @@ def _fig_joint_velocity(cols: dict, meta: dict, joints: list[_Joint], job: str, 
                 f"±vmax {who}: {{v}} {unit}",
                 symmetric=True,
                 color=color,
-                ls=(0, (5, 3)),
+                ls=dashes[k % len(dashes)],
             )
         kind = {"deg": "revolute", "mm": "prismatic"}.get(group[0].unit, "joint")
         ax.set_ylabel(f"{kind} velocity [{unit}]")
