@@ -142,6 +142,11 @@ def fit_command(
         fit = fit_waypoints(points, param=param, end=end, start_tangent=t0, end_tangent=t1)
     except InputError as exc:
         raise exc.located(file=name) from None
+    if waypoints != "-":
+        from dataclasses import replace
+        from pathlib import Path
+
+        fit = replace(fit, name=Path(waypoints).stem)
     write_curve(fit, output)
 
 
@@ -256,7 +261,7 @@ def interpolate_command(
         from nurbscli.io.robotfile import load_robot
 
         robot_model = load_robot(robot)
-    job = name or (Path(curve).stem if curve != "-" else "stdin")
+    job = name or fit.name or (Path(curve).stem if curve != "-" else "stdin")
     result = interpolate(
         fit,
         limits,

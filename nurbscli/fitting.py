@@ -37,6 +37,7 @@ class Fit:
     params: np.ndarray
     parametrization: str
     end: str
+    name: str | None = None  # the job's name, carried through pipes (plots' titles)
 
 
 def waypoint_params(points: np.ndarray, method: str = "chord") -> np.ndarray:

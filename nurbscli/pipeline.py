@@ -213,6 +213,9 @@ def run_job(job, out_dir: str, *, plots: bool = True, fmt: str = "png", dpi: int
         )
     except InputError as exc:
         raise exc.located(file=wp_name) from None
+    from dataclasses import replace
+
+    fit = replace(fit, name=job.name)
     robot = None
     if job.robot is not None:
         from nurbscli.io.robotfile import load_robot

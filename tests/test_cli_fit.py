@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from nurbscli import __version__
 from nurbscli.fitting import fit_waypoints
@@ -121,7 +122,10 @@ def test_stdin_in_process_matches_file(tmp_path, run_nurbs):
     src.write_text(SQUARE_YAML)
     code, _, _ = run_nurbs(["fit", src, "-o", tmp_path / "b.yaml"])
     assert code == 0
-    assert (tmp_path / "a.yaml").read_text() == (tmp_path / "b.yaml").read_text()
+    a = yaml.safe_load((tmp_path / "a.yaml").read_text())
+    b = yaml.safe_load((tmp_path / "b.yaml").read_text())
+    assert b.pop("name") == "pts" and "name" not in a  # a file's stem names the job
+    assert a == b
 
 
 def test_output_json_and_yaml(tmp_path, run_nurbs):

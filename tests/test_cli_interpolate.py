@@ -146,7 +146,9 @@ def test_pipe_fit_into_interpolate_via_stdin_and_stdout(tmp_path):
     assert run.returncode == 0, run.stderr
     meta, header, rows = split_csv(run.stdout)
     assert header == HEADER
-    assert '# curve: "-"' in meta and '# name: "stdin"' in meta
+    assert (
+        '# curve: "-"' in meta and '# name: "pts"' in meta
+    )  # the waypoint file's stem, carried by the curve
     assert rows[0, 1] == 0.0 and rows[-1, 1] == 1.0
     np.testing.assert_allclose(rows[-1, 3:6], BEND[-1], atol=1e-11)
     # one summary line on stderr

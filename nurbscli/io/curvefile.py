@@ -26,6 +26,7 @@ _KEYS = {
     "waypoint_params",
     "parametrization",
     "end",
+    "name",
 }
 
 
@@ -43,6 +44,7 @@ def curve_document(fit: Fit) -> dict:
         "waypoint_params": fit.params.tolist(),
         "parametrization": fit.parametrization,
         "end": fit.end,
+        **({"name": fit.name} if fit.name else {}),
     }
 
 
@@ -128,6 +130,12 @@ def curve_from_document(doc, name: str) -> Fit:
         )
     if end not in END_CONDITIONS:
         raise InputError(f"end {end!r}", expected=" or ".join(END_CONDITIONS), file=name)
+    label = doc.get("name")
     return Fit(
-        curve=curve, waypoints=waypoints, params=params, parametrization=parametrization, end=end
+        curve=curve,
+        waypoints=waypoints,
+        params=params,
+        parametrization=parametrization,
+        end=end,
+        name=label if isinstance(label, str) and label else None,
     )
