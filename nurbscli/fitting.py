@@ -145,6 +145,11 @@ def fit_waypoints(
         )
     u = waypoint_params(q, param)
     if len(q) == 2:
+        if start_tangent is not None or end_tangent is not None:
+            raise InputError(
+                "end tangents given for two waypoints, whose fit is the straight line between them",
+                expected="at least 3 waypoints for --start-tangent/--end-tangent",
+            )
         curve = NurbsCurve(
             degree=1, knots=np.array([0.0, 0.0, 1.0, 1.0]), control_points=q, weights=np.ones(2)
         )

@@ -310,3 +310,10 @@ def test_property_fit_interpolates_with_valid_knots(q, param, end):
             np.testing.assert_allclose(np.linalg.norm(d[1], axis=1), polygon, rtol=1e-9)
     # A path through the waypoints in order is no shorter than their polygon.
     assert np.isfinite(c.length) and c.length >= polygon * (1 - 1e-12)
+
+
+def test_two_points_refuse_end_tangents():
+    line = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    assert fit_waypoints(line, end="tangent").curve.degree == 1
+    with pytest.raises(InputError, match="two waypoints"):
+        fit_waypoints(line, end="tangent", start_tangent=[0, 1, 0])
