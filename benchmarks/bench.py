@@ -29,7 +29,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from nurbscli.feedrate import Limits  # noqa: E402
+from nurbscli.constraints import Limits  # noqa: E402
 from nurbscli.fitting import fit_waypoints  # noqa: E402
 from nurbscli.interpolation import interpolate_lookahead  # noqa: E402
 from nurbscli.io.curvefile import write_curve  # noqa: E402

@@ -19,20 +19,12 @@ from nurbscli.constants import (
     GRID_STEPS_PER_NODE,
     REPLAN_ROUNDS,
 )
+from nurbscli.constraints import CirclePolygon, Limits, LinearBounds, PathConstraints
 from nurbscli.errors import InfeasibleError
-from nurbscli.feedrate import (
-    CirclePolygon,
-    Limits,
-    LinearBounds,
-    PathConstraints,
-    Profile,
-    accel_jump,
-    plan_speed,
-    profile_from_speed,
-    variable_min_filter,
-)
+from nurbscli.feedrate import plan_speed, variable_min_filter
 from nurbscli.nurbs import NurbsCurve
 from nurbscli.pathgrid import PathGrid, build_grid
+from nurbscli.profile import Profile, accel_jump, profile_from_speed
 from nurbscli.sampling import chord_errors, param_from_length
 from nurbscli.setpoints import Setpoints
 
@@ -236,7 +228,7 @@ def _plan_profile(
     def raw_plan(tj: float) -> Profile:
         # speed limits eroded and curvature dilated by the filter's reach keep
         # the averaged speed and centripetal term under their limits (see the
-        # module docstring of feedrate); joint terms are checked on the samples
+        # module docstring of nurbscli.profile); joint terms are checked on the samples
         eroded = variable_min_filter(speed, s, speed * tj)
         bounds = tuple(
             [CirclePolygon(kappa=_window_max(grid.kappa, s, speed * tj), amax=limits.amax)]
@@ -247,7 +239,7 @@ def _plan_profile(
         )
 
     # jerk: the moving-average length must cover the largest acceleration
-    # jump of the raw profile within one window (see feedrate's docstring)
+    # jump of the raw profile within one window (see nurbscli.profile's docstring)
     tj = limits.amax / limits.jmax
     for _ in range(4):
         raw = raw_plan(tj)

@@ -16,8 +16,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from nurbscli.constants import BIND_FRACTION, JOINT_CHECK_MARGIN, LIMIT_CHECK_SLACK
+from nurbscli.constraints import Limits, joint_bounds
 from nurbscli.errors import InfeasibleError
-from nurbscli.feedrate import Limits, joint_bounds
 from nurbscli.nurbs import NurbsCurve
 from nurbscli.pathgrid import PathGrid, build_grid
 from nurbscli.setpoints import Setpoints

@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from nurbscli.feedrate import Limits
+from nurbscli.constraints import Limits
 from nurbscli.nurbs import NurbsCurve, curvature_from_derivatives
 from nurbscli.sampling import chord_errors
 from nurbscli.setpoints import Setpoints

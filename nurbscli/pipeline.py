@@ -7,8 +7,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from nurbscli.constraints import Limits
 from nurbscli.errors import InputError
-from nurbscli.feedrate import Limits
 from nurbscli.fitting import Fit
 from nurbscli.setpoints import Setpoints
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from nurbscli.constants import BIND_FRACTION, START_DISTANCE_NOTE
-from nurbscli.feedrate import Limits
+from nurbscli.constraints import Limits
 from nurbscli.setpoints import Setpoints
 
 

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from interp_helpers import TOL, VMAX, T, circle_curve
 
-from nurbscli.feedrate import Limits
+from nurbscli.constraints import Limits
 from nurbscli.fitting import Fit, fit_waypoints
 from nurbscli.io.curvefile import write_curve
 from nurbscli.io.setpoints import read_setpoints

@@ -7,18 +7,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from nurbscli.constraints import Limits, PathConstraints, accel_interval, accel_polygon
 from nurbscli.errors import InfeasibleError, InputError
-from nurbscli.feedrate import (
-    Limits,
-    PathConstraints,
-    Profile,
-    _scan,
-    accel_interval,
-    accel_polygon,
-    plan_speed,
-    profile_from_speed,
-    variable_min_filter,
-)
+from nurbscli.feedrate import _scan, plan_speed, variable_min_filter
+from nurbscli.profile import Profile, profile_from_speed
 
 # -- Limits -----------------------------------------------------------------------
 

@@ -27,8 +27,8 @@ from interp_helpers import (
     true_chord_errors,
 )
 
+from nurbscli.constraints import Limits
 from nurbscli.errors import InputError
-from nurbscli.feedrate import Limits
 from nurbscli.fitting import fit_waypoints
 from nurbscli.interpolation import interpolate_lookahead, time_optimal_bound
 from nurbscli.pipeline import check_scheduler_options, interpolate

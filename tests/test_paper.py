@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from interp_helpers import TOL, VMAX, T, circle_curve, true_chord_errors
 
-from nurbscli.feedrate import Limits
+from nurbscli.constraints import Limits
 from nurbscli.fitting import fit_waypoints
 from nurbscli.paper import interpolate_paper, paper_chord_estimate
 from nurbscli.pipeline import interpolate

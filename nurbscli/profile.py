@@ -1,0 +1,122 @@
+"""Feed profiles in time: piecewise-constant acceleration, optionally jerk-filtered.
+
+Jerk is limited by a moving-average filter of length Tj on the velocity of
+the acceleration-limited profile (Biagiotti & Melchiorri, FIR trajectory
+filters): the filtered jerk is (a(t) - a(t - Tj))/Tj, so choosing
+Tj >= max|a(t) - a(t - Tj)|/jmax bounds it, and on a straight line the
+result is exactly the 7-phase S-curve. The filtered speed at a position is
+an average of raw speeds within v*Tj of it, so planning the raw profile
+under speed limits eroded (and curvature dilated) by that reach keeps the
+averaged profile under the true limits.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from nurbscli.errors import InfeasibleError
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class Profile:
+    """s(t) with piecewise-constant acceleration, optionally moving-averaged.
+
+    Attributes
+    ----------
+    tau : (M,) [s]  node times of the raw profile
+    s, v : (M,)     node positions [m] and speeds [m/s]
+    acc : (M-1,)    constant acceleration on each interval [m/s^2]
+    tj : float [s]  moving-average length (0: no jerk filter)
+    """
+
+    tau: np.ndarray
+    s: np.ndarray
+    v: np.ndarray
+    acc: np.ndarray
+    tj: float = 0.0
+
+    @property
+    def duration(self) -> float:
+        return float(self.tau[-1]) + self.tj
+
+    def _locate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Interval index, time into it (clamped to the profile) and 'inside' mask."""
+        tau = self.tau
+        j = np.clip(np.searchsorted(tau, t, side="right") - 1, 0, len(self.acc) - 1)
+        dt = np.clip(t, 0.0, tau[-1]) - tau[j]
+        return j, dt, (t >= 0.0) & (t <= tau[-1])
+
+    def _raw(self, t: np.ndarray, where=None):
+        """Raw position, speed and acceleration at times t (at rest outside)."""
+        j, dt, inside = self._locate(t) if where is None else where
+        a = self.acc[j]
+        pos = self.s[j] + self.v[j] * dt + 0.5 * a * dt * dt
+        vel = self.v[j] + a * dt
+        return pos, np.where(inside, vel, 0.0), np.where(inside, a, 0.0)
+
+    @property
+    def _integral_table(self) -> np.ndarray:
+        # Extended precision: the running integral of s grows to L*duration,
+        # and the filtered position is a difference of two such values.
+        cache = self.__dict__.get("_itab")
+        if cache is None:
+            dt = np.diff(self.tau).astype(np.longdouble)
+            s, v, a = (x.astype(np.longdouble) for x in (self.s[:-1], self.v[:-1], self.acc))
+            pieces = s * dt + v * dt**2 / 2 + a * dt**3 / 6
+            cache = np.concatenate([[np.longdouble(0)], np.cumsum(pieces)])
+            object.__setattr__(self, "_itab", cache)
+        return cache
+
+    def _integral(self, t: np.ndarray, where) -> np.ndarray:
+        """The integral of the raw s from 0 to t (s = 0 before, = L after)."""
+        j, dt, _ = where
+        dt = dt.astype(np.longdouble)
+        s, v, a = (x[j].astype(np.longdouble) for x in (self.s, self.v, self.acc))
+        inner = self._integral_table[j] + dt * (s + dt * (v / 2 + dt * a / 6))
+        after = np.maximum(t - self.tau[-1], 0.0).astype(np.longdouble) * np.longdouble(self.s[-1])
+        return np.where(t <= 0.0, np.longdouble(0), inner + after)
+
+    def evaluate(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """s [m], v [m/s], a [m/s^2], jerk [m/s^3] at times t, (N,) each."""
+        t = np.asarray(t, dtype=float)
+        w1 = self._locate(t)
+        if self.tj <= 0.0:
+            pos, vel, a = self._raw(t, w1)
+            return pos, vel, a, np.zeros_like(t)
+        tj = self.tj
+        t0 = t - tj
+        w0 = self._locate(t0)
+        pos = ((self._integral(t, w1) - self._integral(t0, w0)) / np.longdouble(tj)).astype(float)
+        p1, v1, a1 = self._raw(t, w1)
+        p0, v0, a0 = self._raw(t0, w0)
+        p0 = np.where(t0 < 0.0, 0.0, p0)
+        return pos, (p1 - p0) / tj, (v1 - v0) / tj, (a1 - a0) / tj
+
+
+def profile_from_speed(grid_s: np.ndarray, b: np.ndarray, tj: float = 0.0) -> Profile:
+    """Node times of a phase-plane profile with constant acceleration per interval."""
+    v = np.sqrt(np.maximum(b, 0.0))
+    h = np.diff(grid_s)
+    vsum = v[:-1] + v[1:]
+    if np.any(vsum <= 0):
+        k = int(np.flatnonzero(vsum <= 0)[0])
+        raise InfeasibleError(
+            f"the feed falls to zero at s = {grid_s[k] * 1e3:.3f} mm",
+            expected="a path the limits allow to traverse",
+        )
+    dt = 2.0 * h / vsum
+    tau = np.concatenate([[0.0], np.cumsum(dt)])
+    acc = (v[1:] - v[:-1]) / dt
+    return Profile(tau=tau, s=grid_s, v=v, acc=acc, tj=tj)
+
+
+def accel_jump(profile: Profile, tj: float) -> float:
+    """max over t of |a(t) - a(t - tj)| for the raw piecewise-constant acceleration."""
+    tau = profile.tau
+    eps = 1e-12 * max(float(tau[-1]), 1.0)
+    probes = np.concatenate([tau + eps, tau + tj + eps])
+    _, _, a1 = profile._raw(probes)
+    _, _, a0 = profile._raw(probes - tj)
+    return float(np.max(np.abs(a1 - a0)))
