@@ -285,12 +285,9 @@ def test_profile_from_speed_zero_feed_raises():
 
 
 def test_closed_form_polygon_matches_the_polygon_rows():
-    """The planner's closed-form polygon (if present) allows exactly what accel_polygon's rows allow."""
-    from nurbscli import feedrate
+    """The planner's closed-form polygon allows exactly what accel_polygon's rows allow."""
+    from nurbscli.constraints import CirclePolygon as closed
 
-    closed = getattr(feedrate, "CirclePolygon", None)
-    if closed is None:
-        pytest.skip("no closed-form polygon in this version")
     rng = np.random.default_rng(29)
     amax = 5.0
     kappa = np.concatenate([[0.0], rng.uniform(0.0, 300.0, 499)])
@@ -305,12 +302,9 @@ def test_closed_form_polygon_matches_the_polygon_rows():
 
 
 def test_affine_min_scan_matches_python_loop():
-    """x[0] = x0; x[j+1] = min(cap[j], alpha[j]*x[j] + beta[j]), alpha >= 0 (if present)."""
-    from nurbscli import feedrate
+    """x[0] = x0; x[j+1] = min(cap[j], alpha[j]*x[j] + beta[j]), alpha >= 0."""
+    from nurbscli.feedrate import _affine_min_scan as scan
 
-    scan = getattr(feedrate, "_affine_min_scan", None)
-    if scan is None:
-        pytest.skip("no affine-min scan in this version")
     rng = np.random.default_rng(41)
     for m in (1, 2, 5, 64, 333):
         cap = rng.uniform(0.0, 1.0, m)
