@@ -536,3 +536,25 @@ print(len(paths), matplotlib.get_backend() if 'matplotlib.pyplot' in sys.modules
     assert out == "5 no-pyplot False False"
     for name in ("path", "chord_error", "feedrate", "joints", "joint_velocity"):
         assert_real_plot(tmp_path / f"{name}.png")
+
+
+def test_joint_limits_margin_in_the_legend_and_near_limits_drawn():
+    sp = helix_setpoints(300)
+    q1 = sp.q[:, 0]
+    meta = {
+        **joint_meta(),
+        "joint_lower": [float(q1.min()) - 0.01, -100.0, -1.0],
+        "joint_upper": [100.0, 100.0, 1.0],
+    }
+    revolute, _ = build_figures(columns_of(sp), meta)["joints"].axes
+    labels = [t.get_text() for t in revolute.get_legend().get_texts()]
+    q1_label = next(text for text in labels if text.startswith("q1 limits"))
+    assert float(q1_label.split(":")[1].split()[0]) == pytest.approx(np.degrees(0.01), rel=1e-3)
+    # the near lower limit of q1 is drawn as a horizontal line at its value; q2's far ones are not
+    flat = [
+        ln.get_ydata()[0]
+        for ln in revolute.get_lines()
+        if len(ln.get_ydata()) == 2 and ln.get_ydata()[0] == ln.get_ydata()[1]
+    ]
+    assert any(y == pytest.approx(np.degrees(q1.min() - 0.01)) for y in flat)
+    assert not any(abs(y) == pytest.approx(np.degrees(100.0)) for y in flat)

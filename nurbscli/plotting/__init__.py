@@ -133,7 +133,7 @@ def _figure_builders(
         builders.append(("feedrate", lambda: _fig_feedrate(cols, meta, job, n_columns)))
     joints = _joints(cols, meta)
     if joints:
-        builders.append(("joints", lambda: _fig_joints(cols, joints, job, n_columns)))
+        builders.append(("joints", lambda: _fig_joints(cols, joints, job, n_columns, meta)))
         if all(f"dq{j.index}" in cols for j in joints):
             builders.append(
                 ("joint_velocity", lambda: _fig_joint_velocity(cols, meta, joints, job, n_columns))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from nurbscli.plotting.metadata import _limit, _meta_list, _points
+from nurbscli.plotting.metadata import _finite, _limit, _meta_list, _points
 from nurbscli.plotting.style import (
     _JOINT_SCALE,
     _Q_COLUMN,
@@ -242,14 +242,47 @@ def _joint_groups(joints: list[_Joint]) -> list[list[_Joint]]:
     return [[j for j in joints if j.unit == u] for u in units]
 
 
-def _fig_joints(cols: dict, joints: list[_Joint], job: str, n_columns: int):
+# Limits further from the motion than this many of its spans are not drawn
+# (they would squash the curves), but their closest margin is in the legend.
+JOINT_LIMIT_REACH = 1.5
+
+
+def _fig_joints(
+    cols: dict, joints: list[_Joint], job: str, n_columns: int, meta: dict | None = None
+):
     fig = _new_figure()
     groups = _joint_groups(joints)
     axes = np.atleast_1d(fig.subplots(len(groups), 1, sharex=True))
     t = cols["t"]
+    meta = meta or {}
+    lower = _meta_list(meta, "joint_lower", len(joints))
+    upper = _meta_list(meta, "joint_upper", len(joints))
     for ax, group in zip(axes, groups, strict=True):
         for j in group:
-            _line(ax, t, cols[f"q{j.index}"] * j.scale, n_columns, color=j.color, label=j.name)
+            q = cols[f"q{j.index}"] * j.scale
+            _line(ax, t, q, n_columns, color=j.color, label=j.name)
+            k = joints.index(j)
+            lo = _finite(lower[k]) if lower is not None else None
+            hi = _finite(upper[k]) if upper is not None else None
+            # limits near the motion are drawn (dotted, in the joint's colour);
+            # far ones would squash the curves, so only their margin is given
+            span = max(float(np.ptp(q)), 1e-9)
+            margins = []
+            for value, below in ((lo, True), (hi, False)):
+                if value is None:
+                    continue
+                v = value * j.scale
+                margins.append(q.min() - v if below else v - q.max())
+                if abs(v - q.mean()) <= span * JOINT_LIMIT_REACH:
+                    ax.axhline(v, color=j.color, ls=":", lw=1.0)
+            if margins:
+                ax.plot(
+                    [],
+                    [],
+                    color=j.color,
+                    ls=":",
+                    label=f"{j.name} limits: {_g(min(margins))} {j.unit} away at closest",
+                )
         kind = {"deg": "revolute", "mm": "prismatic"}.get(group[0].unit, "joint")
         ax.set_ylabel(f"{kind} position [{group[0].unit}]")
         _legend(ax)

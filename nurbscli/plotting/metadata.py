@@ -71,6 +71,13 @@ def _job_name(job, meta: dict) -> str:
     return "nurbs job"
 
 
+def _finite(value) -> float | None:
+    """A finite number (any sign), else None."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return None
+    return float(value) if math.isfinite(value) else None
+
+
 def _limit(meta: dict, key: str) -> float | None:
     """A positive finite number from the metadata, else None."""
     value = meta.get(key)
