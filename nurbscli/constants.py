@@ -1,8 +1,5 @@
 """Numeric tolerances and constants, each with the reason for its value."""
 
-# Interpolation of waypoints must hold to round-off of the path's size.
-FIT_RESIDUAL_REL = 1e-9
-
 # Gauss-Legendre nodes per knot sub-interval: 8 nodes integrate a degree-15
 # polynomial exactly, far beyond what |C'(u)| of a cubic needs at our splits.
 GAUSS_NODES = 8

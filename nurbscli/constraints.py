@@ -122,12 +122,10 @@ class PathConstraints:
     ----------
     speed_limit : (M,) [m/s]   upper bound on s' (vmax, chord, joint speeds)
     bounds : list of LinearBounds, rows in (s'', s'^2)
-    speed_sources : dict name -> (M,) [m/s], the individual speed limits (for reports)
     """
 
     speed_limit: np.ndarray
     bounds: tuple[LinearBounds, ...] = ()
-    speed_sources: dict | None = None
 
 
 def accel_polygon(
@@ -138,7 +136,9 @@ def accel_polygon(
     Inscribed (the planner's, conservative): vertices on the circle at angles
     k*pi/edges, so pure tangential (+-amax) and pure centripetal (amax)
     accelerations are exact. Circumscribed (a relaxation, for lower bounds):
-    edges tangent to the circle.
+    edges tangent to the circle. The planner uses the same polygon through
+    :class:`CirclePolygon`, evaluated in closed form; these explicit rows are
+    the general form (and its test reference).
     """
     phi = (np.arange(edges) + 0.5) * np.pi / edges  # edge normals
     reach = amax * np.cos(0.5 * np.pi / edges) if inscribed else amax

@@ -22,7 +22,7 @@ from nurbscli.constants import (
 from nurbscli.constraints import CirclePolygon, Limits, LinearBounds, PathConstraints
 from nurbscli.errors import InfeasibleError
 from nurbscli.feedrate import plan_speed, variable_min_filter
-from nurbscli.nurbs import NurbsCurve
+from nurbscli.nurbs import NurbsCurve, curvature_from_derivatives
 from nurbscli.pathgrid import PathGrid, build_grid
 from nurbscli.profile import Profile, accel_jump, profile_from_speed
 from nurbscli.sampling import chord_errors, param_from_length
@@ -296,8 +296,6 @@ def _sample(
     u = param_from_length(grid, pos)
     u[0], u[-1] = grid.u[0], grid.u[-1]
     xyz, d1, d2 = curve.derivatives(u, 2)
-    from nurbscli.nurbs import curvature_from_derivatives
-
     kappa = curvature_from_derivatives(d1, d2)
     feed = vel / lam
     sp = Setpoints(

@@ -7,7 +7,7 @@ weighted control points (w*P, w) form a 4-D B-spline A(u); C(u) = A_xyz / w.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property
 from math import comb
 
@@ -54,7 +54,6 @@ class NurbsCurve:
     knots: np.ndarray
     control_points: np.ndarray
     weights: np.ndarray
-    _cache: dict = field(default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if (
