@@ -3,16 +3,19 @@
 Evaluation is rational via homogeneous coordinates on
 ``scipy.interpolate.BSpline`` (The NURBS Book, eq. 4.8 and A4.2): the
 weighted control points (w*P, w) form a 4-D B-spline A(u); C(u) = A_xyz / w.
+Bulk evaluation goes through the same spline converted once to scipy's
+``PPoly`` (its Taylor coefficients at each breakpoint), which evaluates
+about three times faster than de Boor's algorithm.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
-from math import comb
+from math import comb, factorial
 
 import numpy as np
-from scipy.interpolate import BSpline
+from scipy.interpolate import BSpline, PPoly
 
 from nurbscli.constants import ARC_NEWTON_ITERS, ARC_TABLE_SUBDIV, GAUSS_NODES
 from nurbscli.errors import InputError
@@ -130,6 +133,17 @@ class NurbsCurve:
     def _polynomial_spline(self) -> BSpline:
         return BSpline(self.knots, self.control_points, self.degree, extrapolate=True)
 
+    @cached_property
+    def _pieces(self) -> PPoly:
+        # the plain spline when the weights are equal, else the homogeneous one;
+        # BSpline evaluates a breakpoint on the span to its right, so these
+        # are each span's Taylor coefficients at its left end
+        spl = self._spline if self.is_rational else self._polynomial_spline
+        bp = self.breakpoints
+        p = self.degree
+        coeffs = np.stack([spl(bp[:-1], nu=p - k) / factorial(p - k) for k in range(p + 1)])
+        return PPoly(coeffs, bp, extrapolate=True)
+
     def _clip(self, u) -> np.ndarray:
         lo, hi = self.domain
         return np.clip(np.asarray(u, dtype=float), lo, hi)
@@ -154,11 +168,10 @@ class NurbsCurve:
         if not 0 <= order <= 3:
             raise ValueError("order must be 0..3")
         uu = self._clip(u).ravel()
+        pieces = self._pieces
         if not self.is_rational:  # unit (or equal) weights: a plain B-spline
-            spl = self._polynomial_spline
-            return [spl(uu, nu=k) for k in range(order + 1)]
-        spl = self._spline
-        homog = [spl(uu, nu=k) for k in range(order + 1)]
+            return [pieces(uu, nu=k) for k in range(order + 1)]
+        homog = [pieces(uu, nu=k) for k in range(order + 1)]
         w = [h[:, 3:4] for h in homog]
         out: list[np.ndarray] = []
         for k in range(order + 1):
@@ -185,7 +198,11 @@ class NurbsCurve:
 
     def speed(self, u) -> np.ndarray:
         """|C'(u)|, (N,) [m per unit parameter]."""
-        return np.linalg.norm(self.derivatives(u, 1)[1], axis=1)
+        if self.is_rational:
+            d1 = self.derivatives(u, 1)[1]
+        else:  # the points themselves are not needed
+            d1 = self._pieces(self._clip(u).ravel(), nu=1)
+        return row_norms(d1)
 
     # -- arc length -------------------------------------------------------
     @cached_property
@@ -230,10 +247,20 @@ class NurbsCurve:
         return u
 
 
+def row_norms(v: np.ndarray) -> np.ndarray:
+    """Euclidean norm of each row of an (N, k) array, (N,); a few times faster
+    than ``np.linalg.norm(v, axis=1)``."""
+    return np.sqrt(np.einsum("ij,ij->i", v, v))
+
+
 def curvature_from_derivatives(d1: np.ndarray, d2: np.ndarray) -> np.ndarray:
     """Curvature |C' x C''| / |C'|^3 from (N, 3) derivative arrays, (N,) [1/m]."""
-    speed = np.linalg.norm(d1, axis=1)
-    cross = np.linalg.norm(np.cross(d1, d2), axis=1)
+    speed = row_norms(d1)
+    x1, y1, z1 = d1.T
+    x2, y2, z2 = d2.T
+    cross = np.sqrt(
+        np.square(y1 * z2 - z1 * y2) + np.square(z1 * x2 - x1 * z2) + np.square(x1 * y2 - y1 * x2)
+    )
     with np.errstate(divide="ignore", invalid="ignore"):
         kappa = cross / speed**3
     return np.where(speed > 0, kappa, 0.0)

@@ -121,7 +121,8 @@ def test_tangent_ends_match_make_interp_spline(param):
     np.testing.assert_allclose(fit.curve.control_points, ref.c, rtol=0, atol=1e-12 * scale)
     np.testing.assert_allclose(fit.curve.control_points, dense, rtol=0, atol=1e-12 * scale)
     ends = fit.curve.derivatives([0.0, 1.0], 1)[1]
-    np.testing.assert_allclose(ends, [t0, t1], rtol=1e-12)
+    # the end derivative is evaluated from the last span's Taylor coefficients
+    np.testing.assert_allclose(ends, [t0, t1], rtol=1e-12, atol=1e-12 * total)
     np.testing.assert_allclose(np.linalg.norm(ends, axis=1), total, rtol=1e-12)
 
 
