@@ -133,10 +133,13 @@ IK_SINGULAR_SIGMA_REL = 1e-6
 CHORD_NEWTON_CONVERGED = 1e-6
 CHORD_NEWTON_STEPS = 8
 
-# Newton steps on the closed-form cubic offset |t(1-t)(A - t(A+B))|: from
-# t = 1/2 the maximum moves by the segment's tiny asymmetry, so 4 quadratic
-# steps reach round-off.
-HERMITE_NEWTON_STEPS = 4
+# Newton steps on the cubic whose root maximizes the offset |t(1-t)(A - t(A+B))|:
+# the start is exact on a planar segment and off by the torsion's tiny share
+# on a twisted one, so 2 quadratic steps reach round-off; a segment whose
+# last step in t is still above HERMITE_CONVERGED (its value then off by
+# about the step squared, 1e-14) is redone from probes.
+HERMITE_NEWTON_STEPS = 2
+HERMITE_CONVERGED = 1e-7
 
 # Joint limits are verified on the polished joint setpoints; a segment is
 # re-planned when a finite-difference rate exceeds its limit by more than
@@ -176,9 +179,10 @@ YAML_MAX_DEPTH = 64
 # would not ask for them.
 GRID_PER_SPEED_FOLD = 64
 
-# Starting points probed for the cubic offset's maximum: |t(1-t)(A - tG)|
-# has at most two local maxima on [0, 1] (an S-shaped segment); 7 probes
-# put Newton in the right basin (15 gave the same maxima on the test corpus).
+# Starting points probed for the cubic offset's maximum on the few segments
+# where it may have two local maxima on [0, 1] (S-shaped) or the direct
+# Newton did not converge; 7 probes put Newton in the right basin (15 gave
+# the same maxima on the test corpus).
 HERMITE_PROBES = 7
 
 # Gauss nodes for the arc of one servo step (split at knots, so |C'| is

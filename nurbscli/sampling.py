@@ -7,11 +7,12 @@ import numpy as np
 from nurbscli.constants import (
     CHORD_NEWTON_CONVERGED,
     CHORD_NEWTON_STEPS,
+    HERMITE_CONVERGED,
     HERMITE_NEWTON_STEPS,
     HERMITE_PROBES,
     SEGMENT_GAUSS_NODES,
 )
-from nurbscli.nurbs import NurbsCurve, gauss_arc_lengths
+from nurbscli.nurbs import NurbsCurve, gauss_arc_lengths, row_norms
 from nurbscli.pathgrid import PathGrid
 
 
@@ -63,28 +64,29 @@ def chord_errors(
     On a polynomial curve a segment inside one knot span IS the cubic
     Hermite of its end points and end derivatives, so its normal offset is
     n(t) = t(1-t)[(1-t)A - tB] with A, B the end derivatives' components
-    normal to the chord; |n| is maximized by Newton's method on its
-    logarithm, in closed-form arithmetic. Rational curves and segments that
-    cross a knot are maximized by Newton's method on the curve.
+    normal to the chord, maximized in closed-form arithmetic
+    (:func:`_hermite_offset_max`). Rational curves and segments that cross a
+    knot are maximized by Newton's method on the curve.
     """
     u = np.asarray(u, dtype=float)
     if points is None or d1 is None:
         points, d1 = curve.derivatives(u, 1)
     p0 = points[:-1]
     chord = points[1:] - p0
-    length = np.linalg.norm(chord, axis=1)
+    length = row_norms(chord)
     e = chord / np.where(length > 0, length, 1.0)[:, None]
     ua, ub = u[:-1], u[1:]
     du = (ub - ua)[:, None]
-    a_vec = _perp(d1[:-1] * du, e)
-    b_vec = _perp(d1[1:] * du, e)
-    best = _hermite_offset_max(a_vec, b_vec)
-    bp = curve.breakpoints
-    span_a = np.searchsorted(bp, ua, side="right")
-    span_b = np.searchsorted(bp, ub, side="left")
-    general = np.flatnonzero(span_a != span_b) if not curve.is_rational else np.arange(len(ua))
-    if curve.degree > 3:
+    best = _hermite_offset_max(_perp(d1[:-1] * du, e), _perp(d1[1:] * du, e))
+    if curve.is_rational or curve.degree > 3:
         general = np.arange(len(ua))
+    else:
+        # segment k lies in one span when u_{k-1}'s span (closed on the left)
+        # is u_k's span (closed on the right)
+        bp = curve.breakpoints
+        span = np.searchsorted(bp, u, side="right")
+        on_knot = bp[np.minimum(span, len(bp)) - 1] == u
+        general = np.flatnonzero(span[:-1] != span[1:] - on_knot[1:])
     if general.size:
         best[general] = _curve_newton_max(curve, ua[general], ub[general], p0[general], e[general])
     return np.concatenate([[0.0], best])
@@ -94,35 +96,101 @@ def _perp(v: np.ndarray, e: np.ndarray) -> np.ndarray:
     return v - np.einsum("ij,ij->i", v, e)[:, None] * e
 
 
+def _offset_squared(t, a2, ag, g2):
+    """|n(t)|^2 = t^2 (1-t)^2 (|A|^2 - 2t A.G + t^2 |G|^2), G = A + B."""
+    return np.square(t * (1.0 - t)) * np.maximum(a2 - t * (2.0 * ag - t * g2), 0.0)
+
+
+def _critical_cubic(a2, ag, g2):
+    """Coefficients (c0, c1, c2, c3) of p(t) = c0 - c1 t + c2 t^2 - c3 t^3.
+
+    p is t(1-t)|n|^2 times the derivative of log|n|^2, halved: its roots in
+    (0, 1) are the critical points of |n|, and p(0) >= 0 >= p(1).
+    """
+    return a2, 3.0 * ag + 2.0 * a2, 2.0 * g2 + 5.0 * ag, 3.0 * g2
+
+
+def _newton_on_cubic(t, coeffs, steps: int):
+    """Newton's method on p, kept inside (0, 1); returns t and the last step
+    (inf where p does not fall there, as it must at a maximum of |n|)."""
+    c0, c1, c2, c3 = coeffs
+    step = np.zeros_like(t)
+    for _ in range(steps):
+        p = c0 - t * (c1 - t * (c2 - t * c3))
+        dp = -c1 + t * (2.0 * c2 - t * (3.0 * c3))
+        falls = dp < 0
+        step = np.where(falls, p / np.where(falls, dp, -1.0), np.inf)
+        t = np.clip(t - np.where(falls, step, 0.0), 1e-6, 1.0 - 1e-6)
+    return t, step
+
+
+def _two_maxima(coeffs) -> np.ndarray:
+    """Whether |n| has two local maxima on (0, 1), (K,) bool: p has three roots
+    in [0, 1], i.e. both its turning points inside, the first below zero
+    and the second above."""
+    c0, c1, c2, c3 = coeffs
+    disc = c2 * c2 - 3.0 * c1 * c3
+    root = np.sqrt(np.maximum(disc, 0.0))
+    # turning points: 3 c3 t^2 - 2 c2 t + c1 = 0, in the stable form
+    qq = c2 + np.where(c2 >= 0, root, -root)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ta = qq / (3.0 * c3)
+        tb = c1 / qq
+        lo, hi = np.minimum(ta, tb), np.maximum(ta, tb)
+        p_lo = c0 - lo * (c1 - lo * (c2 - lo * c3))
+        p_hi = c0 - hi * (c1 - hi * (c2 - hi * c3))
+        return (disc > 0) & (lo > 0) & (hi < 1) & (p_lo < 0) & (p_hi > 0)
+
+
 def _hermite_offset_max(a_vec: np.ndarray, b_vec: np.ndarray) -> np.ndarray:
-    """max over t in [0, 1] of |t(1-t)(A - t(A+B))|, (K,)."""
+    """max over t in [0, 1] of |n(t)|, n(t) = t(1-t)[(1-t)A - tB], (K,).
+
+    * If A.B <= 0 (every segment that bends one way), log|n| is strictly
+      concave on (0, 1): with r(t) = (1-t)A - tB, t|r'| <= |r| for t <= 1/2
+      (and (1-t)|r'| <= |r| beyond), so (log|r|)'' <= |r'|^2/|r|^2 is below
+      1/t^2 + 1/(1-t)^2. The one maximum is the root of the cubic p of
+      :func:`_critical_cubic` in (0, 1).
+    * Newton's method on p starts from the extremum of n's component along
+      its principal direction w (the longer of A - B and A + B), the cubic
+      f(t) = t(1-t)[(1-t)a - tb] with a = A.w, b = B.w, extremal at
+      t = a / (2a + b +- sqrt(a^2 + ab + b^2)): exact on a planar segment and
+      off by the torsion's tiny share on a twisted one.
+    * Segments where p has three roots (S-shaped, only possible when A.B > 0),
+      or where Newton has not converged, are maximized from HERMITE_PROBES
+      starting points instead.
+    """
+    a2r = np.einsum("ij,ij->i", a_vec, a_vec)
+    b2r = np.einsum("ij,ij->i", b_vec, b_vec)
+    abr = np.einsum("ij,ij->i", a_vec, b_vec)
     # normalize per segment: the offsets are tiny and their squares underflow
-    scale = np.maximum(np.linalg.norm(a_vec, axis=1), np.linalg.norm(b_vec, axis=1))
-    flat = scale <= 0
-    scale = np.where(flat, 1.0, scale)
-    a_vec = a_vec / scale[:, None]
-    b_vec = b_vec / scale[:, None]
-    g = a_vec + b_vec
-    a2 = np.einsum("ij,ij->i", a_vec, a_vec)
-    ag = np.einsum("ij,ij->i", a_vec, g)
-    g2 = np.einsum("ij,ij->i", g, g)
-    # start from the best of a coarse sample, not t = 1/2: on a strongly
-    # asymmetric or S-shaped segment log|n| is not concave at 1/2 and Newton
-    # would stay there (12 % under the true maximum seen)
-    probe = np.arange(1, HERMITE_PROBES + 1) / (HERMITE_PROBES + 1.0)
-    q_probe = np.maximum(a2[:, None] - 2 * probe * ag[:, None] + probe * probe * g2[:, None], 0.0)
-    t = probe[np.argmax(probe * (1 - probe) * np.sqrt(q_probe), axis=1)]
-    for _ in range(HERMITE_NEWTON_STEPS):
-        q = np.maximum(a2 - 2 * t * ag + t * t * g2, 1e-30)
-        w = t * g2 - ag
-        d1 = 1 / t - 1 / (1 - t) + w / q
-        d2 = -1 / t**2 - 1 / (1 - t) ** 2 + (g2 * q - 2 * w * w) / q**2
-        step = np.where(d2 < 0, d1 / np.where(d2 < 0, d2, -1.0), 0.0)
-        t = np.clip(t - step, 1e-6, 1 - 1e-6)
-    q = np.maximum(a2 - 2 * t * ag + t * t * g2, 0.0)
-    at_t = t * (1 - t) * np.sqrt(q)
-    at_mid = 0.25 * np.sqrt(np.maximum(a2 - ag + 0.25 * g2, 0.0))
-    return np.where(flat, 0.0, np.maximum(at_t, at_mid) * scale)
+    scale2 = np.maximum(a2r, b2r)
+    flat = scale2 <= 0
+    inv2 = 1.0 / np.where(flat, 1.0, scale2)
+    a2, ab, b2 = a2r * inv2, abr * inv2, b2r * inv2
+    ag, g2 = a2 + ab, a2 + 2.0 * ab + b2  # with G = A + B
+    # projections on w, up to its length, which the extremum does not depend on
+    along_diff = a2 - 2.0 * ab + b2 >= g2
+    pa = np.where(along_diff, a2 - ab, ag)
+    pb = np.where(along_diff, ab - b2, ab + b2)
+    lin = 2.0 * pa + pb
+    root = np.sqrt(np.maximum(pa * (pa + pb) + pb * pb, 0.0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = pa / (lin + np.where(lin >= 0, root, -root))
+    t = np.where((t > 1e-6) & (t < 1.0 - 1e-6), t, 0.5)
+    coeffs = _critical_cubic(a2, ag, g2)
+    t, step = _newton_on_cubic(t, coeffs, HERMITE_NEWTON_STEPS)
+    best = np.maximum(_offset_squared(t, a2, ag, g2), _offset_squared(0.5, a2, ag, g2))
+    bends_back = np.flatnonzero(ab > 0)
+    two = bends_back[_two_maxima([c[bends_back] for c in coeffs])]
+    hard = np.union1d(two, np.flatnonzero(~flat & (np.abs(step) > HERMITE_CONVERGED)))
+    if hard.size:
+        a2h, agh, g2h = a2[hard], ag[hard], g2[hard]
+        probe = np.arange(1, HERMITE_PROBES + 1) / (HERMITE_PROBES + 1.0)
+        f_probe = _offset_squared(probe, a2h[:, None], agh[:, None], g2h[:, None])
+        th = probe[np.argmax(f_probe, axis=1)]
+        th, _ = _newton_on_cubic(th, [c[hard] for c in coeffs], HERMITE_NEWTON_STEPS + 4)
+        best[hard] = np.maximum(best[hard], _offset_squared(th, a2h, agh, g2h))
+    return np.where(flat, 0.0, np.sqrt(best * scale2))
 
 
 def _curve_newton_max(curve, ua, ub, p0, e) -> np.ndarray:
