@@ -8,6 +8,7 @@ local radius of curvature, with their arc lengths integrated exactly.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -63,6 +64,29 @@ class PathGrid:
         """d2u/ds2 = -(C'.C'')/|C'|^4, (M,)."""
         sp = self.speed
         return -np.einsum("ij,ij->i", self.d1, self.d2) / sp**4
+
+    @cached_property
+    def hermite_coefficients(self) -> tuple[np.ndarray, ...]:
+        """Power-form coefficients c0..c5 of u on each interval, (M-1,) each.
+
+        The quintic Hermite of (u, du/ds, d2u/ds2) at both ends, in the
+        interval's own variable t = (s - s_j)/h; its right end takes the
+        left-hand limits (they differ at knots of reduced continuity).
+        """
+        h = np.diff(self.s)
+        us_end = self.u_s_left if self.u_s_left is not None else self.u_s
+        uss_end = self.u_ss_left if self.u_ss_left is not None else self.u_ss
+        rise = np.diff(self.u)
+        v0, v1 = h * self.u_s[:-1], h * us_end[1:]
+        a0, a1 = h * h * self.u_ss[:-1], h * h * uss_end[1:]
+        return (
+            self.u[:-1],
+            v0,
+            0.5 * a0,
+            10.0 * rise - 6.0 * v0 - 4.0 * v1 - 1.5 * a0 + 0.5 * a1,
+            -15.0 * rise + 8.0 * v0 + 7.0 * v1 + 1.5 * a0 - a1,
+            6.0 * rise - 3.0 * v0 - 3.0 * v1 - 0.5 * a0 + 0.5 * a1,
+        )
 
     @property
     def tangent(self) -> np.ndarray:

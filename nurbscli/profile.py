@@ -13,6 +13,7 @@ averaged profile under the true limits.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -56,27 +57,33 @@ class Profile:
         vel = self.v[j] + a * dt
         return pos, np.where(inside, vel, 0.0), np.where(inside, a, 0.0)
 
-    @property
-    def _integral_table(self) -> np.ndarray:
-        # Extended precision: the running integral of s grows to L*duration,
-        # and the filtered position is a difference of two such values.
-        cache = self.__dict__.get("_itab")
-        if cache is None:
-            dt = np.diff(self.tau).astype(np.longdouble)
-            s, v, a = (x.astype(np.longdouble) for x in (self.s[:-1], self.v[:-1], self.acc))
-            pieces = s * dt + v * dt**2 / 2 + a * dt**3 / 6
-            cache = np.concatenate([[np.longdouble(0)], np.cumsum(pieces)])
-            object.__setattr__(self, "_itab", cache)
-        return cache
+    @cached_property
+    def _integral_table(self) -> tuple[np.ndarray, np.ndarray]:
+        """The running integral of the raw s at the nodes as a double-double (hi, lo).
 
-    def _integral(self, t: np.ndarray, where) -> np.ndarray:
-        """The integral of the raw s from 0 to t (s = 0 before, = L after)."""
+        It grows to about L*duration, and the filtered position is a
+        difference of two such values divided by Tj, so plain float64 would
+        lose ~1e-8 m; the exact rounding error of each step of the running
+        sum (TwoSum) is accumulated separately instead of using longdouble,
+        which is float64 on some platforms.
+        """
+        dt = np.diff(self.tau)
+        pieces = dt * (self.s[:-1] + dt * (0.5 * self.v[:-1] + dt * self.acc / 6.0))
+        hi = np.add.accumulate(np.concatenate([[0.0], pieces]))
+        before, after = hi[:-1], hi[1:]
+        back = after - before
+        err = (before - (after - back)) + (pieces - back)
+        return hi, np.concatenate([[0.0], np.cumsum(err)])
+
+    def _integral(self, t: np.ndarray, where) -> tuple[np.ndarray, np.ndarray]:
+        """The integral of the raw s from 0 to t (s = 0 before, = L after), as
+        a large part and a small one whose sum is the value."""
         j, dt, _ = where
-        dt = dt.astype(np.longdouble)
-        s, v, a = (x[j].astype(np.longdouble) for x in (self.s, self.v, self.acc))
-        inner = self._integral_table[j] + dt * (s + dt * (v / 2 + dt * a / 6))
-        after = np.maximum(t - self.tau[-1], 0.0).astype(np.longdouble) * np.longdouble(self.s[-1])
-        return np.where(t <= 0.0, np.longdouble(0), inner + after)
+        hi, lo = self._integral_table
+        part = dt * (self.s[j] + dt * (0.5 * self.v[j] + dt * self.acc[j] / 6.0))
+        small = lo[j] + part + np.maximum(t - self.tau[-1], 0.0) * self.s[-1]
+        before = t <= 0.0
+        return np.where(before, 0.0, hi[j]), np.where(before, 0.0, small)
 
     def evaluate(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """s [m], v [m/s], a [m/s^2], jerk [m/s^3] at times t, (N,) each."""
@@ -88,7 +95,9 @@ class Profile:
         tj = self.tj
         t0 = t - tj
         w0 = self._locate(t0)
-        pos = ((self._integral(t, w1) - self._integral(t0, w0)) / np.longdouble(tj)).astype(float)
+        big1, small1 = self._integral(t, w1)
+        big0, small0 = self._integral(t0, w0)
+        pos = ((big1 - big0) + (small1 - small0)) / tj
         p1, v1, a1 = self._raw(t, w1)
         p0, v0, a0 = self._raw(t0, w0)
         p0 = np.where(t0 < 0.0, 0.0, p0)

@@ -21,36 +21,16 @@ def param_from_length(grid: PathGrid, s) -> np.ndarray:
 
     The grid is dense relative to the radius of curvature, so the map is
     accurate to round-off: no Taylor truncation, hence no feed fluctuation.
+    Each interval's quintic is evaluated from its power-form coefficients
+    (:attr:`PathGrid.hermite_coefficients`) by Horner's rule.
     """
     s = np.asarray(s, dtype=float)
     gs = grid.s
     j = np.clip(np.searchsorted(gs, s, side="right") - 1, 0, len(gs) - 2)
-    h = gs[j + 1] - gs[j]
-    t = (s - gs[j]) / h
-    u, us, uss = grid.u, grid.u_s, grid.u_ss
-    # the interval's right end takes the left-hand limits (they differ at knots)
-    us_end = grid.u_s_left if grid.u_s_left is not None else us
-    uss_end = grid.u_ss_left if grid.u_ss_left is not None else uss
-    t2 = t * t
-    t3 = t2 * t
-    t4 = t3 * t
-    t5 = t4 * t
-    h00 = 1 - 10 * t3 + 15 * t4 - 6 * t5
-    h10 = t - 6 * t3 + 8 * t4 - 3 * t5
-    h20 = 0.5 * (t2 - 3 * t3 + 3 * t4 - t5)
-    h21 = 0.5 * (t3 - 2 * t4 + t5)
-    h11 = -4 * t3 + 7 * t4 - 3 * t5
-    h01 = 10 * t3 - 15 * t4 + 6 * t5
-    out = (
-        h00 * u[j]
-        + h10 * h * us[j]
-        + h20 * h * h * uss[j]
-        + h21 * h * h * uss_end[j + 1]
-        + h11 * h * us_end[j + 1]
-        + h01 * u[j + 1]
-    )
-    lo, hi = grid.u[0], grid.u[-1]
-    return np.clip(out, lo, hi)
+    t = (s - gs[j]) / (gs[j + 1] - gs[j])
+    c0, c1, c2, c3, c4, c5 = grid.hermite_coefficients
+    out = c0[j] + t * (c1[j] + t * (c2[j] + t * (c3[j] + t * (c4[j] + t * c5[j]))))
+    return np.clip(out, grid.u[0], grid.u[-1])
 
 
 def chord_errors(
