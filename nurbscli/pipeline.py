@@ -262,7 +262,8 @@ def run_job(job, out_dir: str, *, plots: bool = True, fmt: str = "png", dpi: int
 
             columns, meta = read_setpoints(str(tmp / "setpoints.csv"))
             comp_meta = dict(result.meta, scheduler="constant feed")
-            comparison, _ = parse_setpoints(format_setpoints(constant, comp_meta), "constant feed")
+            text = format_setpoints(constant, comp_meta).decode("utf-8")
+            comparison, _ = parse_setpoints(text, "constant feed")
             render_plots(
                 columns, meta, tmp / "plots", fmt=fmt, dpi=dpi, comparison=comparison, job=job.name
             )

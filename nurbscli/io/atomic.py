@@ -26,6 +26,20 @@ def write_text(path: str | os.PathLike | None, text: str) -> None:
     write_bytes(path, text.encode("utf-8"))
 
 
+def write_output(path: str | os.PathLike | None, data: bytes) -> None:
+    """Write UTF-8 ``data`` to ``path`` atomically, or to stdout for ``-``/None."""
+    if is_stdio(path):
+        sys.stdout.flush()
+        out = getattr(sys.stdout, "buffer", None)
+        if out is None:  # a text-only stream (e.g. captured in tests)
+            sys.stdout.write(data.decode("utf-8"))
+        else:
+            out.write(data)
+            out.flush()
+        return
+    write_bytes(path, data)
+
+
 def write_bytes(path: str | os.PathLike, data: bytes) -> None:
     name = str(path)
     target = Path(path)

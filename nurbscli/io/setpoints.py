@@ -15,34 +15,37 @@ from concurrent.futures import BrokenExecutor, ProcessPoolExecutor
 import numpy as np
 
 from nurbscli.errors import InputError
-from nurbscli.io.atomic import read_text, write_text
+from nurbscli.io.atomic import read_text, write_output
+from nurbscli.io.numformat import format_table
 from nurbscli.setpoints import Setpoints
 
 SETPOINTS_FORMAT = "nurbs-setpoints/1"
+ROUNDTRIP = ("roundtrip",)
+POSITION = ("fixed", 11)
+DERIVED = ("sig", 9)
 
-# (column, printf format): t and u round-trip; positions resolve 1e-11 m;
-# derived quantities carry 9 significant digits.
+# (column, style; see nurbscli.io.numformat): t and u round-trip; positions
+# resolve 1e-11 m; derived quantities carry 9 significant digits.
 _BASE_COLUMNS = [
-    ("t", "%.17g"),
-    ("u", "%.17g"),
-    ("s", "%.11f"),
-    ("x", "%.11f"),
-    ("y", "%.11f"),
-    ("z", "%.11f"),
-    ("feed", "%.9g"),
-    ("accel", "%.9g"),
-    ("accel_normal", "%.9g"),
-    ("jerk", "%.9g"),
-    ("chord_error", "%.9g"),
+    ("t", ROUNDTRIP),
+    ("u", ROUNDTRIP),
+    ("s", POSITION),
+    ("x", POSITION),
+    ("y", POSITION),
+    ("z", POSITION),
+    ("feed", DERIVED),
+    ("accel", DERIVED),
+    ("accel_normal", DERIVED),
+    ("jerk", DERIVED),
+    ("chord_error", DERIVED),
 ]
-_CHUNK = 50_000  # rows formatted per bulk % operation: bounds peak memory
 PARALLEL_FORMAT_ROWS = 100_000  # below this a worker costs more than it saves
 
 
-def setpoint_table(sp: Setpoints) -> tuple[list[str], list[str], np.ndarray]:
-    """Column names, formats and the (N, ncol) data matrix."""
+def setpoint_table(sp: Setpoints) -> tuple[list[str], list[tuple], np.ndarray]:
+    """Column names, styles and the (N, ncol) data matrix."""
     names = [c for c, _ in _BASE_COLUMNS]
-    fmts = [f for _, f in _BASE_COLUMNS]
+    styles = [f for _, f in _BASE_COLUMNS]
     cols = [
         sp.t,
         sp.u,
@@ -58,20 +61,20 @@ def setpoint_table(sp: Setpoints) -> tuple[list[str], list[str], np.ndarray]:
     ]
     if sp.q is not None:
         n = sp.q.shape[1]
-        for prefix, arr, fmt in (
-            ("q", sp.q, "%.11f"),
-            ("dq", sp.dq, "%.9g"),
-            ("ddq", sp.ddq, "%.9g"),
+        for prefix, arr, style in (
+            ("q", sp.q, POSITION),
+            ("dq", sp.dq, DERIVED),
+            ("ddq", sp.ddq, DERIVED),
         ):
             names += [f"{prefix}{j + 1}" for j in range(n)]
-            fmts += [fmt] * n
+            styles += [style] * n
             cols += [arr[:, j] for j in range(n)]
-    return names, fmts, np.column_stack(cols)
+    return names, styles, np.column_stack(cols)
 
 
-def format_setpoints(sp: Setpoints, meta: dict) -> str:
-    """The whole CSV as text; rows are formatted in bulk, not one by one."""
-    names, fmts, data = setpoint_table(sp)
+def format_setpoints(sp: Setpoints, meta: dict) -> bytes:
+    """The whole CSV as UTF-8; rows are formatted in bulk, not one by one."""
+    names, styles, data = setpoint_table(sp)
     head = [f"# format: {SETPOINTS_FORMAT}"]
     for key, value in meta.items():
         if key == "format":
@@ -80,23 +83,14 @@ def format_setpoints(sp: Setpoints, meta: dict) -> str:
     if sp.q is not None:
         head.append(f"# joint_names: {json.dumps(list(sp.joint_names))}")
         head.append(f"# joint_units: {json.dumps(list(sp.joint_units))}")
-    row = ",".join(fmts) + "\n"
-    return "".join(["\n".join(head), "\n", ",".join(names), "\n", format_rows(data, row)])
+    text = "".join(["\n".join(head), "\n", ",".join(names), "\n"])
+    return text.encode("utf-8") + format_rows(data, styles)
 
 
-def _format_block(data: np.ndarray, row: str) -> str:
-    parts = []
-    for start in range(0, len(data), _CHUNK):
-        block = data[start : start + _CHUNK]
-        parts.append((row * len(block)) % tuple(block.ravel().tolist()))
-    return "".join(parts)
+def format_rows(data: np.ndarray, styles: list[tuple]) -> bytes:
+    """All rows, in bulk (nurbscli.io.numformat).
 
-
-def format_rows(data: np.ndarray, row: str) -> str:
-    """All rows through one printf row format, in bulk.
-
-    Formatting floats is the whole cost of a long CSV; above
-    PARALLEL_FORMAT_ROWS rows the second half is formatted in a forked
+    Above PARALLEL_FORMAT_ROWS rows the second half is formatted in a forked
     worker while this process does the first (the machine has 2 cores).
     """
     n = len(data)
@@ -105,19 +99,19 @@ def format_rows(data: np.ndarray, row: str) -> str:
         or (os.cpu_count() or 1) < 2
         or "fork" not in mp.get_all_start_methods()
     ):
-        return _format_block(data, row)
+        return format_table(data, styles)
     half = n // 2
     try:
         with ProcessPoolExecutor(max_workers=1, mp_context=mp.get_context("fork")) as pool:
-            later = pool.submit(_format_block, data[half:], row)
-            first = _format_block(data[:half], row)
+            later = pool.submit(format_table, data[half:], styles)
+            first = format_table(data[:half], styles)
             return first + later.result()
     except (OSError, BrokenExecutor):  # no fork here: do it all in this process
-        return _format_block(data, row)
+        return format_table(data, styles)
 
 
 def write_setpoints(path: str | None, sp: Setpoints, meta: dict) -> None:
-    write_text(path, format_setpoints(sp, meta))
+    write_output(path, format_setpoints(sp, meta))
 
 
 def parse_metadata(lines: list[str]) -> dict:

@@ -1,0 +1,317 @@
+"""Vectorized decimal formatting of float columns into CSV bytes.
+
+Python's ``%`` costs about 0.5 us a number, and a long setpoint file has
+millions of them. Here every column is turned into exact decimal digits
+with whole-array integer arithmetic and a 4-digit lookup table, laid out in
+a character matrix, and the rows are compacted with one boolean mask.
+
+Three styles, each exact where it claims to be:
+
+* ``("fixed", d)``: ``%.{d}f``. |x| * 10^d is formed exactly (Dekker's
+  two-product: 10^d is an exact double for d <= 22) and rounded to the
+  nearest integer, so the digits are printf's.
+* ``("sig", n)``: n significant digits in scientific notation, e.g.
+  ``1.50000000e-03`` (``%.{n-1}e``), one fixed width; exact when the scale
+  10^k it needs has 0 <= k <= 22, and otherwise within one unit in the
+  last digit.
+* ``("roundtrip",)``: 17 significant digits in positional notation with the
+  trailing zeros dropped (``%.17g``'s digits), which parse back to the same
+  double.
+
+Values a style cannot render exactly (non-finite, too large for int64
+digits, a round-trip value below 1e-6) flag their row, which is then
+formatted with Python's ``%`` instead.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+_CHUNK_ROWS = 8192
+_P10 = 10.0 ** np.arange(23)  # exact doubles
+_INT_P10 = 10 ** np.arange(19, dtype=np.int64)
+_LUT4 = np.array([f"{i:04d}".encode() for i in range(10_000)], dtype="S4").view(np.uint32)
+# trailing zeros of each 4-digit word (4 for 0000)
+_TZ4 = np.array([4] + [len(str(i)) - len(str(i).rstrip("0")) for i in range(1, 10_000)])
+_PRINTF = {"fixed": "%.{}f", "sig": "%.{}e", "roundtrip": "%.17g"}
+_ROUNDTRIP_DIGITS = 17
+_ROUNDTRIP_MIN_EXP = -6  # 10^(16 - e) must stay an exact double (<= 1e22)
+_INT64_SAFE = 2.0**62
+
+
+def _split(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    c = 134217729.0 * a  # 2^27 + 1: Dekker's splitter for 53-bit doubles
+    hi = c - (c - a)
+    return hi, a - hi
+
+
+def _scaled_integer(ax: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """round(ax * scale) as int64, exactly (ties to even, as printf), for exact double scales.
+
+    The product is p + err exactly (two-product). Where p is not an integer
+    (p < 2^52, so |err| < 1/4) it rounds to r = rint(p), except that exactly
+    halfway the sign of err decides. Where p is an integer, err may exceed
+    one unit (p > 2^53): r + err is rounded from err's floor and fraction.
+    """
+    p = ax * scale
+    a_hi, a_lo = _split(ax)
+    s_hi, s_lo = _split(scale)
+    err = ((a_hi * s_hi - p) + a_hi * s_lo + a_lo * s_hi) + a_lo * s_lo
+    r = np.rint(p)
+    half = p - r  # exact
+    m = r.astype(np.int64)
+    halfway = np.where(half == 0.5, err > 0, 0) - np.where(half == -0.5, err < 0, 0)
+    whole = np.floor(err)
+    frac = err - whole  # exact, in [0, 1)
+    base = m + whole.astype(np.int64)
+    up = (frac > 0.5) | ((frac == 0.5) & (base & 1 == 1))
+    return np.where(half == 0, base + up, m + halfway)
+
+
+def _digits(m: np.ndarray, width: int) -> np.ndarray:
+    """ASCII decimal digits of m >= 0, most significant first, (N, width) uint8 (zero-padded)."""
+    words = -(-width // 4)
+    out = np.empty((len(m), words), dtype=np.uint32)
+    x = m
+    for w in range(words - 1, -1, -1):
+        q = x // 10_000
+        out[:, w] = _LUT4[x - q * 10_000]
+        x = q
+    return out.view(np.uint8).reshape(len(m), 4 * words)[:, 4 * words - width :]
+
+
+def _trailing_zeros(m: np.ndarray, limit: int) -> np.ndarray:
+    """Trailing decimal zeros of m > 0, at most `limit`, (N,) (limit for m = 0)."""
+    out = np.zeros(len(m), dtype=np.int64)
+    x = m
+    live = np.ones(len(m), dtype=bool)
+    for _ in range(-(-limit // 4)):
+        q = x // 10_000
+        word = x - q * 10_000
+        out += np.where(live, _TZ4[word], 0)
+        live &= word == 0
+        x = q
+    return np.minimum(out, limit)
+
+
+def _int_digit_count(v: np.ndarray) -> np.ndarray:
+    """Decimal digits of v >= 0 (1 for 0), (N,)."""
+    return np.maximum(np.searchsorted(_INT_P10, v, side="right"), 1)
+
+
+def _max_exponent(ax: np.ndarray) -> int:
+    top = float(ax.max()) if len(ax) else 0.0
+    return int(np.floor(np.log10(top))) + 1 if top > 0 else 0
+
+
+# Each style is a pair (width(x), render(x, chars, mask) -> bad rows): width
+# is the column's character budget, from its extremes only, so the whole
+# row's matrix can be allocated first and every style writes into its slice.
+
+
+def _fixed_width(x: np.ndarray, decimals: int) -> int:
+    # sign, integer digits (one more for rounding up to a power of ten), point, decimals
+    ax = np.abs(x[np.isfinite(x)])
+    return 1 + max(_max_exponent(ax), 1) + 1 + decimals
+
+
+def _fixed(x: np.ndarray, decimals: int, chars: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    width_int = chars.shape[1] - 2 - decimals
+    ax = np.abs(x)
+    with np.errstate(over="ignore", invalid="ignore"):
+        bad = ~np.isfinite(x) | (ax * _P10[decimals] >= _INT64_SAFE)
+    m = _scaled_integer(np.where(bad, 0.0, ax), _P10[decimals])
+    n_int = _int_digit_count(m // _INT_P10[decimals])
+    digits = _digits(m, width_int + decimals)
+    chars[:, 0] = ord("-")
+    chars[:, 1 : 1 + width_int] = digits[:, :width_int]
+    chars[:, 1 + width_int] = ord(".")
+    chars[:, 2 + width_int :] = digits[:, width_int:]
+    mask[:, 0] = np.signbit(x)
+    mask[:, 1 : 1 + width_int] = np.arange(width_int)[None, :] >= (width_int - n_int)[:, None]
+    mask[:, 1 + width_int :] = decimals > 0
+    return bad
+
+
+def _exponent_of(ax: np.ndarray) -> np.ndarray:
+    with np.errstate(divide="ignore"):
+        e = np.floor(np.log10(np.where(ax > 0, ax, 1.0)))
+    return e.astype(np.int64)
+
+
+def _scale_to_digits(ax: np.ndarray, e: np.ndarray, digits: int) -> tuple[np.ndarray, np.ndarray]:
+    """(round(ax * 10^k), exact) with k = digits - 1 - e."""
+    k = digits - 1 - e
+    exact = (k >= 0) & (k <= 22)
+    with np.errstate(invalid="ignore", over="ignore"):
+        m = _scaled_integer(ax, _P10[np.clip(k, 0, 22)])
+        far = np.flatnonzero(~exact)
+        if far.size:  # two inexact scalings, off by ~1e-16 relative
+            kf = k[far]
+            half = kf // 2
+            approx = ax[far] * 10.0 ** half.astype(float) * 10.0 ** (kf - half).astype(float)
+            m[far] = np.rint(np.clip(approx, 0.0, 1e18)).astype(np.int64)
+    return m, exact
+
+
+def _significand(ax: np.ndarray, digits: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(m, e, exact, ok): ax ~ m * 10^(e - digits + 1), 10^(digits-1) <= m < 10^digits where ok."""
+    e = _exponent_of(ax)
+    m, exact = _scale_to_digits(ax, e, digits)
+    positive = ax > 0
+    # log10 can be one off near powers of ten, and rounding can carry into a new digit
+    off = np.flatnonzero(positive & ((m < _INT_P10[digits - 1]) | (m >= _INT_P10[digits])))
+    for _ in range(2):
+        if off.size == 0:
+            break
+        mo = m[off]
+        e[off] += (mo >= _INT_P10[digits]).astype(np.int64) - (mo < _INT_P10[digits - 1])
+        m[off], exact[off] = _scale_to_digits(ax[off], e[off], digits)
+        mo = m[off]
+        off = off[(mo < _INT_P10[digits - 1]) | (mo >= _INT_P10[digits])]
+    ok = np.ones(len(ax), dtype=bool)
+    ok[off] = False
+    return np.where(positive, m, 0), e, exact, ok
+
+
+def _sig_width(x: np.ndarray, digits: int) -> int:
+    # sign, digit, point, digits - 1, 'e', exponent sign, 2 exponent digits
+    return digits + 6
+
+
+def _sig(x: np.ndarray, digits: int, chars: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    ax = np.abs(x)
+    bad = ~np.isfinite(x)
+    m, e, _, ok = _significand(np.where(bad, 0.0, ax), digits)
+    zero = m == 0
+    e = np.where(zero, 0, e)
+    bad |= ~ok | (np.abs(e) > 99)
+    m = np.where(bad, 0, m)
+    ds = _digits(m, digits)
+    tail = 2 + digits
+    chars[:, 0] = ord("-")
+    chars[:, 1] = ds[:, 0]
+    chars[:, 2] = ord(".")
+    chars[:, 3:tail] = ds[:, 1:]
+    chars[:, tail] = ord("e")
+    chars[:, tail + 1] = np.where(e < 0, ord("-"), ord("+"))
+    chars[:, tail + 2 :] = _LUT4[np.abs(e)].view(np.uint8).reshape(len(x), 4)[:, 2:]
+    mask[:, 0] = np.signbit(x)
+    mask[:, 1:] = True
+    return bad
+
+
+def _roundtrip_width(x: np.ndarray) -> int:
+    d = _ROUNDTRIP_DIGITS
+    ax = np.abs(x[np.isfinite(x)])
+    ax = ax[ax > 0]
+    if not ax.size:
+        return 3
+    e_top = min(_max_exponent(ax), d)
+    e_low = max(int(np.floor(np.log10(ax.min()))), _ROUNDTRIP_MIN_EXP)
+    # sign, integer digits, point, fraction digits down to the smallest value's 17th
+    return 1 + max(e_top, 1) + 1 + max(d - 1 - e_low, 0)
+
+
+def _roundtrip(x: np.ndarray, chars: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    d = _ROUNDTRIP_DIGITS
+    ax = np.abs(x)
+    bad = ~np.isfinite(x)
+    m, e, exact, ok = _significand(np.where(bad, 0.0, ax), d)
+    zero = m == 0
+    bad |= ~zero & (~exact | ~ok | (e < _ROUNDTRIP_MIN_EXP) | (e >= d))
+    e = np.where(zero | bad, 0, e)
+    m = np.where(bad, 0, m)
+    ds = _digits(m, d)
+    # digits after the point, trailing zeros dropped
+    keep = np.where(zero, 0, np.maximum(d - 1 - e - _trailing_zeros(m, d), 0))
+    width = chars.shape[1]
+    width_int = max(1, min(int(e.max(initial=0)) + 1, width - 2))
+    width_frac = width - 2 - width_int
+    bad |= (e + 1 > width_int) | (keep > width_frac)
+    chars[:, 0] = ord("-")
+    chars[:, 1 : width - 1] = ord("0")
+    point = 1 + width_int
+    chars[:, point] = ord(".")
+    # digit j of m has place 10^(e - j); place p >= 0 sits at column
+    # point - 1 - p and p < 0 at point - p. Rows sharing e (nearly all of a
+    # chunk: t and u change slowly) are one block copy each.
+    for ev in np.unique(e):
+        rows = slice(None) if ev == e[0] and (e == ev).all() else np.flatnonzero(e == ev)
+        ev = int(ev)
+        if ev >= 0:
+            n_head = min(ev + 1, width_int)
+            chars[rows, point - n_head : point] = ds[rows, ev + 1 - n_head : ev + 1]
+            tail = min(d - ev - 1, width_frac)
+            chars[rows, point + 1 : point + 1 + tail] = ds[rows, ev + 1 : ev + 1 + tail]
+        else:
+            tail = min(d, width_frac + ev + 1)
+            if tail > 0:
+                chars[rows, point - ev : point - ev + tail] = ds[rows, :tail]
+    mask[:, 0] = np.signbit(x)
+    mask[:, 1:point] = np.arange(width_int - 1, -1, -1)[None, :] <= np.maximum(e, 0)[:, None]
+    mask[:, point] = keep > 0
+    mask[:, point + 1 :] = np.arange(1, width_frac + 1)[None, :] <= keep[:, None]
+    return bad
+
+
+_STYLES = {
+    "fixed": (_fixed_width, _fixed),
+    "sig": (_sig_width, _sig),
+    "roundtrip": (_roundtrip_width, _roundtrip),
+}
+
+
+def printf_format(style: tuple) -> str:
+    """The printf format of a style, as used for the rows formatted by Python."""
+    kind, *args = style
+    if kind == "sig":
+        args = [args[0] - 1]
+    return _PRINTF[kind].format(*args)
+
+
+def _format_chunk(data: np.ndarray, styles: list[tuple], row_format: str) -> bytes:
+    n = len(data)
+    widths = [_STYLES[kind][0](data[:, j], *args) for j, (kind, *args) in enumerate(styles)]
+    total = sum(widths) + len(widths)  # a separator after each field
+    chars = np.empty((n, total), dtype=np.uint8)
+    mask = np.empty((n, total), dtype=bool)
+    bad = np.zeros(n, dtype=bool)
+    at = 0
+    for j, ((kind, *args), w) in enumerate(zip(styles, widths, strict=True)):
+        bad |= _STYLES[kind][1](data[:, j], *args, chars[:, at : at + w], mask[:, at : at + w])
+        at += w
+        chars[:, at] = ord(",") if j < len(styles) - 1 else ord("\n")
+        mask[:, at] = True
+        at += 1
+    blob = chars[mask].tobytes()
+    if not bad.any():
+        return blob
+    # rows the vectorized styles cannot render exactly: Python's printf
+    ends = np.cumsum(mask.sum(axis=1))
+    pieces, at = [], 0
+    for i in np.flatnonzero(bad):
+        start = int(ends[i - 1]) if i else 0
+        pieces += [blob[at:start], (row_format % tuple(data[i].tolist())).encode()]
+        at = int(ends[i])
+    pieces.append(blob[at:])
+    return b"".join(pieces)
+
+
+def format_table(data: np.ndarray, styles: list[tuple]) -> bytes:
+    """Rows of `data` (N, ncol) as CSV bytes: fields joined by ',', each row ending in '\\n'.
+
+    Parameters
+    ----------
+    data : (N, ncol) float array
+    styles : list of tuples, one per column
+        ``("fixed", decimals)``, ``("sig", digits)`` or ``("roundtrip",)``.
+    """
+    data = np.asarray(data, dtype=float)
+    if data.ndim != 2 or data.shape[1] != len(styles):
+        raise ValueError(f"data of shape {data.shape} for {len(styles)} styles")
+    row_format = ",".join(printf_format(s) for s in styles) + "\n"
+    return b"".join(
+        _format_chunk(data[start : start + _CHUNK_ROWS], styles, row_format)
+        for start in range(0, len(data), _CHUNK_ROWS)
+    )

@@ -1,0 +1,91 @@
+"""The vectorized CSV number formatter against Python's printf and float parsing."""
+
+import math
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from nurbscli.io.numformat import format_table
+
+STYLES = [("roundtrip",), ("fixed", 11), ("sig", 9)]
+
+
+def parse(blob: bytes) -> list[list[str]]:
+    text = blob.decode("ascii")
+    assert text.endswith("\n")
+    return [line.split(",") for line in text[:-1].split("\n")]
+
+
+def test_fixed_is_printf_exactly():
+    rng = np.random.default_rng(11)
+    x = np.concatenate(
+        [
+            rng.uniform(-400, 400, 50_000),
+            rng.normal(size=2000) * 1e-9,
+            [0.0, -0.0, 0.5e-11, 1.5e-11, 2.5e-11, -999.99999999999, 99999.999999999995, 1e7],
+        ]
+    )
+    rows = parse(format_table(x[:, None], [("fixed", 11)]))
+    assert [r[0] for r in rows] == [f"{v:.11f}" for v in x]
+
+
+def test_roundtrip_parses_back_bit_exact_and_has_printf_digits():
+    rng = np.random.default_rng(12)
+    t = np.arange(60_000) * 0.002
+    u = np.sort(rng.uniform(0, 1, 60_000))
+    u[:6] = [0.0, 1e-12, 3e-7, 2.5e-6, 1e-4, 0.1]
+    rows = parse(format_table(np.column_stack([t, u]), [("roundtrip",)] * 2))
+    back = np.array([[float(a), float(b)] for a, b in rows])
+    assert np.array_equal(back[:, 0], t) and np.array_equal(back[:, 1], u)
+    # positional %.17g digits: the same value text as printf wherever printf is positional
+    for v, (a, _) in zip(t[:2000], rows[:2000], strict=True):
+        assert a == f"{v:.17g}"
+    assert rows[0] == ["0", "0"]
+    assert rows[5][1] == "0.10000000000000001"
+
+
+def test_sig_has_nine_significant_digits():
+    rng = np.random.default_rng(13)
+    x = rng.normal(size=40_000) * 10.0 ** rng.integers(-30, 30, 40_000)
+    x[:6] = [0.0, -0.0, 9.9999999996, 9.99999999949, 1e-99, 5e99]
+    rows = parse(format_table(x[:, None], [("sig", 9)]))
+    got = np.array([float(r[0]) for r in rows])
+    rel = np.abs(got - x) / np.maximum(np.abs(x), 1e-300)
+    assert rel.max() <= 5e-9 * (1 + 1e-6)
+    same = sum(r[0] == f"{v:.8e}" for r, v in zip(rows, x, strict=True))
+    assert (
+        same >= len(x) - 5
+    )  # exact scalings are printf's; the far ones may differ in the last digit
+    assert rows[0][0] == "0.00000000e+00" and rows[1][0] == "-0.00000000e+00"
+    assert rows[2][0] == "1.00000000e+01"
+
+
+def test_rows_it_cannot_render_fall_back_to_printf():
+    x = np.array(
+        [[0.1, 1.0, 2.0], [math.nan, 1e300, 1e-300], [math.inf, -math.inf, 5e-324], [0.3, 4.0, 5.0]]
+    )
+    rows = parse(format_table(x, STYLES))
+    assert rows[0] == ["0.10000000000000001", "1.00000000000", "2.00000000e+00"]
+    assert rows[1] == ["nan", f"{1e300:.11f}", "1.00000000e-300"]
+    assert rows[2] == ["inf", "-inf", f"{5e-324:.8e}"]
+    assert rows[3] == ["0.29999999999999999", "4.00000000000", "5.00000000e+00"]
+
+
+def test_many_chunks_and_empty():
+    rng = np.random.default_rng(14)
+    data = rng.normal(size=(50_000, 3)) * [1.0, 100.0, 1e-3]
+    rows = parse(format_table(data, STYLES))
+    assert len(rows) == 50_000
+    back = np.array([[float(v) for v in r] for r in rows])
+    assert np.array_equal(back[:, 0], data[:, 0])
+    assert format_table(np.zeros((0, 3)), STYLES) == b""
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.floats(allow_nan=False, allow_infinity=False, width=64))
+def test_any_double(value):
+    rows = parse(format_table(np.array([[value] * 3]), STYLES))
+    assert float(rows[0][0]) == value
+    assert rows[0][1] == f"{value:.11f}"
+    assert math.isclose(float(rows[0][2]), value, rel_tol=5.000001e-9, abs_tol=0.0)
