@@ -136,11 +136,12 @@ CHORD_NEWTON_STEPS = 8
 
 # Newton steps on the cubic whose root maximizes the offset |t(1-t)(A - t(A+B))|:
 # the start is exact on a planar segment and off by the torsion's tiny share
-# on a twisted one, so 2 quadratic steps reach round-off; a segment whose
-# last step in t is still above HERMITE_CONVERGED (its value then off by
-# about the step squared, 1e-14) is redone from probes.
-HERMITE_NEWTON_STEPS = 2
-HERMITE_CONVERGED = 1e-7
+# on a twisted one. Newton squares the error in t, and the offset's value
+# errs by the square of that, so after one step of size h the value is
+# within ~h^4 (relative); segments with h > HERMITE_CONVERGED (value error
+# ~1e-16 at the bound) are redone from probes.
+HERMITE_NEWTON_STEPS = 1
+HERMITE_CONVERGED = 1e-4
 
 # Joint limits are verified on the polished joint setpoints; a segment is
 # re-planned when a finite-difference rate exceeds its limit by more than

@@ -22,7 +22,7 @@ from nurbscli.constants import (
 from nurbscli.constraints import CirclePolygon, Limits, LinearBounds, PathConstraints
 from nurbscli.errors import InfeasibleError
 from nurbscli.feedrate import plan_speed, variable_min_filter
-from nurbscli.nurbs import NurbsCurve, curvature_from_derivatives
+from nurbscli.nurbs import NurbsCurve, curvature_from_derivatives, row_norms
 from nurbscli.pathgrid import PathGrid, build_grid
 from nurbscli.profile import Profile, accel_jump, profile_from_speed
 from nurbscli.sampling import chord_errors, param_from_length
@@ -268,7 +268,7 @@ def cartesian_violations(sp: Setpoints, limits: Limits) -> tuple[np.ndarray, np.
     if limits.amax is None:
         return np.zeros(0, dtype=np.int64), np.zeros(0)
     T = limits.period
-    acc = np.linalg.norm(np.diff(sp.xyz, 2, axis=0), axis=1) / T**2
+    acc = row_norms(np.diff(sp.xyz, 2, axis=0)) / T**2
     ratio = limits.amax / np.maximum(acc, 1e-300)
     bad = np.flatnonzero(ratio * (1.0 + CARTESIAN_CHECK_MARGIN) < 1.0)
     return bad + 1, np.sqrt(ratio[bad])

@@ -18,6 +18,7 @@ from functools import cached_property
 import numpy as np
 
 from nurbscli.errors import InfeasibleError
+from nurbscli.lookup import interval_index
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -45,7 +46,7 @@ class Profile:
     def _locate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Interval index, time into it (clamped to the profile) and 'inside' mask."""
         tau = self.tau
-        j = np.clip(np.searchsorted(tau, t, side="right") - 1, 0, len(self.acc) - 1)
+        j = np.clip(interval_index(tau, t) - 1, 0, len(self.acc) - 1)
         dt = np.clip(t, 0.0, tau[-1]) - tau[j]
         return j, dt, (t >= 0.0) & (t <= tau[-1])
 

@@ -12,6 +12,7 @@ from nurbscli.constants import (
     HERMITE_PROBES,
     SEGMENT_GAUSS_NODES,
 )
+from nurbscli.lookup import interval_index
 from nurbscli.nurbs import NurbsCurve, gauss_arc_lengths, row_norms
 from nurbscli.pathgrid import PathGrid
 
@@ -26,7 +27,7 @@ def param_from_length(grid: PathGrid, s) -> np.ndarray:
     """
     s = np.asarray(s, dtype=float)
     gs = grid.s
-    j = np.clip(np.searchsorted(gs, s, side="right") - 1, 0, len(gs) - 2)
+    j = np.clip(interval_index(gs, s) - 1, 0, len(gs) - 2)
     t = (s - gs[j]) / (gs[j + 1] - gs[j])
     c0, c1, c2, c3, c4, c5 = grid.hermite_coefficients
     out = c0[j] + t * (c1[j] + t * (c2[j] + t * (c3[j] + t * (c4[j] + t * c5[j]))))
@@ -64,7 +65,7 @@ def chord_errors(
         # segment k lies in one span when u_{k-1}'s span (closed on the left)
         # is u_k's span (closed on the right)
         bp = curve.breakpoints
-        span = np.searchsorted(bp, u, side="right")
+        span = interval_index(bp, u)
         on_knot = bp[np.minimum(span, len(bp)) - 1] == u
         general = np.flatnonzero(span[:-1] != span[1:] - on_knot[1:])
     if general.size:
@@ -168,7 +169,7 @@ def _hermite_offset_max(a_vec: np.ndarray, b_vec: np.ndarray) -> np.ndarray:
         probe = np.arange(1, HERMITE_PROBES + 1) / (HERMITE_PROBES + 1.0)
         f_probe = _offset_squared(probe, a2h[:, None], agh[:, None], g2h[:, None])
         th = probe[np.argmax(f_probe, axis=1)]
-        th, _ = _newton_on_cubic(th, [c[hard] for c in coeffs], HERMITE_NEWTON_STEPS + 4)
+        th, _ = _newton_on_cubic(th, [c[hard] for c in coeffs], HERMITE_NEWTON_STEPS + 5)
         best[hard] = np.maximum(best[hard], _offset_squared(th, a2h, agh, g2h))
     return np.where(flat, 0.0, np.sqrt(best * scale2))
 
@@ -219,12 +220,14 @@ def segment_arc_lengths(curve: NurbsCurve, u: np.ndarray) -> np.ndarray:
     inner = curve.breakpoints[1:-1]
     if inner.size == 0 or np.any(np.diff(u) < 0):
         return gauss_arc_lengths(curve, u[:-1], u[1:], nodes=SEGMENT_GAUSS_NODES)
-    cuts = np.union1d(u, inner)
-    at = np.searchsorted(cuts, u)
-    total = np.concatenate(
-        [[0.0], np.cumsum(gauss_arc_lengths(curve, cuts[:-1], cuts[1:], nodes=SEGMENT_GAUSS_NODES))]
-    )
-    return total[at[1:]] - total[at[:-1]]
+    # merge the knots into the sorted parameters; each segment is then the
+    # sum of its own pieces (no running sum: its rounding would grow with s)
+    place = np.searchsorted(u, inner, side="left")
+    cuts = np.insert(u, place, inner)
+    index = np.arange(len(u))
+    at = index + np.searchsorted(place, index, side="right")
+    pieces = gauss_arc_lengths(curve, cuts[:-1], cuts[1:], nodes=SEGMENT_GAUSS_NODES)
+    return np.add.reduceat(pieces, at[:-1])
 
 
 def feed_fluctuation(arc: np.ndarray, ds: np.ndarray, reference: float) -> float:
