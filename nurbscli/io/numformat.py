@@ -11,9 +11,9 @@ Three styles, each exact where it claims to be:
   two-product: 10^d is an exact double for d <= 22) and rounded to the
   nearest integer, so the digits are printf's.
 * ``("sig", n)``: n significant digits in scientific notation, e.g.
-  ``1.50000000e-03`` (``%.{n-1}e``), one fixed width; exact when the scale
-  10^k it needs has 0 <= k <= 22, and otherwise within one unit in the
-  last digit.
+  ``1.50000000e-03`` (``%.{n-1}e``), one fixed width; the scaled value is
+  rounded in float, so a last digit may differ from printf's at a near-tie
+  (about one value in 10^7).
 * ``("roundtrip",)``: 17 significant digits in positional notation with the
   trailing zeros dropped (``%.17g``'s digits), which parse back to the same
   double.
@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-_CHUNK_ROWS = 8192
+_CHUNK_ROWS = 16384
 _P10 = 10.0 ** np.arange(23)  # exact doubles
 _INT_P10 = 10 ** np.arange(19, dtype=np.int64)
 _LUT4 = np.array([f"{i:04d}".encode() for i in range(10_000)], dtype="S4").view(np.uint32)
@@ -139,12 +139,19 @@ def _exponent_of(ax: np.ndarray) -> np.ndarray:
     return e.astype(np.int64)
 
 
-def _scale_to_digits(ax: np.ndarray, e: np.ndarray, digits: int) -> tuple[np.ndarray, np.ndarray]:
-    """(round(ax * 10^k), exact) with k = digits - 1 - e."""
+def _scale_to_digits(
+    ax: np.ndarray, e: np.ndarray, digits: int, exact_rounding: bool = True
+) -> tuple[np.ndarray, np.ndarray]:
+    """(round(ax * 10^k), exact) with k = digits - 1 - e; without exact_rounding
+    the product is rounded once more, which can move a last digit at a tie."""
     k = digits - 1 - e
     exact = (k >= 0) & (k <= 22)
     with np.errstate(invalid="ignore", over="ignore"):
-        m = _scaled_integer(ax, _P10[np.clip(k, 0, 22)])
+        scale = _P10[np.clip(k, 0, 22)]
+        if exact_rounding:
+            m = _scaled_integer(ax, scale)
+        else:
+            m = np.rint(ax * scale).astype(np.int64)
         far = np.flatnonzero(~exact)
         if far.size:  # two inexact scalings, off by ~1e-16 relative
             kf = k[far]
@@ -154,10 +161,12 @@ def _scale_to_digits(ax: np.ndarray, e: np.ndarray, digits: int) -> tuple[np.nda
     return m, exact
 
 
-def _significand(ax: np.ndarray, digits: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _significand(
+    ax: np.ndarray, digits: int, exact_rounding: bool = True
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(m, e, exact, ok): ax ~ m * 10^(e - digits + 1), 10^(digits-1) <= m < 10^digits where ok."""
     e = _exponent_of(ax)
-    m, exact = _scale_to_digits(ax, e, digits)
+    m, exact = _scale_to_digits(ax, e, digits, exact_rounding)
     positive = ax > 0
     # log10 can be one off near powers of ten, and rounding can carry into a new digit
     off = np.flatnonzero(positive & ((m < _INT_P10[digits - 1]) | (m >= _INT_P10[digits])))
@@ -166,7 +175,7 @@ def _significand(ax: np.ndarray, digits: int) -> tuple[np.ndarray, np.ndarray, n
             break
         mo = m[off]
         e[off] += (mo >= _INT_P10[digits]).astype(np.int64) - (mo < _INT_P10[digits - 1])
-        m[off], exact[off] = _scale_to_digits(ax[off], e[off], digits)
+        m[off], exact[off] = _scale_to_digits(ax[off], e[off], digits, exact_rounding)
         mo = m[off]
         off = off[(mo < _INT_P10[digits - 1]) | (mo >= _INT_P10[digits])]
     ok = np.ones(len(ax), dtype=bool)
@@ -182,7 +191,7 @@ def _sig_width(x: np.ndarray, digits: int) -> int:
 def _sig(x: np.ndarray, digits: int, chars: np.ndarray, mask: np.ndarray) -> np.ndarray:
     ax = np.abs(x)
     bad = ~np.isfinite(x)
-    m, e, _, ok = _significand(np.where(bad, 0.0, ax), digits)
+    m, e, _, ok = _significand(np.where(bad, 0.0, ax), digits, exact_rounding=False)
     zero = m == 0
     e = np.where(zero, 0, e)
     bad |= ~ok | (np.abs(e) > 99)
@@ -236,8 +245,8 @@ def _roundtrip(x: np.ndarray, chars: np.ndarray, mask: np.ndarray) -> np.ndarray
     # digit j of m has place 10^(e - j); place p >= 0 sits at column
     # point - 1 - p and p < 0 at point - p. Rows sharing e (nearly all of a
     # chunk: t and u change slowly) are one block copy each.
-    for ev in np.unique(e):
-        rows = slice(None) if ev == e[0] and (e == ev).all() else np.flatnonzero(e == ev)
+    for ev in [e[0]] if e.min() == e.max() else np.unique(e):
+        rows = slice(None) if e.min() == e.max() else np.flatnonzero(e == ev)
         ev = int(ev)
         if ev >= 0:
             n_head = min(ev + 1, width_int)

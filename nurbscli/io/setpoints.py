@@ -8,9 +8,7 @@ from __future__ import annotations
 
 import io
 import json
-import multiprocessing as mp
 import os
-from concurrent.futures import BrokenExecutor, ProcessPoolExecutor
 
 import numpy as np
 
@@ -91,23 +89,35 @@ def format_rows(data: np.ndarray, styles: list[tuple]) -> bytes:
     """All rows, in bulk (nurbscli.io.numformat).
 
     Above PARALLEL_FORMAT_ROWS rows the second half is formatted in a forked
-    worker while this process does the first (the machine has 2 cores).
+    child (which inherits the data, so nothing is pickled) and sent back
+    through a pipe while this process does the first half (2 cores here).
     """
     n = len(data)
-    if (
-        n < PARALLEL_FORMAT_ROWS
-        or (os.cpu_count() or 1) < 2
-        or "fork" not in mp.get_all_start_methods()
-    ):
+    if n < PARALLEL_FORMAT_ROWS or (os.cpu_count() or 1) < 2 or not hasattr(os, "fork"):
         return format_table(data, styles)
     half = n // 2
     try:
-        with ProcessPoolExecutor(max_workers=1, mp_context=mp.get_context("fork")) as pool:
-            later = pool.submit(format_table, data[half:], styles)
-            first = format_table(data[:half], styles)
-            return first + later.result()
-    except (OSError, BrokenExecutor):  # no fork here: do it all in this process
+        read_end, write_end = os.pipe()
+        pid = os.fork()
+    except OSError:  # no fork here: do it all in this process
         return format_table(data, styles)
+    if pid == 0:  # the child: format, send, and leave without any cleanup of the parent's
+        status = 1
+        try:
+            os.close(read_end)
+            with os.fdopen(write_end, "wb") as out:
+                out.write(format_table(data[half:], styles))
+            status = 0
+        finally:
+            os._exit(status)
+    os.close(write_end)
+    first = format_table(data[:half], styles)
+    with os.fdopen(read_end, "rb") as inp:
+        second = inp.read()
+    _, status = os.waitpid(pid, 0)
+    if status != 0:  # the child failed: do its half here
+        second = format_table(data[half:], styles)
+    return first + second
 
 
 def write_setpoints(path: str | None, sp: Setpoints, meta: dict) -> None:
