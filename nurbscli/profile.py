@@ -43,19 +43,19 @@ class Profile:
     def duration(self) -> float:
         return float(self.tau[-1]) + self.tj
 
-    def _locate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Interval index, time into it (clamped to the profile) and 'inside' mask."""
+    def _locate(self, t: np.ndarray) -> tuple:
+        """Per time: interval index j, time into it (clamped to the profile),
+        'inside' mask, and the interval's start position, speed and acceleration."""
         tau = self.tau
         j = np.clip(interval_index(tau, t) - 1, 0, len(self.acc) - 1)
         dt = np.clip(t, 0.0, tau[-1]) - tau[j]
-        return j, dt, (t >= 0.0) & (t <= tau[-1])
+        return j, dt, (t >= 0.0) & (t <= tau[-1]), self.s[j], self.v[j], self.acc[j]
 
     def _raw(self, t: np.ndarray, where=None):
         """Raw position, speed and acceleration at times t (at rest outside)."""
-        j, dt, inside = self._locate(t) if where is None else where
-        a = self.acc[j]
-        pos = self.s[j] + self.v[j] * dt + 0.5 * a * dt * dt
-        vel = self.v[j] + a * dt
+        _, dt, inside, s, v, a = self._locate(t) if where is None else where
+        pos = s + dt * (v + 0.5 * a * dt)
+        vel = v + a * dt
         return pos, np.where(inside, vel, 0.0), np.where(inside, a, 0.0)
 
     @cached_property
@@ -79,9 +79,9 @@ class Profile:
     def _integral(self, t: np.ndarray, where) -> tuple[np.ndarray, np.ndarray]:
         """The integral of the raw s from 0 to t (s = 0 before, = L after), as
         a large part and a small one whose sum is the value."""
-        j, dt, _ = where
+        j, dt, _, s, v, a = where
         hi, lo = self._integral_table
-        part = dt * (self.s[j] + dt * (0.5 * self.v[j] + dt * self.acc[j] / 6.0))
+        part = dt * (s + dt * (0.5 * v + dt * (a / 6.0)))
         small = lo[j] + part + np.maximum(t - self.tau[-1], 0.0) * self.s[-1]
         before = t <= 0.0
         return np.where(before, 0.0, hi[j]), np.where(before, 0.0, small)

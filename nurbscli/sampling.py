@@ -57,8 +57,8 @@ def chord_errors(
     length = row_norms(chord)
     e = chord / np.where(length > 0, length, 1.0)[:, None]
     ua, ub = u[:-1], u[1:]
-    du = (ub - ua)[:, None]
-    best = _hermite_offset_max(_perp(d1[:-1] * du, e), _perp(d1[1:] * du, e))
+    # the offset is linear in the end derivatives, so du scales it afterwards
+    best = _hermite_offset_max(_perp(d1[:-1], e), _perp(d1[1:], e)) * (ub - ua)
     if curve.is_rational or curve.degree > 3:
         general = np.arange(len(ua))
     else:
