@@ -138,6 +138,8 @@ def test_bad_job_values_exit_2_naming_the_key(tmp_path, body, key):
     assert proc.returncode == 2, proc.stderr
     assert key in proc.stderr and proc.stderr.startswith("error: ")
     assert not (tmp_path / "out").exists()
+    if key != "waypoints":  # a present key is named with its line (the 3rd line)
+        assert f"job.yaml:3: key '{key}'" in proc.stderr, proc.stderr
 
 
 def test_unknown_job_key_warns_and_runs(tmp_path):
@@ -147,6 +149,7 @@ def test_unknown_job_key_warns_and_runs(tmp_path):
     proc = run(["run", job, "-o", tmp_path / "out", "--no-plots"])
     assert proc.returncode == 0, proc.stderr
     assert "colour" in proc.stderr and "warning" in proc.stderr
+    assert "job.yaml:3: unknown key 'colour'" in proc.stderr
     assert (tmp_path / "out" / "setpoints.csv").is_file()
 
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from nurbscli.errors import InputError
 from nurbscli.io.atomic import read_text
-from nurbscli.io.yamlsafe import check_keys, load_yaml, require_kind
+from nurbscli.io.yamlsafe import check_keys, key_lines, load_yaml, require_kind
 from nurbscli.units import parse_quantity
 
 JOB_FORMAT = "nurbs-job/1"
@@ -65,10 +65,19 @@ def load_job(path: str) -> Job:
     text, name = read_text(path)
     doc = load_yaml(text, name)
     doc = require_kind(doc, "job", name, "a mapping with waypoints, robot, period, ...")
-    check_keys(doc, JOB_KEYS, name)
+    lines = key_lines(text)
+    check_keys(doc, JOB_KEYS, name, lines=lines)
+    try:
+        return _job_from_document(doc, path, name)
+    except InputError as exc:  # name the line of the key the message is about
+        key = next((k for k in lines if f"key '{k}'" in exc.what), None)
+        raise exc.located(file=name, line=lines.get(key) if key else None) from None
+
+
+def _job_from_document(doc: dict, path: str, name: str) -> Job:
     fmt = doc.get("format", JOB_FORMAT)
     if fmt != JOB_FORMAT:
-        raise InputError(f"format {fmt!r}", expected=JOB_FORMAT, file=name)
+        raise InputError(f"key 'format' is {fmt!r}", expected=JOB_FORMAT, file=name)
     if "waypoints" not in doc:
         raise InputError(
             "missing key 'waypoints'",
@@ -101,10 +110,7 @@ def load_job(path: str) -> Job:
     }
     for key, kind in kinds.items():
         if doc.get(key) is not None:
-            try:
-                parse_quantity(doc[key], kind, what=f"key '{key}'", positive=True)
-            except InputError as exc:
-                raise exc.located(file=name) from None
+            parse_quantity(doc[key], kind, what=f"key '{key}'", positive=True)
             values[key] = doc[key]
     choices = {
         "scheduler": ("lookahead", "paper"),

@@ -124,7 +124,27 @@ def load_yaml(text: str, name: str):
     return doc
 
 
-def check_keys(doc: dict, known: set[str], name: str, what: str = "key") -> None:
+def key_lines(text: str) -> dict[str, int]:
+    """Line (1-based) of each top-level key of a YAML mapping document, for messages.
+
+    Composes the node tree only (no values are constructed); {} when the
+    document is not a mapping or does not parse (the loader reports that).
+    """
+    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+    try:
+        node = yaml.compose(text, Loader=loader)  # noqa: S506 - nodes only, a safe loader
+    except (yaml.YAMLError, RecursionError, ValueError):
+        return {}
+    if not isinstance(node, yaml.MappingNode):
+        return {}
+    return {
+        str(k.value): k.start_mark.line + 1 for k, _ in node.value if isinstance(k, yaml.ScalarNode)
+    }
+
+
+def check_keys(
+    doc: dict, known: set[str], name: str, what: str = "key", lines: dict | None = None
+) -> None:
     """Warn about unknown keys (newer formats may add some) and go on; suggest a near miss."""
     import difflib
 
@@ -132,7 +152,9 @@ def check_keys(doc: dict, known: set[str], name: str, what: str = "key") -> None
         if key not in known:
             near = difflib.get_close_matches(str(key), sorted(known), n=1)
             hint = f" (did you mean {near[0]!r}?)" if near else ""
-            warn(f"{name}: unknown {what} {key!r} ignored{hint}")
+            line = (lines or {}).get(str(key))
+            where = f"{name}:{line}" if line else name
+            warn(f"{where}: unknown {what} {key!r} ignored{hint}")
 
 
 _FILE_KINDS = {
