@@ -18,13 +18,14 @@ from nurbscli.constants import (
     CHORD_TOL_MARGIN,
     GRID_STEPS_PER_NODE,
     REPLAN_ROUNDS,
+    SHORT_MOVE_CRUISE_INTERVALS,
 )
 from nurbscli.constraints import CirclePolygon, Limits, LinearBounds, PathConstraints
 from nurbscli.errors import InfeasibleError
 from nurbscli.feedrate import plan_speed, variable_min_filter
 from nurbscli.nurbs import NurbsCurve, curvature_from_derivatives, row_norms
 from nurbscli.pathgrid import PathGrid, build_grid
-from nurbscli.profile import Profile, accel_jump, profile_from_speed
+from nurbscli.profile import Profile, accel_jump, profile_from_speed, rest_to_rest_caps
 from nurbscli.sampling import chord_errors, param_from_length
 from nurbscli.setpoints import Setpoints
 
@@ -225,32 +226,51 @@ def _plan_profile(
         )
         return profile_from_speed(s, b)
 
-    def raw_plan(tj: float) -> Profile:
+    def raw_plan(tj: float, speed_cap: float, amax: float) -> Profile:
         # speed limits eroded and curvature dilated by the filter's reach keep
         # the averaged speed and centripetal term under their limits (see the
         # module docstring of nurbscli.profile); joint terms are checked on the samples
-        eroded = variable_min_filter(speed, s, speed * tj)
+        capped = np.minimum(speed, speed_cap)
+        eroded = variable_min_filter(capped, s, capped * tj)
         bounds = tuple(
-            [CirclePolygon(kappa=_window_max(grid.kappa, s, speed * tj), amax=limits.amax)]
-            + extra_bounds
+            [CirclePolygon(kappa=_window_max(grid.kappa, s, capped * tj), amax=amax)] + extra_bounds
         )
         return profile_from_speed(
             s, plan_speed(s, PathConstraints(speed_limit=eroded, bounds=bounds), rest_ends=True)
         )
 
-    # jerk: the moving-average length must cover the largest acceleration
-    # jump of the raw profile within one window (see nurbscli.profile's docstring)
-    tj = limits.amax / limits.jmax
-    for _ in range(4):
-        raw = raw_plan(tj)
-        need = accel_jump(raw, tj) / limits.jmax
-        if need <= tj * (1.0 + 1e-9):
-            return Profile(tau=raw.tau, s=raw.s, v=raw.v, acc=raw.acc, tj=tj)
-        tj = need
-    # the jump of an acceleration bounded by amax never exceeds 2*amax
-    tj = 2.0 * limits.amax / limits.jmax
-    raw = raw_plan(tj)
-    return Profile(tau=raw.tau, s=raw.s, v=raw.v, acc=raw.acc, tj=tj)
+    def jerk_plan(speed_cap: float, amax: float) -> Profile:
+        # the moving-average length must cover the largest acceleration jump
+        # of the raw profile within one window (see nurbscli.profile's docstring)
+        tj = amax / limits.jmax
+        for _ in range(4):
+            raw = raw_plan(tj, speed_cap, amax)
+            need = accel_jump(raw, tj) / limits.jmax
+            if need <= tj * (1.0 + 1e-9):
+                return Profile(tau=raw.tau, s=raw.s, v=raw.v, acc=raw.acc, tj=tj)
+            tj = need
+        # the jump of an acceleration bounded by amax never exceeds 2*amax
+        tj = 2.0 * amax / limits.jmax
+        raw = raw_plan(tj, speed_cap, amax)
+        return Profile(tau=raw.tau, s=raw.s, v=raw.v, acc=raw.acc, tj=tj)
+
+    full = jerk_plan(np.inf, limits.amax)
+    # a move too short for vmax or amax under the jerk limit is faster with
+    # lower peaks (exactly the double-S optimum on a line); both plans meet
+    # every limit, so keep the faster
+    v_cap, a_cap = rest_to_rest_caps(grid.length, limits.vmax, limits.amax, limits.jmax)
+    if v_cap >= limits.vmax * (1.0 - 1e-12) and a_cap >= limits.amax * (1.0 - 1e-12):
+        return full
+    # a little under the peak speed, so that the raw cruise outlasts Tj by a
+    # few grid intervals: the window then never spans both the end of the
+    # acceleration and the start of the braking (that would double Tj). On a
+    # line the raw cruise lasts L/v - v/a, so dv = dt/(L/v^2 + 1/a).
+    margin = SHORT_MOVE_CRUISE_INTERVALS * float(np.max(np.diff(s))) / v_cap
+    v_short = v_cap - margin / (grid.length / v_cap**2 + 1.0 / a_cap)
+    if v_short <= 0.5 * v_cap:
+        return full
+    short = jerk_plan(v_short, a_cap)
+    return short if short.duration < full.duration else full
 
 
 def _difference_rate(values: np.ndarray, period: float) -> np.ndarray:

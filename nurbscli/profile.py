@@ -12,6 +12,7 @@ averaged profile under the true limits.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -120,6 +121,31 @@ def profile_from_speed(grid_s: np.ndarray, b: np.ndarray, tj: float = 0.0) -> Pr
     tau = np.concatenate([[0.0], np.cumsum(dt)])
     acc = (v[1:] - v[:-1]) / dt
     return Profile(tau=tau, s=grid_s, v=v, acc=acc, tj=tj)
+
+
+def rest_to_rest_caps(length: float, vmax: float, amax: float, jmax: float) -> tuple[float, float]:
+    """Peak speed [m/s] and acceleration [m/s^2] of the time-optimal jerk-limited
+    rest-to-rest move along a line of this length (Biagiotti & Melchiorri,
+    Trajectory Planning for Automatic Machines and Robots, sec. 3.4, with
+    v0 = v1 = 0).
+
+    A move too short to reach vmax, or amax under the jerk limit, is fastest
+    with lower peaks; planning the raw profile under these caps and filtering
+    it with Tj = a_peak/jmax gives exactly that double-S profile on a line.
+    """
+    if vmax * jmax >= amax * amax:
+        tj, ta = amax / jmax, amax / jmax + vmax / amax
+    else:  # amax is never reached on the way to vmax
+        tj = math.sqrt(vmax / jmax)
+        ta = 2.0 * tj
+    if length / vmax - ta >= 0.0:  # vmax is reached
+        return vmax, jmax * tj
+    tj = amax / jmax
+    ta = (amax * amax / jmax + math.sqrt(amax**4 / jmax**2 + 4.0 * amax * length)) / (2.0 * amax)
+    if ta >= 2.0 * tj:  # amax is reached, vmax is not
+        return (ta - tj) * amax, amax
+    tj = (length / (2.0 * jmax)) ** (1.0 / 3.0)  # neither: four jerk phases
+    return jmax * tj * tj, jmax * tj
 
 
 def accel_jump(profile: Profile, tj: float) -> float:

@@ -163,6 +163,32 @@ def test_line_triangle_time_when_vmax_is_not_reached():
     check_lookahead_contract(sp, fit.curve, lim, fit.waypoints[-1])
 
 
+def double_s_minimum_time(L, vmax, amax, jmax, n=1201):
+    """Rest-to-rest minimum time on a line under vmax, amax and jmax, by brute force:
+    a double-S profile with peaks a <= amax, v <= vmax (v >= a^2/j, so that
+    a is reached, and L >= v*(v/a + a/j), so that v is) takes L/v + v/a + a/j."""
+    a = np.linspace(1e-3, 1.0, n)[:, None] * amax
+    v = np.linspace(1e-3, 1.0, n)[None, :] * vmax
+    ok = (v >= a * a / jmax) & (L >= v * (v / a + a / jmax))
+    return float(np.where(ok, L / v + v / a + a / jmax, np.inf).min())
+
+
+@pytest.mark.parametrize("L", [0.0005, 0.001, 0.005, 0.02, 0.05])
+@pytest.mark.parametrize(
+    ("vmax", "amax", "jmax"), [(0.5, 5.0, 200.0), (0.5, 5.0, 20.0), (0.1, 10.0, 1000.0)]
+)
+def test_short_line_with_jerk_is_the_double_s_optimum(L, vmax, amax, jmax):
+    """Too short for vmax or amax under the jerk limit: lower peaks are faster."""
+    fit = line_fit(L)
+    lim = Limits(period=T, tol=TOL, vmax=vmax, amax=amax, jmax=jmax)
+    sp = interpolate_lookahead(fit.curve, lim).setpoints
+    expected = double_s_minimum_time(L, vmax, amax, jmax)
+    # the brute force is within ~1e-3 of the optimum; the period lock adds up to T
+    assert expected * (1 - 2e-3) <= sp.t[-1] <= expected * (1 + 1e-3) + T
+    assert np.abs(sp.jerk).max() <= jmax * (1 + 1e-9)
+    check_lookahead_contract(sp, fit.curve, lim, fit.waypoints[-1])
+
+
 def test_line_triangle_with_jerk():
     """Short line, jerk limited: time between the accel-only triangle and triangle + 2*amax/jmax."""
     L = 0.02

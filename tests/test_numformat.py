@@ -53,12 +53,37 @@ def test_sig_has_nine_significant_digits():
     got = np.array([float(r[0]) for r in rows])
     rel = np.abs(got - x) / np.maximum(np.abs(x), 1e-300)
     assert rel.max() <= 5e-9 * (1 + 1e-6)
-    same = sum(r[0] == f"{v:.8e}" for r, v in zip(rows, x, strict=True))
-    assert (
-        same >= len(x) - 5
-    )  # exact scalings are printf's; the far ones may differ in the last digit
+    exact_scale = (np.abs(x) >= 1e-14) & (np.abs(x) < 1e9)  # 10^(8 - e) is an exact double
+    same = sum(r[0] == f"{v:.8e}" for r, v, ok in zip(rows, x, exact_scale, strict=True) if ok)
+    assert same == exact_scale.sum()
     assert rows[0][0] == "0.00000000e+00" and rows[1][0] == "-0.00000000e+00"
     assert rows[2][0] == "1.00000000e+01"
+
+
+def test_decimal_ties_are_rounded_as_printf():
+    # values with 10 significant digits ending in 5: float scaling alone
+    # rounds a third of them the wrong way
+    rng = np.random.default_rng(15)
+    x = rng.integers(10**9, 10**10, 3000) * 10.0 + 5.0
+    x = x * 10.0 ** rng.integers(-12, -4, 3000)
+    rows = parse(format_table(np.column_stack([x, x]), [("sig", 9), ("fixed", 11)]))
+    assert [r[0] for r in rows] == [f"{v:.8e}" for v in x]
+    assert [r[1] for r in rows] == [f"{v:.11f}" for v in x]
+
+
+def test_fixed_rounding_up_to_a_new_integer_digit():
+    # the largest value of the column rounds up to the next power of ten
+    for top in (
+        9.999999999999996,
+        -9.999999999999996,
+        99.9999999999996,
+        float(np.cumsum([0.1] * 100)[-1]),
+    ):
+        x = np.array([0.25, top, -1.5])
+        rows = parse(format_table(x[:, None], [("fixed", 11)]))
+        assert [r[0] for r in rows] == [f"{v:.11f}" for v in x]
+    rows = parse(format_table(np.array([[99.6], [3.0]]), [("fixed", 0)]))
+    assert [r[0] for r in rows] == ["100", "3"]
 
 
 def test_rows_it_cannot_render_fall_back_to_printf():
@@ -89,3 +114,11 @@ def test_any_double(value):
     assert float(rows[0][0]) == value
     assert rows[0][1] == f"{value:.11f}"
     assert math.isclose(float(rows[0][2]), value, rel_tol=5.000001e-9, abs_tol=0.0)
+
+
+def test_forked_halves_equal_one_process():
+    from nurbscli.io.setpoints import PARALLEL_FORMAT_ROWS, format_rows
+
+    rng = np.random.default_rng(16)
+    data = rng.normal(size=(PARALLEL_FORMAT_ROWS + 1001, 3))
+    assert format_rows(data, STYLES) == format_table(data, STYLES)

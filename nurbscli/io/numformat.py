@@ -7,20 +7,21 @@ a character matrix, and the rows are compacted with one boolean mask.
 
 Three styles, each exact where it claims to be:
 
-* ``("fixed", d)``: ``%.{d}f``. |x| * 10^d is formed exactly (Dekker's
-  two-product: 10^d is an exact double for d <= 22) and rounded to the
-  nearest integer, so the digits are printf's.
-* ``("sig", n)``: n significant digits in scientific notation, e.g.
-  ``1.50000000e-03`` (``%.{n-1}e``), one fixed width; the scaled value is
-  rounded in float, so a last digit may differ from printf's at a near-tie
-  (about one value in 10^7).
+* ``("fixed", d)``, d <= 18: ``%.{d}f``. |x| * 10^d is formed exactly
+  (Dekker's two-product; 10^d is an exact double) and rounded to the
+  nearest integer, ties to even, so the digits are printf's.
+* ``("sig", n)``, 2 <= n <= 18: n significant digits in scientific notation,
+  e.g. ``1.50000000e-03`` (``%.{n-1}e``), one fixed width; printf's digits
+  where the scale 10^k it needs is exact (0 <= k <= 22), and otherwise
+  within one unit in the last digit.
 * ``("roundtrip",)``: 17 significant digits in positional notation with the
   trailing zeros dropped (``%.17g``'s digits), which parse back to the same
   double.
 
-Values a style cannot render exactly (non-finite, too large for int64
-digits, a round-trip value below 1e-6) flag their row, which is then
-formatted with Python's ``%`` instead.
+A row holding a value its style cannot render this way is formatted by
+Python's printf instead, whole: non-finite values; fixed values with
+|x| * 10^d >= 2^62; sig values with a decimal exponent beyond +-99
+(subnormals among them); round-trip values below 1e-6 or from 1e17 up.
 """
 
 from __future__ import annotations
@@ -62,7 +63,7 @@ def _scaled_integer(ax: np.ndarray, scale: np.ndarray) -> np.ndarray:
     m = r.astype(np.int64)
     halfway = np.where(half == 0.5, err > 0, 0) - np.where(half == -0.5, err < 0, 0)
     whole = np.floor(err)
-    frac = err - whole  # exact, in [0, 1)
+    frac = err - whole  # in [0, 1] (1 only by rounding, which rounds up to the same value)
     base = m + whole.astype(np.int64)
     up = (frac > 0.5) | ((frac == 0.5) & (base & 1 == 1))
     return np.where(half == 0, base + up, m + halfway)
@@ -110,9 +111,11 @@ def _max_exponent(ax: np.ndarray) -> int:
 
 
 def _fixed_width(x: np.ndarray, decimals: int) -> int:
-    # sign, integer digits (one more for rounding up to a power of ten), point, decimals
+    # sign, integer digits, a spare one (9.9999999999999964 rounds up to
+    # 10.000...), point, decimals; values printf will write do not count
     ax = np.abs(x[np.isfinite(x)])
-    return 1 + max(_max_exponent(ax), 1) + 1 + decimals
+    ax = ax[ax < _INT64_SAFE / _P10[decimals]]
+    return 1 + max(_max_exponent(ax), 1) + 1 + 1 + decimals
 
 
 def _fixed(x: np.ndarray, decimals: int, chars: np.ndarray, mask: np.ndarray) -> np.ndarray:
@@ -130,7 +133,7 @@ def _fixed(x: np.ndarray, decimals: int, chars: np.ndarray, mask: np.ndarray) ->
     mask[:, 0] = np.signbit(x)
     mask[:, 1 : 1 + width_int] = np.arange(width_int)[None, :] >= (width_int - n_int)[:, None]
     mask[:, 1 + width_int :] = decimals > 0
-    return bad
+    return bad | (n_int > width_int)
 
 
 def _exponent_of(ax: np.ndarray) -> np.ndarray:
@@ -139,19 +142,12 @@ def _exponent_of(ax: np.ndarray) -> np.ndarray:
     return e.astype(np.int64)
 
 
-def _scale_to_digits(
-    ax: np.ndarray, e: np.ndarray, digits: int, exact_rounding: bool = True
-) -> tuple[np.ndarray, np.ndarray]:
-    """(round(ax * 10^k), exact) with k = digits - 1 - e; without exact_rounding
-    the product is rounded once more, which can move a last digit at a tie."""
+def _scale_to_digits(ax: np.ndarray, e: np.ndarray, digits: int) -> tuple[np.ndarray, np.ndarray]:
+    """(round(ax * 10^k), exact) with k = digits - 1 - e."""
     k = digits - 1 - e
     exact = (k >= 0) & (k <= 22)
     with np.errstate(invalid="ignore", over="ignore"):
-        scale = _P10[np.clip(k, 0, 22)]
-        if exact_rounding:
-            m = _scaled_integer(ax, scale)
-        else:
-            m = np.rint(ax * scale).astype(np.int64)
+        m = _scaled_integer(ax, _P10[np.clip(k, 0, 22)])
         far = np.flatnonzero(~exact)
         if far.size:  # two inexact scalings, off by ~1e-16 relative
             kf = k[far]
@@ -162,11 +158,11 @@ def _scale_to_digits(
 
 
 def _significand(
-    ax: np.ndarray, digits: int, exact_rounding: bool = True
+    ax: np.ndarray, digits: int
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(m, e, exact, ok): ax ~ m * 10^(e - digits + 1), 10^(digits-1) <= m < 10^digits where ok."""
     e = _exponent_of(ax)
-    m, exact = _scale_to_digits(ax, e, digits, exact_rounding)
+    m, exact = _scale_to_digits(ax, e, digits)
     positive = ax > 0
     # log10 can be one off near powers of ten, and rounding can carry into a new digit
     off = np.flatnonzero(positive & ((m < _INT_P10[digits - 1]) | (m >= _INT_P10[digits])))
@@ -175,7 +171,7 @@ def _significand(
             break
         mo = m[off]
         e[off] += (mo >= _INT_P10[digits]).astype(np.int64) - (mo < _INT_P10[digits - 1])
-        m[off], exact[off] = _scale_to_digits(ax[off], e[off], digits, exact_rounding)
+        m[off], exact[off] = _scale_to_digits(ax[off], e[off], digits)
         mo = m[off]
         off = off[(mo < _INT_P10[digits - 1]) | (mo >= _INT_P10[digits])]
     ok = np.ones(len(ax), dtype=bool)
@@ -191,7 +187,7 @@ def _sig_width(x: np.ndarray, digits: int) -> int:
 def _sig(x: np.ndarray, digits: int, chars: np.ndarray, mask: np.ndarray) -> np.ndarray:
     ax = np.abs(x)
     bad = ~np.isfinite(x)
-    m, e, _, ok = _significand(np.where(bad, 0.0, ax), digits, exact_rounding=False)
+    m, e, _, ok = _significand(np.where(bad, 0.0, ax), digits)
     zero = m == 0
     e = np.where(zero, 0, e)
     bad |= ~ok | (np.abs(e) > 99)
@@ -245,8 +241,9 @@ def _roundtrip(x: np.ndarray, chars: np.ndarray, mask: np.ndarray) -> np.ndarray
     # digit j of m has place 10^(e - j); place p >= 0 sits at column
     # point - 1 - p and p < 0 at point - p. Rows sharing e (nearly all of a
     # chunk: t and u change slowly) are one block copy each.
-    for ev in [e[0]] if e.min() == e.max() else np.unique(e):
-        rows = slice(None) if e.min() == e.max() else np.flatnonzero(e == ev)
+    uniform = len(e) > 0 and e.min() == e.max()
+    for ev in [e[0]] if uniform else np.unique(e):
+        rows = slice(None) if uniform else np.flatnonzero(e == ev)
         ev = int(ev)
         if ev >= 0:
             n_head = min(ev + 1, width_int)
@@ -319,6 +316,9 @@ def format_table(data: np.ndarray, styles: list[tuple]) -> bytes:
     data = np.asarray(data, dtype=float)
     if data.ndim != 2 or data.shape[1] != len(styles):
         raise ValueError(f"data of shape {data.shape} for {len(styles)} styles")
+    for kind, *args in styles:
+        if kind == "fixed" and not 0 <= args[0] <= 18 or kind == "sig" and not 2 <= args[0] <= 18:
+            raise ValueError(f"style {(kind, *args)} is outside the supported range")
     row_format = ",".join(printf_format(s) for s in styles) + "\n"
     return b"".join(
         _format_chunk(data[start : start + _CHUNK_ROWS], styles, row_format)

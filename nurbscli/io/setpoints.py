@@ -98,8 +98,13 @@ def format_rows(data: np.ndarray, styles: list[tuple]) -> bytes:
     half = n // 2
     try:
         read_end, write_end = os.pipe()
+    except OSError:
+        return format_table(data, styles)
+    try:
         pid = os.fork()
     except OSError:  # no fork here: do it all in this process
+        os.close(read_end)
+        os.close(write_end)
         return format_table(data, styles)
     if pid == 0:  # the child: format, send, and leave without any cleanup of the parent's
         status = 1
@@ -111,10 +116,13 @@ def format_rows(data: np.ndarray, styles: list[tuple]) -> bytes:
         finally:
             os._exit(status)
     os.close(write_end)
-    first = format_table(data[:half], styles)
-    with os.fdopen(read_end, "rb") as inp:
+    inp = os.fdopen(read_end, "rb")
+    try:
+        first = format_table(data[:half], styles)
         second = inp.read()
-    _, status = os.waitpid(pid, 0)
+    finally:  # also when this half fails: never leave the child blocked on the pipe
+        inp.close()
+        _, status = os.waitpid(pid, 0)
     if status != 0:  # the child failed: do its half here
         second = format_table(data[half:], styles)
     return first + second
