@@ -53,6 +53,25 @@ def wiggle(robot, s, rng, amp=0.04, offset=(0.0, 0.0, 0.0)):
     return x
 
 
+def joint_wiggle(robot, rng, amp=0.04):
+    """x(s) = FK(q(s)) for a smooth wiggle q(s) of every joint about home, kept
+    inside the joint limits: a path the robot can follow (|dx/ds| ~ 1)."""
+    revolute = np.array([j.type == "revolute" for j in robot.joints])
+    # amp is metres of tool motion: about amp/0.6 m of arm for a revolute joint
+    a = np.where(revolute, amp / 0.6, amp) * rng.uniform(0.5, 1.0, robot.n)
+    room = np.minimum(robot.home - robot.lower, robot.upper - robot.home)
+    a = np.minimum(a, 0.4 * room)  # |sin - sin| <= 2: stays 20 % inside the limits
+    w = rng.uniform(8.0, 16.0, robot.n)
+    ph = rng.uniform(0, 2 * np.pi, robot.n)
+
+    def x(t):
+        t = np.asarray(t, dtype=float)
+        q = robot.home + a * (np.sin(np.multiply.outer(t, w) + ph) - np.sin(ph))
+        return tool_positions(robot, np.atleast_2d(q)).reshape(np.shape(t) + (3,))
+
+    return x
+
+
 def kkt_residuals(robot, q, x):
     """Independent optimality check: the criterion's gradient by central
     differences of Criterion.value, the multiplier by least squares with the
@@ -154,7 +173,10 @@ def test_round_trip_on_random_reachable_path(name):
 def test_property_continuous_within_limits_and_exact(name, seed, amp, length):
     robot = shipped(name)
     rng = np.random.default_rng(seed)
-    x = wiggle(robot, None, rng, amp=amp)
+    # a Cartesian wiggle can leave the workspace (hypothesis found a SCARA
+    # path 0.14 mm beyond its reach); the image of a joint-space wiggle that
+    # stays inside the limits is reachable continuously from home
+    x = joint_wiggle(robot, rng, amp=amp)
     s = np.linspace(0.0, length, int(length * 1000) + 1)
     jp = solve_path(robot, s, x(s))
     assert np.all(jp.q > robot.lower) and np.all(jp.q < robot.upper)
