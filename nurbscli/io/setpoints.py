@@ -67,7 +67,8 @@ def setpoint_table(sp: Setpoints) -> tuple[list[str], list[tuple], np.ndarray]:
             names += [f"{prefix}{j + 1}" for j in range(n)]
             styles += [style] * n
             cols += [arr[:, j] for j in range(n)]
-    return names, styles, np.column_stack(cols)
+    # + 0.0 turns -0.0 (a joint at rest) into 0.0, which prints without a sign
+    return names, styles, np.column_stack(cols) + 0.0
 
 
 def format_setpoints(sp: Setpoints, meta: dict) -> bytes:
