@@ -205,8 +205,9 @@ def _chord_newton(curve, uu, p0, e, ua, ub):
     d1_perp = d1 - np.einsum("ij,ij->i", d1, e)[:, None] * e
     g1 = np.einsum("ij,ij->i", n, d1)
     g2 = np.einsum("ij,ij->i", d1_perp, d1_perp) + np.einsum("ij,ij->i", n, d2)
+    # Newton towards the maximum: u - g'/g'', where g'' < 0
     step = np.where(g2 < 0, -g1 / np.where(g2 < 0, g2, -1.0), 0.0)
-    return np.linalg.norm(n, axis=1), np.clip(uu - step, ua, ub), step
+    return np.linalg.norm(n, axis=1), np.clip(uu + step, ua, ub), step
 
 
 def segment_arc_lengths(curve: NurbsCurve, u: np.ndarray) -> np.ndarray:

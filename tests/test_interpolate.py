@@ -432,9 +432,8 @@ def test_scheduler_option_combinations_accepted():
 
 
 def test_chord_errors_match_brute_force_on_random_segments():
-    """Every segment's reported error is the brute-force maximum to 1e-3 (the planning
-    margin on tol), including asymmetric segments where Newton from t = 1/2 once stalled
-    12 % low; knot-crossing 5-7 mm segments come within ~2e-4."""
+    """Every segment's reported error is the brute-force maximum, including
+    asymmetric segments where Newton from t = 1/2 once stalled 12 % low."""
     from nurbscli.sampling import chord_errors
 
     rng = np.random.default_rng(184)
@@ -445,7 +444,24 @@ def test_chord_errors_match_brute_force_on_random_segments():
         ref = true_chord_errors(curve, u, samples=65)
         assert got[0] == 0.0
         big = ref > 1e-9 * ref.max()
-        np.testing.assert_allclose(got[big], ref[big], rtol=1e-3)
+        np.testing.assert_allclose(got[big], ref[big], rtol=1e-5, atol=1e-11 * ref.max())
+
+
+def test_chord_errors_on_segments_across_knots_are_exact():
+    """Segments that straddle a knot, off centre, are maximized on the curve by
+    Newton's method; a sign error once sent it away from the maximum (6e-4 low)."""
+    from nurbscli.sampling import chord_errors
+
+    rng = np.random.default_rng(185)
+    curve = fit_waypoints(random_waypoints(185, 9)).curve
+    knots = curve.breakpoints[1:-1]
+    width = rng.uniform(0.002, 0.02, len(knots))
+    share = rng.uniform(0.1, 0.9, len(knots))
+    ua, ub = knots - share * width, knots + (1 - share) * width
+    for a, b in zip(ua, ub, strict=True):
+        u = np.array([a, b])
+        got = chord_errors(curve, u)[1]
+        assert got == pytest.approx(true_chord_errors(curve, u, samples=513)[1], rel=1e-6)
 
 
 def test_chord_errors_asymmetric_segment_regression():
