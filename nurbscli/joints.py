@@ -97,25 +97,33 @@ class JointContext:
         T = self.limits.period
         slack = 1.0 + LIMIT_CHECK_SLACK
         names = [f"q{j + 1}" for j in range(q.shape[1])]
+        # the robot stands before the first setpoint and after the last: without
+        # --amax the feed jumps there, and so do the joint speeds
+        standing = np.concatenate([q[:1], q, q[-1:]])
+        # index k of either difference below belongs to setpoint k
         checks = [
-            ("speed", np.abs(np.diff(q, axis=0)) / T, self.robot.vmax, 1),
-            ("acceleration", np.abs(np.diff(q, 2, axis=0)) / T**2, self.robot.amax, 1),
+            ("speed", np.abs(np.diff(standing, axis=0))[:-1] / T, self.robot.vmax),
+            ("acceleration", np.abs(np.diff(standing, 2, axis=0)) / T**2, self.robot.amax),
         ]
         first = None
-        for label, value, lim, offset in checks:
+        for label, value, lim in checks:
             over = value > slack * lim[None, :]
             if over.any():
                 k, j = np.argwhere(over)[0]
-                if first is None or k + offset < first[0]:
-                    first = (k + offset, j, label, value[k, j], lim[j])
+                if first is None or k < first[0]:
+                    first = (k, j, label, value[k, j], lim[j])
         if first is not None:
             k, j, label, value, lim = first
             unit = "rad" if self.robot.revolute[j] else "m"
             power = "/s" if label == "speed" else "/s^2"
+            ends = k in (0, len(q) - 1) and self.limits.amax is None
+            hint = (
+                "--amax, so that the move starts and stops at rest, " if ends else "a slower job, "
+            )
             raise InfeasibleError(
                 f"joint {names[j]} {label} {value:.4g} {unit}{power} exceeds its limit {lim:.4g} {unit}{power} "
                 f"at t = {sp.t[k]:.4f} s (setpoint {k}, position {np.round(sp.xyz[k] * 1e3, 3).tolist()} mm)",
-                expected="a slower job, or --joint-limits slow to lower the feed where a joint needs it",
+                expected=f"{hint}or --joint-limits slow to lower the feed where a joint needs it",
             )
 
     def attach(self, sp: Setpoints, plan) -> tuple[Setpoints, dict]:

@@ -87,6 +87,20 @@ def test_joint_limits_slow_the_feed_where_a_joint_needs_it(tmp_path, slow_robot,
     assert np.all(np.isfinite(jerk))
 
 
+def test_joint_limits_error_mode_counts_the_start_from_rest(tmp_path, demo_curve):
+    """Without --amax the feed starts at vmax: the joints jump from standing still."""
+    out = tmp_path / "sp.csv"
+    robot = ROOT / "configs/robots/ffsr4.yaml"
+    args = ["interpolate", demo_curve, "--robot", robot, "--joint-limits", "error", "-o", out]
+    proc = run(args)
+    assert proc.returncode == 1, proc.stderr
+    assert "acceleration" in proc.stderr and "t = 0.0000 s (setpoint 0" in proc.stderr
+    assert "--amax" in proc.stderr and not out.exists()
+    # starting and stopping at rest, the same robot meets its limits
+    proc = run(args + ["--amax", "5m/s^2", "--jmax", "200m/s^3"])
+    assert proc.returncode == 0, proc.stderr
+
+
 def test_joint_limits_error_mode_reports_the_first_violation(tmp_path, slow_robot, demo_curve):
     out = tmp_path / "sp.csv"
     proc = run(
