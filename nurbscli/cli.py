@@ -13,7 +13,7 @@ import typer
 from typer._click import exceptions as click_exceptions
 
 from nurbscli import __version__
-from nurbscli.errors import InputError, NurbsError
+from nurbscli.errors import InputError, NurbsError, warn
 from nurbscli.units import parse_quantity
 
 app = typer.Typer(
@@ -278,6 +278,13 @@ def interpolate_command(
     write_setpoints(output, result.setpoints, result.meta)
     if not quiet:
         print(human_line(result.summary), file=sys.stderr)
+        over = result.summary["chord_error_over_tol"]
+        if scheduler == "paper" and over:
+            warn(
+                f"the paper's rule let the TRUE chord error exceed tol on {over} segments "
+                f"(up to {result.summary['max_chord_error'] * 1e6:.3f} um): it estimates the error "
+                "from the curvature at the current point only; the look-ahead scheduler guarantees it"
+            )
 
 
 @app.command("plot", short_help="Setpoints to PNG/SVG plots: path, chord error, feed, joints.")

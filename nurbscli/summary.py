@@ -111,7 +111,10 @@ def human_line(summary: dict) -> str:
         f"|a| {summary['max_accel']:.3g} m/s^2, jerk {summary['max_jerk']:.3g} m/s^3; binds: {binds}"
     )
     if ratio:
-        text += f"; {ratio:.4f}x optimum"
+        # the bound has no jerk limit: a jerk-limited run is compared with the
+        # acceleration-limited optimum, and says so
+        bound = "the no-jerk bound" if summary.get("jmax") else "optimum"
+        text += f"; {ratio:.4f}x {bound}"
     text += f"; fluctuation {summary['feed_fluctuation']:.1e}"
     return text + start_note(summary)
 

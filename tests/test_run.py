@@ -150,6 +150,10 @@ def test_unknown_job_key_warns_and_runs(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert "colour" in proc.stderr and "warning" in proc.stderr
     assert "job.yaml:3: unknown key 'colour'" in proc.stderr
+    job.write_text("format: nurbs-job/1\nwaypoints: w.yaml\ntol: 2um\ntol: 3um\n")
+    proc = run(["run", job, "-o", tmp_path / "out2", "--no-plots"])
+    assert proc.returncode == 0, proc.stderr
+    assert "job.yaml:4: key 'tol' given again (first on line 3)" in proc.stderr
     assert (tmp_path / "out" / "setpoints.csv").is_file()
 
 

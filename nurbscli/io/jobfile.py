@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from nurbscli.errors import InputError
+from nurbscli.errors import InputError, warn
 from nurbscli.io.atomic import read_text
 from nurbscli.io.yamlsafe import check_keys, key_lines, load_yaml, require_kind
 from nurbscli.units import parse_quantity
@@ -65,7 +65,11 @@ def load_job(path: str) -> Job:
     text, name = read_text(path)
     doc = load_yaml(text, name)
     doc = require_kind(doc, "job", name, "a mapping with waypoints, robot, period, ...")
-    lines = key_lines(text)
+    lines, twice = key_lines(text)
+    for key, first, later in twice:  # YAML keeps the last one silently
+        warn(
+            f"{name}:{later}: key '{key}' given again (first on line {first}): the last one is used"
+        )
     check_keys(doc, JOB_KEYS, name, lines=lines)
     try:
         return _job_from_document(doc, path, name)

@@ -124,22 +124,29 @@ def load_yaml(text: str, name: str):
     return doc
 
 
-def key_lines(text: str) -> dict[str, int]:
-    """Line (1-based) of each top-level key of a YAML mapping document, for messages.
+def key_lines(text: str) -> tuple[dict[str, int], list[tuple[str, int, int]]]:
+    """Line (1-based) of each top-level key of a YAML mapping document, for
+    messages, and the keys written twice as (key, first line, later line).
 
-    Composes the node tree only (no values are constructed); {} when the
+    Composes the node tree only (no values are constructed); empty when the
     document is not a mapping or does not parse (the loader reports that).
     """
     loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
     try:
         node = yaml.compose(text, Loader=loader)  # noqa: S506 - nodes only, a safe loader
     except (yaml.YAMLError, RecursionError, ValueError):
-        return {}
+        return {}, []
     if not isinstance(node, yaml.MappingNode):
-        return {}
-    return {
-        str(k.value): k.start_mark.line + 1 for k, _ in node.value if isinstance(k, yaml.ScalarNode)
-    }
+        return {}, []
+    lines: dict[str, int] = {}
+    twice = []
+    for key, _ in node.value:
+        if isinstance(key, yaml.ScalarNode):
+            line = key.start_mark.line + 1
+            if key.value in lines:
+                twice.append((str(key.value), lines[key.value], line))
+            lines.setdefault(str(key.value), line)
+    return lines, twice
 
 
 def check_keys(
