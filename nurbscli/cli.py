@@ -278,13 +278,13 @@ def interpolate_command(
     write_setpoints(output, result.setpoints, result.meta)
     if not quiet:
         print(human_line(result.summary), file=sys.stderr)
-        over = result.summary["chord_error_over_tol"]
-        if scheduler == "paper" and over:
-            warn(
-                f"the paper's rule let the TRUE chord error exceed tol on {over} segments "
-                f"(up to {result.summary['max_chord_error'] * 1e6:.3f} um): it estimates the error "
-                "from the curvature at the current point only; the look-ahead scheduler guarantees it"
-            )
+    over = result.summary["chord_error_over_tol"]
+    if scheduler == "paper" and over:
+        warn(
+            f"the paper's rule let the TRUE chord error exceed tol on {over} segments "
+            f"(up to {result.summary['max_chord_error'] * 1e6:.3f} um): it estimates the error "
+            "from the curvature at the current point only; the look-ahead scheduler guarantees it"
+        )
 
 
 @app.command("plot", short_help="Setpoints to PNG/SVG plots: path, chord error, feed, joints.")

@@ -57,3 +57,32 @@ def test_unknown_key_suggests_the_near_miss(tmp_path):
     proc = nurbs(["run", job, "-o", tmp_path / "out", "--no-plots"])
     assert proc.returncode == 0, proc.stderr
     assert "unknown key 'vmaxx' ignored (did you mean 'vmax'?)" in proc.stderr
+
+
+def test_paper_scheduler_over_tol_warns_and_lookahead_does_not(tmp_path):
+    fit = nurbs(["fit", "samples/figure_eight.yaml"])
+    paper = nurbs(
+        ["interpolate", "-", "--scheduler", "paper", "--quiet", "-o", tmp_path / "a.csv"],
+        input=fit.stdout,
+    )
+    assert paper.returncode == 0, paper.stderr
+    lines = paper.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(
+        "warning: the paper's rule let the TRUE chord error exceed tol"
+    )
+    ahead = nurbs(["interpolate", "-", "--quiet", "-o", tmp_path / "b.csv"], input=fit.stdout)
+    assert ahead.returncode == 0 and ahead.stderr == ""
+
+
+def test_jerk_limited_ratio_names_the_no_jerk_bound(tmp_path):
+    fit = nurbs(["fit", "samples/figure_eight.yaml"])
+    proc = nurbs(
+        ["interpolate", "-", "--amax", "5m/s^2", "--jmax", "200m/s^3", "-o", tmp_path / "a.csv"],
+        input=fit.stdout,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "x the no-jerk bound" in proc.stderr
+    proc = nurbs(
+        ["interpolate", "-", "--amax", "5m/s^2", "-o", tmp_path / "b.csv"], input=fit.stdout
+    )
+    assert "x optimum" in proc.stderr
