@@ -397,6 +397,12 @@ def run_command(
     from nurbscli.io.jobfile import Job, load_job
     from nurbscli.pipeline import run_job, run_line
 
+    if job != "-" and Path(job).is_file() and not Path(job).read_text(errors="replace").strip():
+        raise InputError(
+            "the file is empty",
+            expected="a job file (waypoints: ..., robot: ...) or a waypoint file (points: ...)",
+            file=job,
+        )
     if _is_job_file(job):
         spec = load_job(job)
     else:

@@ -42,6 +42,11 @@ def parse_limits(*, period, tol, vmax, amax=None, jmax=None, label=lambda name: 
             warn(note)
         return si
 
+    if jmax is not None and amax is None:
+        raise InputError(
+            f"{label('jmax')} given without {label('amax')}",
+            expected="an acceleration bound as well: the jerk-limited profile needs one",
+        )
     return Limits(
         period=value(period, "time", "period"),
         tol=value(tol, "length", "tol"),
@@ -52,19 +57,24 @@ def parse_limits(*, period, tol, vmax, amax=None, jmax=None, label=lambda name: 
 
 
 def check_scheduler_options(
-    scheduler: str, limits: Limits, *, adapt: bool, vstep: float | None
+    scheduler: str,
+    limits: Limits,
+    *,
+    adapt: bool,
+    vstep: float | None,
+    label=lambda name: f"--{name.replace('_', '-')}",
 ) -> None:
     """Reject option combinations that do not belong together (exit 2)."""
     if scheduler not in SCHEDULERS:
-        raise InputError(f"--scheduler {scheduler!r}", expected="lookahead or paper")
+        raise InputError(f"{label('scheduler')} {scheduler!r}", expected="lookahead or paper")
     if scheduler == "paper":
         if limits.amax is not None or limits.jmax is not None:
             raise InputError(
-                "--scheduler paper takes no --amax or --jmax",
+                f"{label('scheduler')} paper takes no {label('amax')} or {label('jmax')}",
                 expected="the paper's limits only: period, tol, vmax",
             )
         if vstep is not None and not vstep > 0:
-            raise InputError(f"--vstep {vstep!r}", expected="a speed > 0")
+            raise InputError(f"{label('vstep')} {vstep!r}", expected="a speed > 0")
     else:
         if not adapt:
             raise InputError(
@@ -72,7 +82,8 @@ def check_scheduler_options(
             )
         if vstep is not None:
             raise InputError(
-                "--vstep belongs to --scheduler paper", expected="--scheduler paper --vstep V"
+                f"{label('vstep')} belongs to {label('scheduler')} paper",
+                expected="the paper scheduler with vstep, or no vstep",
             )
 
 
@@ -190,18 +201,21 @@ def run_job(job, out_dir: str, *, plots: bool = True, fmt: str = "png", dpi: int
         value = getattr(job, key)
         if value is None and optional:
             return None
-        return parse_quantity(value, kind, what=f"{key}", positive=True)
+        return parse_quantity(value, kind, what=job.label(key), positive=True)
 
-    limits = parse_limits(
-        period=job.period,
-        tol=job.tol,
-        vmax=job.vmax,
-        amax=job.amax,
-        jmax=job.jmax,
-        label=lambda name: f"key '{name}'",
-    )
-    vstep = q("vstep", "speed", True)
-    check_scheduler_options(job.scheduler, limits, adapt=True, vstep=vstep)
+    try:
+        limits = parse_limits(
+            period=job.period,
+            tol=job.tol,
+            vmax=job.vmax,
+            amax=job.amax,
+            jmax=job.jmax,
+            label=job.label,
+        )
+        vstep = q("vstep", "speed", True)
+        check_scheduler_options(job.scheduler, limits, adapt=True, vstep=vstep, label=job.label)
+    except InputError as exc:
+        raise job.locate(exc) from None
     points, wp_name = load_waypoints(job.waypoints, job.units)
     try:
         fit = fit_waypoints(

@@ -127,6 +127,9 @@ def test_unreachable_job_leaves_no_folder(tmp_path):
         ("waypoints: w.yaml\nscheduler: fast\n", "scheduler"),
         ("waypoints: w.yaml\njoint_limits: maybe\n", "joint_limits"),
         ("waypoints: w.yaml\nstart_tangent: [1, 2]\n", "start_tangent"),
+        ("waypoints: w.yaml\njmax: 200m/s^3\n", "jmax"),
+        ("waypoints: w.yaml\nvstep: 5mm/s\n", "vstep"),
+        ("waypoints: w.yaml\nscheduler: paper\namax: 5m/s^2\n", "scheduler"),
         ("robot: r.yaml\n", "waypoints"),
     ],
 )
@@ -140,6 +143,14 @@ def test_bad_job_values_exit_2_naming_the_key(tmp_path, body, key):
     assert not (tmp_path / "out").exists()
     if key != "waypoints":  # a present key is named with its line (the 3rd line)
         assert f"job.yaml:3: key '{key}'" in proc.stderr, proc.stderr
+
+
+def test_empty_run_file_is_named(tmp_path):
+    empty = tmp_path / "job.yaml"
+    empty.write_text("")
+    proc = run(["run", empty, "-o", tmp_path / "out"])
+    assert proc.returncode == 2
+    assert "job.yaml: the file is empty (expected a job file" in proc.stderr
 
 
 def test_unknown_job_key_warns_and_runs(tmp_path):

@@ -53,11 +53,23 @@ class Job:
     vstep: object = None
     joint_limits: str = "slow"
     source: str | None = None
-    overrides: dict = field(default_factory=dict)
+    overrides: dict = field(default_factory=dict)  # keys given on the command line
+    lines: dict = field(default_factory=dict)  # key -> line in the job file
 
     def with_overrides(self, **values) -> Job:
         given = {k: v for k, v in values.items() if v is not None}
-        return replace(self, **given)
+        return replace(self, **given, overrides={**self.overrides, **given})
+
+    def label(self, key: str) -> str:
+        """How a message names a value: the option when given on the command line."""
+        return f"--{key.replace('_', '-')}" if key in self.overrides else f"key '{key}'"
+
+    def locate(self, exc: InputError) -> InputError:
+        """Put the job file and the line of the key an error names on it."""
+        if self.source is None or not self.lines:
+            return exc
+        key = next((k for k in self.lines if f"key '{k}'" in exc.what), None)
+        return exc.located(file=self.source, line=self.lines.get(key)) if key else exc
 
 
 def load_job(path: str) -> Job:
@@ -72,7 +84,7 @@ def load_job(path: str) -> Job:
         )
     check_keys(doc, JOB_KEYS, name, lines=lines)
     try:
-        return _job_from_document(doc, path, name)
+        return replace(_job_from_document(doc, path, name), lines=lines)
     except InputError as exc:  # name the line of the key the message is about
         key = next((k for k in lines if f"key '{k}'" in exc.what), None)
         raise exc.located(file=name, line=lines.get(key) if key else None) from None
