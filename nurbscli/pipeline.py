@@ -342,10 +342,13 @@ def _umask() -> int:
 def run_line(summary: dict) -> str:
     """The short human summary of `nurbs run`."""
     spans = summary.get("binding_spans", {})
+
+    def stretch(a: float, b: float) -> str:
+        first, last = f"{a:.2f}", f"{b:.2f}"
+        return f"{first} s" if first == last else f"{first}-{last} s"
+
     where = (
-        "; ".join(
-            f"{k} at " + ", ".join(f"{a:.2f}-{b:.2f} s" for a, b in v) for k, v in spans.items()
-        )
+        "; ".join(f"{k} at " + ", ".join(stretch(a, b) for a, b in v) for k, v in spans.items())
         or "no limit binds"
     )
     cf = summary.get("constant_feed", {})
@@ -355,7 +358,7 @@ def run_line(summary: dict) -> str:
     )
     if cf:
         text += f"; constant feed: {cf['max_chord_error'] * 1e6:.3f} um at {cf['time_of_max_chord_error']:.3f} s"
-    text += f"); binds: {where}"
+    text += f"); binds (longest stretches): {where}"
     from nurbscli.summary import start_note
 
     return text + start_note(summary)
