@@ -121,4 +121,4 @@ def test_forked_halves_equal_one_process():
 
     rng = np.random.default_rng(16)
     data = rng.normal(size=(PARALLEL_FORMAT_ROWS + 1001, 3))
-    assert format_rows(data, STYLES) == format_table(data, STYLES)
+    assert b"".join(format_rows(data, STYLES)) == format_table(data, STYLES)

@@ -26,22 +26,26 @@ def write_text(path: str | os.PathLike | None, text: str) -> None:
     write_bytes(path, text.encode("utf-8"))
 
 
-def write_output(path: str | os.PathLike | None, data: bytes) -> None:
-    """Write UTF-8 ``data`` to ``path`` atomically, or to stdout for ``-``/None."""
+def write_output(path: str | os.PathLike | None, data: bytes | list[bytes]) -> None:
+    """Write UTF-8 ``data`` (or its consecutive pieces) to ``path`` atomically,
+    or to stdout for ``-``/None."""
+    pieces = [data] if isinstance(data, bytes) else data
     if is_stdio(path):
         sys.stdout.flush()
         out = getattr(sys.stdout, "buffer", None)
-        if out is None:  # a text-only stream (e.g. captured in tests)
-            sys.stdout.write(data.decode("utf-8"))
-        else:
-            out.write(data)
-            out.flush()
+        for piece in pieces:
+            if out is None:  # a text-only stream (e.g. captured in tests)
+                sys.stdout.write(piece.decode("utf-8"))
+            else:
+                out.write(piece)
+        sys.stdout.flush()
         return
-    write_bytes(path, data)
+    write_bytes(path, pieces)
 
 
-def write_bytes(path: str | os.PathLike, data: bytes) -> None:
+def write_bytes(path: str | os.PathLike, data: bytes | list[bytes]) -> None:
     name = str(path)
+    pieces = [data] if isinstance(data, bytes) else data
     target = Path(path)
     if target.is_dir():
         raise InputError("is a directory", expected="a file path for the output", file=name)
@@ -50,7 +54,8 @@ def write_bytes(path: str | os.PathLike, data: bytes) -> None:
         # Renaming over it would replace e.g. /dev/null with a regular file.
         try:
             with open(target, "wb") as fh:
-                fh.write(data)
+                for piece in pieces:
+                    fh.write(piece)
         except OSError as exc:
             raise InputError(
                 f"cannot write: {exc.strerror}", expected="a writable output", file=name
@@ -71,7 +76,8 @@ def write_bytes(path: str | os.PathLike, data: bytes) -> None:
         ) from None
     try:
         with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
+            for piece in pieces:
+                fh.write(piece)
         # mkstemp makes the file 0600; give it the mode open() would (0666 & ~umask).
         os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, target)

@@ -313,6 +313,12 @@ def format_table(data: np.ndarray, styles: list[tuple]) -> bytes:
     styles : list of tuples, one per column
         ``("fixed", decimals)``, ``("sig", digits)`` or ``("roundtrip",)``.
     """
+    return b"".join(format_pieces(data, styles))
+
+
+def format_pieces(data: np.ndarray, styles: list[tuple]) -> list[bytes]:
+    """:func:`format_table` as consecutive pieces, so that a long table can be
+    written out without joining it into one more copy."""
     data = np.asarray(data, dtype=float)
     if data.ndim != 2 or data.shape[1] != len(styles):
         raise ValueError(f"data of shape {data.shape} for {len(styles)} styles")
@@ -320,7 +326,7 @@ def format_table(data: np.ndarray, styles: list[tuple]) -> bytes:
         if kind == "fixed" and not 0 <= args[0] <= 18 or kind == "sig" and not 2 <= args[0] <= 18:
             raise ValueError(f"style {(kind, *args)} is outside the supported range")
     row_format = ",".join(printf_format(s) for s in styles) + "\n"
-    return b"".join(
+    return [
         _format_chunk(data[start : start + _CHUNK_ROWS], styles, row_format)
         for start in range(0, len(data), _CHUNK_ROWS)
-    )
+    ]

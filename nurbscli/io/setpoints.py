@@ -14,7 +14,7 @@ import numpy as np
 
 from nurbscli.errors import InputError
 from nurbscli.io.atomic import read_text, write_output
-from nurbscli.io.numformat import format_table
+from nurbscli.io.numformat import format_pieces
 from nurbscli.setpoints import Setpoints
 
 SETPOINTS_FORMAT = "nurbs-setpoints/1"
@@ -67,12 +67,18 @@ def setpoint_table(sp: Setpoints) -> tuple[list[str], list[tuple], np.ndarray]:
             names += [f"{prefix}{j + 1}" for j in range(n)]
             styles += [style] * n
             cols += [arr[:, j] for j in range(n)]
-    # + 0.0 turns -0.0 (a joint at rest) into 0.0, which prints without a sign
-    return names, styles, np.column_stack(cols) + 0.0
+    data = np.column_stack(cols)
+    data += 0.0  # turns -0.0 (a joint at rest) into 0.0, which prints without a sign
+    return names, styles, data
 
 
 def format_setpoints(sp: Setpoints, meta: dict) -> bytes:
     """The whole CSV as UTF-8; rows are formatted in bulk, not one by one."""
+    return b"".join(setpoint_pieces(sp, meta))
+
+
+def setpoint_pieces(sp: Setpoints, meta: dict) -> list[bytes]:
+    """The CSV as consecutive pieces of UTF-8 (header first)."""
     names, styles, data = setpoint_table(sp)
     head = [f"# format: {SETPOINTS_FORMAT}"]
     for key, value in meta.items():
@@ -83,10 +89,10 @@ def format_setpoints(sp: Setpoints, meta: dict) -> bytes:
         head.append(f"# joint_names: {json.dumps(list(sp.joint_names))}")
         head.append(f"# joint_units: {json.dumps(list(sp.joint_units))}")
     text = "".join(["\n".join(head), "\n", ",".join(names), "\n"])
-    return text.encode("utf-8") + format_rows(data, styles)
+    return [text.encode("utf-8"), *format_rows(data, styles)]
 
 
-def format_rows(data: np.ndarray, styles: list[tuple]) -> bytes:
+def format_rows(data: np.ndarray, styles: list[tuple]) -> list[bytes]:
     """All rows, in bulk (nurbscli.io.numformat).
 
     Above PARALLEL_FORMAT_ROWS rows the second half is formatted in a forked
@@ -95,42 +101,43 @@ def format_rows(data: np.ndarray, styles: list[tuple]) -> bytes:
     """
     n = len(data)
     if n < PARALLEL_FORMAT_ROWS or (os.cpu_count() or 1) < 2 or not hasattr(os, "fork"):
-        return format_table(data, styles)
+        return format_pieces(data, styles)
     half = n // 2
     try:
         read_end, write_end = os.pipe()
     except OSError:
-        return format_table(data, styles)
+        return format_pieces(data, styles)
     try:
         pid = os.fork()
     except OSError:  # no fork here: do it all in this process
         os.close(read_end)
         os.close(write_end)
-        return format_table(data, styles)
+        return format_pieces(data, styles)
     if pid == 0:  # the child: format, send, and leave without any cleanup of the parent's
         status = 1
         try:
             os.close(read_end)
             with os.fdopen(write_end, "wb") as out:
-                out.write(format_table(data[half:], styles))
+                for piece in format_pieces(data[half:], styles):
+                    out.write(piece)
             status = 0
         finally:
             os._exit(status)
     os.close(write_end)
     inp = os.fdopen(read_end, "rb")
     try:
-        first = format_table(data[:half], styles)
+        first = format_pieces(data[:half], styles)
         second = inp.read()
     finally:  # also when this half fails: never leave the child blocked on the pipe
         inp.close()
         _, status = os.waitpid(pid, 0)
     if status != 0:  # the child failed: do its half here
-        second = format_table(data[half:], styles)
-    return first + second
+        return first + format_pieces(data[half:], styles)
+    return [*first, second]
 
 
 def write_setpoints(path: str | None, sp: Setpoints, meta: dict) -> None:
-    write_output(path, format_setpoints(sp, meta))
+    write_output(path, setpoint_pieces(sp, meta))
 
 
 def parse_metadata(lines: list[str]) -> dict:
