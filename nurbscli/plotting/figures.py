@@ -268,6 +268,7 @@ def _fig_joints(
             # far ones would squash the curves, so only their margin is given
             span = max(float(np.ptp(q)), 1e-9)
             margins = []
+            drawn = False
             for value, below in ((lo, True), (hi, False)):
                 if value is None:
                     continue
@@ -275,13 +276,16 @@ def _fig_joints(
                 margins.append(q.min() - v if below else v - q.max())
                 if abs(v - q.mean()) <= span * JOINT_LIMIT_REACH:
                     ax.axhline(v, color=j.color, ls=":", lw=1.0)
+                    drawn = True
             if margins:
+                # a dotted sample only when a limit line is on the plot
                 ax.plot(
                     [],
                     [],
                     color=j.color,
-                    ls=":",
-                    label=f"{j.name} limits: {_g(min(margins))} {j.unit} away at closest",
+                    ls=":" if drawn else "none",
+                    label=f"{j.name} limits: {_g(min(margins))} {j.unit} away at closest"
+                    + ("" if drawn else " (off the plot)"),
                 )
         kind = {"deg": "revolute", "mm": "prismatic"}.get(group[0].unit, "joint")
         ax.set_ylabel(f"{kind} position [{group[0].unit}]")
