@@ -103,6 +103,24 @@ def test_bad_yaml_waypoints(tmp_path, text, match):
     assert "\n" not in str(info.value)
 
 
+@pytest.mark.parametrize(
+    ("text", "line"),
+    [
+        ("units: mm\npoints:\n  - [0, 0, 0]\n  - [1, two, 0]\n", 4),
+        ("points:\n  - [0, 0, 0]\n  - [1, 0]\n", 3),
+        ("points:\n  - [0, 0, 0]\n  - [1, 0, 0]\n  - [1, 0, 0]\n", 4),
+        ("points:\n  - [0, 0, 0]\n  - [1, .nan, 0]\n", 3),
+        ("points: [[0, 0, 0],\n  [1, abc, 0]]\n", 2),
+    ],
+)
+def test_bad_yaml_waypoint_names_its_line(tmp_path, text, line):
+    path = write(tmp_path, "bad.yaml", text)
+    with pytest.raises(InputError) as info:
+        load_waypoints(path)
+    assert info.value.line == line
+    assert str(info.value).startswith(f"{path}:{line}: ")
+
+
 # -- CSV ---------------------------------------------------------------------------
 def test_sample_square_csv(repo):
     pts, _ = load_waypoints(str(repo / "samples" / "square.csv"), "mm")

@@ -12,7 +12,7 @@ import numpy as np
 from nurbscli.constants import CSV_METRES_NOTE
 from nurbscli.errors import InputError, warn
 from nurbscli.io.atomic import read_text
-from nurbscli.io.yamlsafe import check_keys, load_yaml, require_kind
+from nurbscli.io.yamlsafe import check_keys, item_lines, load_yaml, require_kind
 from nurbscli.units import parse_quantity, parse_unit
 
 
@@ -51,9 +51,15 @@ def load_waypoints(path: str, units: str | None = None) -> tuple[np.ndarray, str
                 f"{name}: no --units given, so the coordinates are metres (up to {np.abs(points).max():g} m); "
                 "if they are millimetres, pass --units mm"
             )
+        validate_waypoints(points, name)
     else:
         points = _parse_yaml(text, name, units)
-    validate_waypoints(points, name)
+        try:
+            validate_waypoints(points, name)
+        except InputError:
+            # again, with each point's line: composing the file is paid only on failure
+            validate_waypoints(points, name, lines=item_lines(text, "points"))
+            raise
     return points, name
 
 
@@ -162,17 +168,18 @@ def _parse_yaml(text: str, name: str, units: str | None) -> np.ndarray:
         raise InputError(f"{len(pts)} point(s)", expected="at least 2 waypoints", file=name)
     out = np.empty((len(pts), 3))
     for i, p in enumerate(pts):
-        if not isinstance(p, list) or len(p) != 3:
-            raise InputError(
-                f"points[{i}] is {p!r}", expected="a list of 3 coordinates [x, y, z]", file=name
-            )
-        for j, v in enumerate(p):
-            try:
+        try:
+            if not isinstance(p, list) or len(p) != 3:
+                raise InputError(
+                    f"points[{i}] is {p!r}", expected="a list of 3 coordinates [x, y, z]"
+                )
+            for j, v in enumerate(p):
                 out[i, j] = parse_quantity(
                     v, "length", what=f"points[{i}][{j}]", default_unit=file_units
                 )
-            except InputError as exc:
-                raise exc.located(file=name) from None
+        except InputError as exc:
+            lines = item_lines(text, "points")
+            raise exc.located(file=name, line=lines[i] if i < len(lines) else None) from None
     return out
 
 
@@ -190,7 +197,10 @@ def validate_waypoints(points: np.ndarray, name: str, lines: list[int] | None = 
     bad = np.flatnonzero(~np.isfinite(points).all(axis=1))
     if bad.size:
         raise InputError(
-            f"waypoint #{int(bad[0]) + 1} is not finite", expected="finite coordinates", file=name
+            f"waypoint #{int(bad[0]) + 1} is not finite",
+            expected="finite coordinates",
+            file=name,
+            line=None if lines is None else lines[int(bad[0])],
         )
     scale = max(1.0, float(np.abs(points).max()))
     # Below 1e150 no difference or squared distance can overflow (nor warn on stderr).

@@ -149,6 +149,22 @@ def key_lines(text: str) -> tuple[dict[str, int], list[tuple[str, int, int]]]:
     return lines, twice
 
 
+def item_lines(text: str, key: str) -> list[int]:
+    """Line (1-based) of each item of the top-level sequence ``key``, for
+    messages; [] when there is none. Composes nodes only: call it on failure."""
+    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+    try:
+        node = yaml.compose(text, Loader=loader)  # noqa: S506 - nodes only, a safe loader
+    except (yaml.YAMLError, RecursionError, ValueError):
+        return []
+    if not isinstance(node, yaml.MappingNode):
+        return []
+    for k, v in node.value:
+        if isinstance(k, yaml.ScalarNode) and k.value == key and isinstance(v, yaml.SequenceNode):
+            return [item.start_mark.line + 1 for item in v.value]
+    return []
+
+
 def check_keys(
     doc: dict, known: set[str], name: str, what: str = "key", lines: dict | None = None
 ) -> None:
