@@ -77,7 +77,10 @@ OutOpt = Annotated[
 @app.command("fit", short_help="Waypoints (YAML/CSV) to a cubic NURBS curve file.")
 def fit_command(
     waypoints: Annotated[
-        str, typer.Argument(help="Waypoint file (.yaml or .csv), or '-' for stdin.")
+        str,
+        typer.Argument(
+            metavar="WAYPOINTS", help="Waypoint file (.yaml or .csv), or '-' for stdin."
+        ),
     ],
     output: OutOpt = None,
     units: Annotated[
@@ -290,7 +293,10 @@ def interpolate_command(
 @app.command("plot", short_help="Setpoints to PNG/SVG plots: path, chord error, feed, joints.")
 def plot_command(
     setpoints: Annotated[
-        str, typer.Argument(help="Setpoint CSV from 'nurbs interpolate', or '-' for stdin.")
+        str,
+        typer.Argument(
+            metavar="SETPOINTS", help="Setpoint CSV from 'nurbs interpolate', or '-' for stdin."
+        ),
     ],
     output: Annotated[
         str | None,
@@ -332,7 +338,10 @@ def plot_command(
 @app.command("run", short_help="A job file to curve, setpoints, summary and plots.")
 def run_command(
     job: Annotated[
-        str, typer.Argument(help="A job file (YAML), or a waypoint file with --robot and options.")
+        str,
+        typer.Argument(
+            metavar="JOB", help="A job file (YAML), or a waypoint file with --robot and options."
+        ),
     ],
     output: Annotated[
         str | None,

@@ -105,7 +105,7 @@ def describe_robot(robot) -> str:
 
 @robot_app.command("show")
 def show_command(
-    robot: Annotated[str, typer.Argument(help="Robot file (nurbs-robot/1 YAML).")],
+    robot: Annotated[str, typer.Argument(metavar="ROBOT", help="Robot file (nurbs-robot/1 YAML).")],
 ) -> None:
     """Print a robot's D-H table, limits, speed limits, tool, pose at home and reach.
 
