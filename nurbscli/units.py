@@ -135,7 +135,12 @@ def parse_unit(unit: str, kind: str, *, what: str = "unit") -> float:
             f"{what} {unit!r} is not a unit name",
             expected=f"a {kind} unit such as {_SI_NAMES[kind]}",
         )
-    scale, dim = unit_scale(unit)
+    try:
+        scale, dim = unit_scale(unit)
+    except InputError as exc:  # name what was asked for, not every kind of unit
+        raise InputError(
+            f"{what}: {exc.what}", expected=f"{_ARTICLE_NAMES[kind]} unit such as {_SI_NAMES[kind]}"
+        ) from None
     if dim != KINDS[kind]:
         raise InputError(
             f"{what} {unit!r} is not {_ARTICLE_NAMES[kind]} unit",
