@@ -329,7 +329,9 @@ def test_out_of_reach_names_first_point_and_miss_distance():
     assert f"s = {s[i]:.6g} m" in msg and "mm)" in msg
     assert ("out of reach" in msg) or ("singular" in msg)
     # a point clearly beyond the reach is out of reach by its distance
-    with pytest.raises(InfeasibleError, match=r"^point 50 .*out of reach: missed by 0\.500 mm"):
+    with pytest.raises(
+        InfeasibleError, match=r"^path point 50 .*out of reach: missed by 0\.500 mm"
+    ):
         solve_path(robot, s[:101], shoulder + np.outer(1.0005 + s[:101], u))
 
 

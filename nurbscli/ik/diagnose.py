@@ -58,7 +58,7 @@ def _unreachable(
 ) -> InfeasibleError:
     """The error for grid point i, diagnosed from the last good joints."""
     miss, qm = _closest_reach(robot, crit, q_good, x[i])
-    where = f"point {i} (s = {s[i]:.6g} m, at {_fmt_mm(x[i])})"
+    where = f"path point {i} (s = {s[i]:.6g} m, at {_fmt_mm(x[i])})"
     at_limit = np.nonzero((qm - crit.lo < 1e-6 * crit.r) | (crit.hi - qm < 1e-6 * crit.r))[0]
     limit_note = ""
     if at_limit.size:
@@ -119,7 +119,7 @@ def _final_checks(robot, crit, s, x, q, sig, sigma_tol) -> None:
     if low.size:
         i = int(low[0])
         raise InfeasibleError(
-            f"point {i} (s = {s[i]:.6g} m, at {_fmt_mm(x[i])}) is singular: the position Jacobian's "
+            f"path point {i} (s = {s[i]:.6g} m, at {_fmt_mm(x[i])}) is singular: the position Jacobian's "
             f"smallest singular value is {sig[i]:.3g} m/rad (below {sigma_tol:.3g})",
             expected="a path that keeps away from singular configurations",
         )
@@ -132,7 +132,7 @@ def _final_checks(robot, crit, s, x, q, sig, sigma_tol) -> None:
         if k.size:
             i = int(k[0]) + 1
             raise InfeasibleError(
-                f"point {i} (s = {s[i]:.6g} m, at {_fmt_mm(x[i])}): the joint path jumps by "
+                f"path point {i} (s = {s[i]:.6g} m, at {_fmt_mm(x[i])}): the joint path jumps by "
                 f"{100 * jump[i - 1]:.2f} % of a joint range between neighbouring grid points",
                 expected="a path the joints can follow continuously (away from singularities)",
             )
@@ -141,6 +141,6 @@ def _final_checks(robot, crit, s, x, q, sig, sigma_tol) -> None:
         outside = (q <= crit.lo[:, None]) | (q >= crit.hi[:, None])
         i, j = np.argwhere(outside.T)[0]
         raise InfeasibleError(
-            f"point {i} (s = {s[i]:.6g} m): joint {j + 1} = {q[j, i]:.6g} is at or outside its limits",
+            f"path point {i} (s = {s[i]:.6g} m): joint {j + 1} = {q[j, i]:.6g} is at or outside its limits",
             expected="joints strictly inside their limits",
         )

@@ -70,7 +70,7 @@ def singular_check(path: JointPath, robot: Robot, vmax_cart: float) -> np.ndarra
         x = tool_positions(robot, path.q[i][None, :])[0]
         j = int(np.argmax(np.abs(path.q_s[i]) / robot.vmax))
         raise InfeasibleError(
-            f"point {i} (s = {path.s[i]:.6g} m, at {_fmt_mm(x)}) is singular: joint {j + 1} needs "
+            f"path point {i} (s = {path.s[i]:.6g} m, at {_fmt_mm(x)}) is singular: joint {j + 1} needs "
             f"{abs(path.q_s[i, j]):.4g} per m of path, so the joint speed limits allow only "
             f"{1e3 * feed[i]:.4g} mm/s (< {SINGULAR_FEED_FRACTION:g} x {1e3 * vmax_cart:g} mm/s)",
             expected="a path away from singular configurations",
