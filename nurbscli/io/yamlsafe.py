@@ -124,6 +124,16 @@ def load_yaml(text: str, name: str):
     return doc
 
 
+def _top_mapping(text: str):
+    """The document's top-level mapping node (composed, no values constructed), or None."""
+    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+    try:
+        node = yaml.compose(text, Loader=loader)  # noqa: S506 - nodes only, a safe loader
+    except (yaml.YAMLError, RecursionError, ValueError):
+        return None
+    return node if isinstance(node, yaml.MappingNode) else None
+
+
 def key_lines(text: str) -> tuple[dict[str, int], list[tuple[str, int, int]]]:
     """Line (1-based) of each top-level key of a YAML mapping document, for
     messages, and the keys written twice as (key, first line, later line).
@@ -131,12 +141,8 @@ def key_lines(text: str) -> tuple[dict[str, int], list[tuple[str, int, int]]]:
     Composes the node tree only (no values are constructed); empty when the
     document is not a mapping or does not parse (the loader reports that).
     """
-    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
-    try:
-        node = yaml.compose(text, Loader=loader)  # noqa: S506 - nodes only, a safe loader
-    except (yaml.YAMLError, RecursionError, ValueError):
-        return {}, []
-    if not isinstance(node, yaml.MappingNode):
+    node = _top_mapping(text)
+    if node is None:
         return {}, []
     lines: dict[str, int] = {}
     twice = []
@@ -152,12 +158,8 @@ def key_lines(text: str) -> tuple[dict[str, int], list[tuple[str, int, int]]]:
 def item_lines(text: str, key: str) -> list[int]:
     """Line (1-based) of each item of the top-level sequence ``key``, for
     messages; [] when there is none. Composes nodes only: call it on failure."""
-    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
-    try:
-        node = yaml.compose(text, Loader=loader)  # noqa: S506 - nodes only, a safe loader
-    except (yaml.YAMLError, RecursionError, ValueError):
-        return []
-    if not isinstance(node, yaml.MappingNode):
+    node = _top_mapping(text)
+    if node is None:
         return []
     for k, v in node.value:
         if isinstance(k, yaml.ScalarNode) and k.value == key and isinstance(v, yaml.SequenceNode):
