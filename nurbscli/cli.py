@@ -10,11 +10,16 @@ import sys
 from typing import Annotated
 
 import typer
-from typer._click import exceptions as click_exceptions
 
 from nurbscli import __version__
 from nurbscli.errors import InputError, NurbsError, warn
 from nurbscli.units import parse_quantity
+
+# click's UsageError, reached through typer's public BadParameter (its subclass):
+# typer < 0.26 raises click's own exceptions, typer >= 0.26 those of the click it
+# vendors privately, and neither exports UsageError, so naming the base class of
+# what typer exports is the one route that works on both without a private import.
+UsageError = next(c for c in typer.BadParameter.__mro__ if c.__name__ == "UsageError")
 
 app = typer.Typer(
     name="nurbs",
@@ -479,7 +484,7 @@ def main(argv: list[str] | None = None) -> None:
     command = typer.main.get_command(app)
     try:
         code = command.main(args=args, prog_name="nurbs", standalone_mode=False)
-    except click_exceptions.UsageError as exc:
+    except UsageError as exc:
         where = exc.ctx.command_path if exc.ctx is not None else "nurbs"
         print(
             f"error: {where}: {_one_line(exc.format_message())} (see '{where} --help')",
