@@ -10,8 +10,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from nurbscli.io.jobfile import load_job  # noqa: E402
-from nurbscli.pipeline import run_job  # noqa: E402
+from nurbscli.io.job_file import load_job  # noqa: E402
+from nurbscli.job.interpolation import run_job  # noqa: E402
 
 # Small pictures: 60 dpi gives 660x390 px figures, a few tens of kB each.
 DPI = 60

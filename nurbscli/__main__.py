@@ -1,3 +1,3 @@
-from nurbscli.cli import main
+from nurbscli.cli.main import main
 
 main()

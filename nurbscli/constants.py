@@ -202,7 +202,7 @@ START_DISTANCE_NOTE = 1e-3
 CSV_METRES_NOTE = 10.0
 
 # Grid intervals by which the raw cruise of a short jerk-limited move must
-# outlast the filter length (nurbscli.interpolation._plan_profile): the
+# outlast the filter length (nurbscli.plan.lookahead._plan_profile): the
 # grid's partial intervals at the ends of the acceleration stretch the
 # needed filter by up to about one interval.
 SHORT_MOVE_CRUISE_INTERVALS = 2.0

@@ -25,7 +25,7 @@ def run_nurbs(capsys, monkeypatch):
     """
 
     def run(argv: list[str], stdin: bytes | str | None = None) -> tuple[int, str, str]:
-        from nurbscli.cli import main
+        from nurbscli.cli.main import main
 
         if stdin is not None:
             data = stdin.encode() if isinstance(stdin, str) else stdin

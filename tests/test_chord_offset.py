@@ -1,10 +1,10 @@
-"""The cubic chord offset's maximum (nurbscli.sampling) against a dense search,
+"""The cubic chord offset's maximum (nurbscli.curve.chord) against a dense search,
 on planar, twisted, asymmetric and S-shaped segments."""
 
 import numpy as np
 import pytest
 
-from nurbscli.sampling import _critical_cubic, _hermite_offset_max, _two_maxima
+from nurbscli.curve.chord import _critical_cubic, _hermite_offset_max, _two_maxima
 
 
 def dense_offset_max(a_vec, b_vec, samples=20001):

@@ -13,9 +13,9 @@ import pytest
 import yaml
 
 from nurbscli import __version__
-from nurbscli.fitting import fit_waypoints
-from nurbscli.io.curvefile import load_curve
-from nurbscli.io.waypoints import load_waypoints
+from nurbscli.curve.fitting import fit_waypoints
+from nurbscli.io.curve_file import load_curve
+from nurbscli.io.waypoint_file import load_waypoints
 
 pytestmark = pytest.mark.filterwarnings("error::RuntimeWarning")
 
@@ -239,7 +239,7 @@ def test_samples_fit(repo, tmp_path, run_nurbs):
 def test_help_does_not_import_scipy_or_matplotlib():
     code = (
         "import sys\n"
-        "from nurbscli.cli import main\n"
+        "from nurbscli.cli.main import main\n"
         "for argv in (['--help'], ['fit', '--help']):\n"
         "    try:\n"
         "        main(argv)\n"

@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 from interp_helpers import TOL, VMAX, T, circle_curve
 
-from nurbscli.constraints import Limits
-from nurbscli.fitting import Fit, fit_waypoints
-from nurbscli.io.curvefile import write_curve
-from nurbscli.io.setpoints import read_setpoints
-from nurbscli.pipeline import interpolate
+from nurbscli.plan.constraints import Limits
+from nurbscli.curve.fitting import Fit, fit_waypoints
+from nurbscli.io.curve_file import write_curve
+from nurbscli.io.setpoint_csv import read_setpoints
+from nurbscli.job.interpolation import interpolate
 
 NURBS = str(Path(sys.executable).parent / "nurbs")
 BEND = np.array(

@@ -15,9 +15,9 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from nurbscli.errors import InputError
-from nurbscli.fitting import Fit, fit_waypoints
+from nurbscli.curve.fitting import Fit, fit_waypoints
 from nurbscli.io import atomic
-from nurbscli.io.curvefile import (
+from nurbscli.io.curve_file import (
     CURVE_FORMAT,
     curve_document,
     curve_from_document,
@@ -25,7 +25,7 @@ from nurbscli.io.curvefile import (
     load_curve,
     write_curve,
 )
-from nurbscli.nurbs import NurbsCurve
+from nurbscli.curve.nurbs import NurbsCurve
 
 pytestmark = pytest.mark.filterwarnings("error::RuntimeWarning")
 

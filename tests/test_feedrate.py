@@ -7,10 +7,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from nurbscli.constraints import Limits, PathConstraints, accel_interval, accel_polygon
+from nurbscli.plan.constraints import Limits, PathConstraints, accel_interval, accel_polygon
 from nurbscli.errors import InfeasibleError, InputError
-from nurbscli.feedrate import _scan, plan_speed, variable_min_filter
-from nurbscli.profile import Profile, profile_from_speed
+from nurbscli.plan.topp import _scan, plan_speed, variable_min_filter
+from nurbscli.plan.profile import Profile, profile_from_speed
 
 # -- Limits -----------------------------------------------------------------------
 
@@ -286,7 +286,7 @@ def test_profile_from_speed_zero_feed_raises():
 
 def test_closed_form_polygon_matches_the_polygon_rows():
     """The planner's closed-form polygon allows exactly what accel_polygon's rows allow."""
-    from nurbscli.constraints import CirclePolygon as closed
+    from nurbscli.plan.constraints import CirclePolygon as closed
 
     rng = np.random.default_rng(29)
     amax = 5.0
@@ -303,7 +303,7 @@ def test_closed_form_polygon_matches_the_polygon_rows():
 
 def test_affine_min_scan_matches_python_loop():
     """x[0] = x0; x[j+1] = min(cap[j], alpha[j]*x[j] + beta[j]), alpha >= 0."""
-    from nurbscli.feedrate import _affine_min_scan as scan
+    from nurbscli.plan.topp import _affine_min_scan as scan
 
     rng = np.random.default_rng(41)
     for m in (1, 2, 5, 64, 333):

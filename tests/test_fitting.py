@@ -11,7 +11,7 @@ from hypothesis.extra import numpy as hnp
 from scipy.interpolate import BSpline, make_interp_spline
 
 from nurbscli.errors import InputError
-from nurbscli.fitting import (
+from nurbscli.curve.fitting import (
     END_CONDITIONS,
     PARAMETRIZATIONS,
     bessel_end_tangents,

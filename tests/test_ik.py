@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 from nurbscli.constants import IK_OPTIMALITY_TOL, IK_POSITION_TOL, SINGULAR_FEED_FRACTION
 from nurbscli.errors import InfeasibleError, InputError
-from nurbscli.ik import (
+from nurbscli.robot.ik import (
     Criterion,
     JointPath,
     feed_limit_from_joints,
@@ -21,9 +21,9 @@ from nurbscli.ik import (
     singular_check,
     solve_path,
 )
-from nurbscli.ik import path as ik
-from nurbscli.io.robotfile import load_robot
-from nurbscli.kinematics import position_jacobian, tool_positions
+from nurbscli.robot.ik import path as ik
+from nurbscli.io.robot_file import load_robot
+from nurbscli.robot.kinematics import position_jacobian, tool_positions
 
 ROBOTS = Path(__file__).resolve().parents[1] / "configs" / "robots"
 SHIPPED = ["ffsr4", "puma560", "ur5", "scara"]

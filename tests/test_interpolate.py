@@ -27,11 +27,11 @@ from interp_helpers import (
     true_chord_errors,
 )
 
-from nurbscli.constraints import Limits
+from nurbscli.plan.constraints import Limits
 from nurbscli.errors import InputError
-from nurbscli.fitting import fit_waypoints
-from nurbscli.interpolation import interpolate_lookahead, time_optimal_bound
-from nurbscli.pipeline import check_scheduler_options, interpolate
+from nurbscli.curve.fitting import fit_waypoints
+from nurbscli.plan.lookahead import interpolate_lookahead, time_optimal_bound
+from nurbscli.job.interpolation import check_scheduler_options, interpolate
 
 LIMIT_SETS = {
     "vmax": dict(period=T, tol=TOL, vmax=VMAX),
@@ -434,7 +434,7 @@ def test_scheduler_option_combinations_accepted():
 def test_chord_errors_match_brute_force_on_random_segments():
     """Every segment's reported error is the brute-force maximum, including
     asymmetric segments where Newton from t = 1/2 once stalled 12 % low."""
-    from nurbscli.sampling import chord_errors
+    from nurbscli.curve.chord import chord_errors
 
     rng = np.random.default_rng(184)
     for seed in (184, 7, 31):
@@ -450,7 +450,7 @@ def test_chord_errors_match_brute_force_on_random_segments():
 def test_chord_errors_on_segments_across_knots_are_exact():
     """Segments that straddle a knot, off centre, are maximized on the curve by
     Newton's method; a sign error once sent it away from the maximum (6e-4 low)."""
-    from nurbscli.sampling import chord_errors
+    from nurbscli.curve.chord import chord_errors
 
     rng = np.random.default_rng(185)
     curve = fit_waypoints(random_waypoints(185, 9)).curve
@@ -465,7 +465,7 @@ def test_chord_errors_on_segments_across_knots_are_exact():
 
 
 def test_chord_errors_asymmetric_segment_regression():
-    from nurbscli.sampling import chord_errors
+    from nurbscli.curve.chord import chord_errors
 
     curve = fit_waypoints(random_waypoints(184, 7)).curve
     u = np.array([0.4359773483051854, 0.4370472696644445])
@@ -479,7 +479,7 @@ def test_chord_errors_asymmetric_segment_regression():
 
 def test_segment_arc_lengths_split_at_knots():
     """The exact circle's double knots: Gauss across a knot was off by 1e-4 of the step."""
-    from nurbscli.sampling import segment_arc_lengths
+    from nurbscli.curve.chord import segment_arc_lengths
 
     R = 0.02
     curve = circle_curve(R)

@@ -9,7 +9,7 @@ from scipy.integrate import quad
 from scipy.interpolate import BSpline
 
 from nurbscli.errors import InputError
-from nurbscli.nurbs import NurbsCurve, gauss_legendre
+from nurbscli.curve.nurbs import NurbsCurve, gauss_legendre
 
 SQ2 = np.sqrt(2.0) / 2.0
 

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 from interp_helpers import TOL, VMAX, T, circle_curve, true_chord_errors
 
-from nurbscli.constraints import Limits
-from nurbscli.fitting import fit_waypoints
-from nurbscli.paper import interpolate_paper, paper_chord_estimate
-from nurbscli.pipeline import interpolate
+from nurbscli.plan.constraints import Limits
+from nurbscli.curve.fitting import fit_waypoints
+from nurbscli.plan.paper import interpolate_paper, paper_chord_estimate
+from nurbscli.job.interpolation import interpolate
 
 # A tight bend: rho_min ~ 6.7 mm < (V*T)^2/(8*tol) = 62.5 mm at V = 0.5 m/s, T = 2 ms, tol = 2 um.
 BEND = np.array(

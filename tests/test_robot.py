@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from nurbscli.errors import InputError
-from nurbscli.io.robotfile import load_robot, parse_robot
-from nurbscli.kinematics import fk, jacobian, position_jacobian, tool_positions
-from nurbscli.robot import (
+from nurbscli.io.robot_file import load_robot, parse_robot
+from nurbscli.robot.kinematics import fk, jacobian, position_jacobian, tool_positions
+from nurbscli.robot.model import (
     Joint,
     Robot,
     rot_x,
@@ -240,8 +240,8 @@ def test_jacobian_matches_finite_differences(name):
 
 def test_chain_hessian_matches_finite_differences():
     """The exact curvature the IK's Newton uses: d2p/dqa dqb = z_a x J_b (a <= b)."""
-    from nurbscli.ik import Criterion, _hessian, _jac_array
-    from nurbscli.kinematics import chain
+    from nurbscli.robot.ik import Criterion, _hessian, _jac_array
+    from nurbscli.robot.kinematics import chain
 
     for name in SHIPPED:
         robot = shipped(name)
@@ -443,7 +443,7 @@ def test_parse_robot_units_and_defaults():
 def test_robot_show_prints_table_limits_home_and_reach():
     from typer.testing import CliRunner
 
-    from nurbscli.cli_robot import robot_app
+    from nurbscli.cli.robot_command import robot_app
 
     result = CliRunner().invoke(robot_app, ["show", str(ROBOTS / "scara.yaml")])
     assert result.exit_code == 0, result.output

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from nurbscli.errors import InputError
-from nurbscli.io.waypoints import load_waypoints
+from nurbscli.io.waypoint_file import load_waypoints
 from nurbscli.io.yamlsafe import check_keys, load_yaml
 
 SQUARE_MM = np.array([[0, 0, 0], [100, 0, 0], [100, 100, 0], [0, 100, 50]], dtype=float) * 1e-3

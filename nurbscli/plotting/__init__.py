@@ -54,7 +54,7 @@ def render_plots(
 ) -> list[Path]:
     """Render the plots of one setpoint run into ``out_dir`` (created).
 
-    ``columns`` is the column dict of :func:`nurbscli.io.setpoints.read_setpoints`
+    ``columns`` is the column dict of :func:`nurbscli.io.setpoint_csv.read_setpoints`
     (SI), ``meta`` its metadata (limits, waypoints, control points; any key
     may be missing or null), ``comparison`` optionally the columns of a
     constant-feed run of the same curve, drawn against the adaptive run in

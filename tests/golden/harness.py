@@ -30,7 +30,7 @@ class _Stream(io.TextIOWrapper):
 
 def run_case(case, tmp: Path) -> dict:
     """Run one case from the repository root; returns its record."""
-    from nurbscli.cli import main
+    from nurbscli.cli.main import main
 
     argv = [a.replace("{tmp}", str(tmp)) for a in case.argv]
     before = _files(tmp)

@@ -1,0 +1,251 @@
+"""Robot files: ``format: nurbs-robot/1`` YAML with a D-H table.
+
+```yaml
+format: nurbs-robot/1
+name: ur5
+convention: standard            # standard | modified
+joints:                         # base to tip
+  - {type: revolute, a: 0, alpha: 90deg, d: 89.159mm, offset: 0,
+     limits: [-360deg, 360deg], vmax: 180deg/s, amax: 400deg/s^2}
+  - {type: prismatic, a: 0, alpha: 0, theta: 0, limits: [0, 0.3], vmax: 0.5, amax: 2}
+base: {xyz: [0, 0, 0], rpy: [0, 0, 0]}      # optional
+tool: {xyz: [0, 0, 0.1], rpy: [0, 0, 0]}    # optional: the tool point
+home: [0, -90deg, ...]                      # one value per joint
+```
+
+Every value goes through :func:`nurbscli.units.parse_quantity` (a bare
+number is SI). Unknown keys are warned about and ignored; everything else
+that is wrong is an :class:`InputError` naming the file, the joint (1-based)
+and the field.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from nurbscli.errors import InputError
+from nurbscli.io.atomic import read_text
+from nurbscli.io.yamlsafe import check_keys, load_yaml
+from nurbscli.robot.model import CONVENTIONS, JOINT_TYPES, Joint, Robot, transform_from_xyz_rpy
+from nurbscli.units import parse_quantity
+
+FORMAT = "nurbs-robot/1"
+_TOP_KEYS = {"format", "name", "convention", "joints", "base", "tool", "home"}
+_COMMON_JOINT_KEYS = {"type", "a", "alpha", "offset", "limits", "vmax", "amax"}
+_FRAME_KEYS = {"xyz", "rpy"}
+
+
+def _warn_unknown(doc: dict, known: set[str], name: str, where: str) -> None:
+    check_keys(doc, known, f"{name}: {where}".rstrip(": "), "key")
+
+
+def _vector3(value, kind: str, name: str, what: str) -> list[float]:
+    if not isinstance(value, list) or len(value) != 3:
+        raise InputError(
+            f"{what} = {value!r} is not a list of 3 values",
+            expected=f"[x, y, z] ({kind})",
+            file=name,
+        )
+    return [parse_quantity(v, kind, what=f"{what}[{i}]") for i, v in enumerate(value)]
+
+
+def _frame(doc, name: str, what: str):
+    if doc is None:
+        return transform_from_xyz_rpy([0.0, 0.0, 0.0], [0.0, 0.0, 0.0])
+    if not isinstance(doc, dict):
+        raise InputError(
+            f"{what} is a {type(doc).__name__}",
+            expected="a mapping {xyz: [..], rpy: [..]}",
+            file=name,
+        )
+    _warn_unknown(doc, _FRAME_KEYS, name, f"{what}: ")
+    xyz = _vector3(doc.get("xyz", [0, 0, 0]), "length", name, f"{what} xyz")
+    rpy = _vector3(doc.get("rpy", [0, 0, 0]), "angle", name, f"{what} rpy")
+    return transform_from_xyz_rpy(xyz, rpy)
+
+
+def _joint(doc, i: int, name: str):
+    where = f"joint {i}"
+    if not isinstance(doc, dict):
+        raise InputError(
+            f"{where} is a {type(doc).__name__}",
+            expected="a mapping {type: .., a: .., ...}",
+            file=name,
+        )
+    if "type" not in doc:
+        raise InputError(
+            f"{where}: missing field 'type'", expected="type: revolute or prismatic", file=name
+        )
+    jtype = doc["type"]
+    if jtype not in JOINT_TYPES:
+        raise InputError(
+            f"{where}: field 'type' = {jtype!r} is unknown",
+            expected="revolute or prismatic",
+            file=name,
+        )
+    revolute = jtype == "revolute"
+    fixed, variable = ("d", "theta") if revolute else ("theta", "d")
+    if variable in doc:
+        raise InputError(
+            f"{where} ({jtype}): field {variable!r} is the joint variable, not a table entry",
+            expected=f"{fixed!r} for a {jtype} joint; a constant shift of the variable goes in 'offset'",
+            file=name,
+        )
+    _warn_unknown(doc, _COMMON_JOINT_KEYS | {fixed}, name, f"{where}: ")
+    for key in ("a", "alpha", fixed, "limits"):
+        if key not in doc:
+            raise InputError(
+                f"{where} ({jtype}): missing field {key!r}",
+                expected=f"a value for {key!r}",
+                file=name,
+            )
+    var_kind = "angle" if revolute else "length"
+    values = {
+        "a": parse_quantity(doc["a"], "length", what=f"{where}: field 'a'"),
+        "alpha": parse_quantity(doc["alpha"], "angle", what=f"{where}: field 'alpha'"),
+        fixed: parse_quantity(
+            doc[fixed], "length" if fixed == "d" else "angle", what=f"{where}: field {fixed!r}"
+        ),
+        "offset": parse_quantity(doc.get("offset", 0), var_kind, what=f"{where}: field 'offset'"),
+    }
+    limits = doc["limits"]
+    if not isinstance(limits, list) or len(limits) != 2:
+        raise InputError(
+            f"{where}: field 'limits' = {limits!r} is not a pair",
+            expected=f"[lo, hi] ({var_kind}s)",
+            file=name,
+        )
+    lo = parse_quantity(limits[0], var_kind, what=f"{where}: field 'limits' lower")
+    hi = parse_quantity(limits[1], var_kind, what=f"{where}: field 'limits' upper")
+    if not lo < hi:
+        raise InputError(
+            f"{where}: field 'limits' [{limits[0]}, {limits[1]}] is reversed or empty",
+            expected="[lo, hi] with lo < hi",
+            file=name,
+        )
+    speed, accel = ("angular_speed", "angular_accel") if revolute else ("speed", "accel")
+    vmax = amax = None
+    if doc.get("vmax") is not None:
+        vmax = parse_quantity(doc["vmax"], speed, what=f"{where}: field 'vmax'", positive=True)
+    if doc.get("amax") is not None:
+        amax = parse_quantity(doc["amax"], accel, what=f"{where}: field 'amax'", positive=True)
+    return Joint(type=jtype, limits=(lo, hi), vmax=vmax, amax=amax, **values)
+
+
+def parse_robot(doc, name: str, default_name: str = "robot") -> Robot:
+    """Build a :class:`~nurbscli.robot.model.Robot` from a parsed document.
+
+    Parameters
+    ----------
+    doc : the YAML document (a mapping)
+    name : the source's display name, for messages
+    default_name : the robot's name when the document has none
+    """
+    if not isinstance(doc, dict):
+        raise InputError(
+            f"the document is a {type(doc).__name__}, not a mapping",
+            expected=f"a {FORMAT} mapping",
+            file=name,
+        )
+    _warn_unknown(doc, _TOP_KEYS, name, "")
+    fmt = doc.get("format", FORMAT)
+    if fmt != FORMAT:
+        raise InputError(f"format {fmt!r} is not supported", expected=FORMAT, file=name)
+    robot_name = doc.get("name", default_name)
+    if not isinstance(robot_name, str) or not robot_name.strip():
+        raise InputError(
+            f"field 'name' = {robot_name!r} is not a non-empty string",
+            expected="a robot name",
+            file=name,
+        )
+    if "convention" not in doc:
+        raise InputError("missing field 'convention'", expected="standard or modified", file=name)
+    convention = doc["convention"]
+    if convention not in CONVENTIONS:
+        raise InputError(
+            f"field 'convention' = {convention!r} is unknown",
+            expected="standard or modified",
+            file=name,
+        )
+    joints_doc = doc.get("joints")
+    if joints_doc is None or (isinstance(joints_doc, list) and not joints_doc):
+        raise InputError("no joints", expected="a non-empty list 'joints', base to tip", file=name)
+    if not isinstance(joints_doc, list):
+        raise InputError(
+            f"field 'joints' is a {type(joints_doc).__name__}",
+            expected="a list of joints",
+            file=name,
+        )
+    joints = []
+    for i, jd in enumerate(joints_doc, 1):
+        try:
+            joints.append(_joint(jd, i, name))
+        except InputError as exc:
+            raise exc.located(file=name) from None
+    try:
+        base = _frame(doc.get("base"), name, "base")
+        tool = _frame(doc.get("tool"), name, "tool")
+    except InputError as exc:
+        raise exc.located(file=name) from None
+    if "home" not in doc:
+        raise InputError(
+            "missing field 'home'", expected=f"a list of {len(joints)} joint values", file=name
+        )
+    home_doc = doc["home"]
+    if not isinstance(home_doc, list) or len(home_doc) != len(joints):
+        got = len(home_doc) if isinstance(home_doc, list) else type(home_doc).__name__
+        raise InputError(
+            f"field 'home' has {got} values for {len(joints)} joints",
+            expected=f"{len(joints)} values, one per joint",
+            file=name,
+        )
+    home = []
+    for i, (hv, jt) in enumerate(zip(home_doc, joints, strict=True), 1):
+        kind = "angle" if jt.revolute else "length"
+        try:
+            v = parse_quantity(hv, kind, what=f"joint {i}: field 'home'")
+        except InputError as exc:
+            raise exc.located(file=name) from None
+        lo, hi = jt.limits
+        if not lo < v < hi:
+            raise InputError(
+                f"joint {i}: field 'home' = {hv!r} is outside the limits [{lo:.6g}, {hi:.6g}] "
+                f"{'rad' if jt.revolute else 'm'}",
+                expected="a home strictly inside the joint limits",
+                file=name,
+            )
+        home.append(v)
+    try:
+        return Robot(
+            name=robot_name.strip(),
+            convention=convention,
+            joints=tuple(joints),
+            base=base,
+            tool=tool,
+            home=home,
+        )
+    except InputError as exc:
+        raise exc.located(file=name) from None
+
+
+def load_robot(path) -> Robot:
+    """Read a robot file.
+
+    Parameters
+    ----------
+    path : str or path-like, a ``nurbs-robot/1`` YAML file
+
+    Returns
+    -------
+    Robot
+
+    Raises
+    ------
+    InputError
+        Missing file, malformed YAML, a ``!!python`` tag, or any bad field
+        (the message names the file, the joint and the field).
+    """
+    text, name = read_text(path)
+    doc = load_yaml(text, name)
+    stem = Path(str(path)).stem if str(path) != "-" else "robot"
+    return parse_robot(doc, name, default_name=stem or "robot")

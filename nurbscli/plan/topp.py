@@ -1,0 +1,194 @@
+"""Time-optimal feed planning (TOPP) in the phase plane (s, b = s'^2) on a geometric grid.
+
+The constraints (nurbscli.plan.constraints) are speed limits and linear bounds in
+(s'', s'^2) per node. The forward and backward passes are prefix scans over
+the whole path: min-plus with ``np.minimum.accumulate`` for fixed bounds,
+and an affine-min scan for speed-dependent ones, linearized and iterated to
+the exact sequential recurrence; never a loop over nodes. The speed limits
+are eroded (and curvature dilated) by the jerk filter's reach with an exact
+variable-radius window (nurbscli.plan.profile has the filter).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from nurbscli.constants import SCAN_BLOCK, SCAN_CONVERGED, SCAN_ROUNDS
+from nurbscli.plan.constraints import PathConstraints, accel_interval
+
+
+def max_velocity_curve(bounds, b_lim: np.ndarray, iters: int = 50) -> np.ndarray:
+    """Lower b where the acceleration bounds leave no feasible s'' (bisection on those nodes only)."""
+    if not bounds:
+        return b_lim
+    lo, hi = accel_interval(bounds, b_lim)
+    bad = np.flatnonzero(lo > hi)
+    if bad.size == 0:
+        return b_lim
+    low = np.zeros(bad.size)
+    high = b_lim[bad].copy()
+    for _ in range(iters):
+        mid = 0.5 * (low + high)
+        lo_m, hi_m = accel_interval(bounds, mid, bad)
+        ok = lo_m <= hi_m
+        low = np.where(ok, mid, low)
+        high = np.where(ok, high, mid)
+    out = b_lim.copy()
+    out[bad] = low
+    return out
+
+
+def _scan(limit: np.ndarray, inc: np.ndarray) -> np.ndarray:
+    """b[0] = limit[0]; b[j+1] = min(limit[j+1], b[j] + inc[j]), as a min-plus prefix scan."""
+    offset = np.concatenate([[0.0], np.cumsum(inc)])
+    return offset + np.minimum.accumulate(limit - offset)
+
+
+def _compose_scan(c: np.ndarray, a: np.ndarray, b: np.ndarray, axis: int = -1) -> None:
+    """In place, inclusive Hillis-Steele scan of maps x -> min(c, a*x + b) along the last axis."""
+    n = c.shape[-1]
+    d = 1
+    with np.errstate(over="ignore", invalid="ignore"):
+        while d < n:
+            c_new = np.minimum(c[..., d:], a[..., d:] * c[..., :-d] + b[..., d:])
+            b_new = a[..., d:] * b[..., :-d] + b[..., d:]
+            a_new = a[..., d:] * a[..., :-d]
+            c[..., d:], b[..., d:], a[..., d:] = c_new, b_new, a_new
+            d *= 2
+
+
+def _affine_min_scan(cap: np.ndarray, alpha: np.ndarray, beta: np.ndarray, x0: float) -> np.ndarray:
+    """x[0] = x0; x[j+1] = min(cap[j], alpha[j]*x[j] + beta[j]) for alpha >= 0.
+
+    Maps x -> min(c, a*x + b) are closed under composition,
+    (c2, a2, b2) o (c1, a1, b1) = (min(c2, a2*c1 + b2), a2*a1, a2*b1 + b2),
+    so the recurrence is a parallel-prefix scan: blocks of SCAN_BLOCK steps
+    are scanned side by side (log2 of the block size whole-array steps),
+    then the block totals, then each block is started from its entry value.
+    """
+    n = len(cap)
+    blk = SCAN_BLOCK
+    nb = -(-n // blk)
+    pad = nb * blk - n
+    # identity maps (min(inf, 1*x + 0)) pad the last block
+    c = np.concatenate([cap, np.full(pad, np.inf)]).reshape(nb, blk)
+    a = np.concatenate([alpha, np.ones(pad)]).reshape(nb, blk)
+    b = np.concatenate([beta, np.zeros(pad)]).reshape(nb, blk)
+    _compose_scan(c, a, b)
+    tc, ta, tb = c[:, -1].copy(), a[:, -1].copy(), b[:, -1].copy()
+    _compose_scan(tc, ta, tb)
+    with np.errstate(over="ignore", invalid="ignore"):
+        entry = np.concatenate([[x0], np.minimum(tc[:-1], ta[:-1] * x0 + tb[:-1])])
+        out = np.minimum(c, a * entry[:, None] + b).ravel()[:n]
+    out = np.where(np.isnan(out), cap, out)
+    return np.concatenate([[x0], out])
+
+
+def _node_room(bounds, b: np.ndarray, forward: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Room for b to grow at each node (hi forward, -lo backward) and its slope in b, (M,) each."""
+    lo, hi = accel_interval(bounds, b)
+    delta = 1e-7 * max(float(np.max(b)), 1e-12)
+    lo2, hi2 = accel_interval(bounds, b + delta)
+    room, room2 = (hi, hi2) if forward else (-lo, -lo2)
+    with np.errstate(invalid="ignore"):
+        slope = (room2 - room) / delta
+    return np.where(np.isnan(room), -np.inf, room), np.where(np.isfinite(slope), slope, 0.0)
+
+
+def _pass(limit: np.ndarray, h: np.ndarray, bounds, forward: bool) -> np.ndarray:
+    """One direction of TOPP.
+
+    Forward: b[j+1] = min(limit[j+1], b[j] + 2h*room), with the room (the
+    acceleration bound) honoured at both ends of the interval, each at its
+    own speed; backward the same from the end with the braking room. The
+    bound is linearized about the current estimate (explicitly at the known
+    end, implicitly at the unknown one) and the affine-min recurrence solved
+    exactly by a prefix scan; these Newton rounds converge to the exact
+    sequential recurrence.
+    """
+    if not bounds:
+        return limit
+    est = limit.copy()
+    two_h = 2.0 * h
+    for _ in range(SCAN_ROUNDS):
+        room, slope = _node_room(bounds, est, forward)
+        if forward:
+            known, unknown = slice(None, -1), slice(1, None)
+        else:
+            known, unknown = slice(1, None), slice(None, -1)
+        e_k, f_k, g_k = est[known], room[known], slope[known]
+        e_u, f_u, g_u = est[unknown], room[unknown], slope[unknown]
+        # known end: b' = x + 2h*(f + g*(x - e))
+        alpha_k = 1.0 + two_h * g_k
+        with np.errstate(invalid="ignore", over="ignore"):
+            beta_k = two_h * (f_k - g_k * e_k)
+            # unknown end: b' = x + 2h*(f + g*(b' - e)), solved for b'
+            denom = np.maximum(1.0 - two_h * g_u, 1e-12)
+            alpha_u = 1.0 / denom
+            beta_u = two_h * (f_u - g_u * e_u) / denom
+        use_u = f_u < f_k
+        alpha = np.clip(np.where(use_u, alpha_u, alpha_k), 0.0, 1e6)
+        beta = np.where(use_u, beta_u, beta_k)
+        beta = np.where(np.isnan(beta), -np.inf, beta)
+        if forward:
+            new = _affine_min_scan(limit[1:], alpha, beta, float(limit[0]))
+        else:
+            new = _affine_min_scan(limit[:-1][::-1], alpha[::-1], beta[::-1], float(limit[-1]))[
+                ::-1
+            ]
+        new = np.maximum(np.where(np.isnan(new), 0.0, new), 0.0)
+        done = np.max(np.abs(new - est)) <= SCAN_CONVERGED * max(float(limit.max()), 1e-300)
+        est = new
+        if done:
+            break
+    return est
+
+
+def plan_speed(grid_s: np.ndarray, cons: PathConstraints, *, rest_ends: bool) -> np.ndarray:
+    """Time-optimal squared speed b = s'^2 at the nodes, (M,) [m^2/s^2].
+
+    Parameters
+    ----------
+    grid_s : (M,) [m]
+    cons : PathConstraints
+    rest_ends : bool
+        Start and end at rest (when accelerations are bounded).
+    """
+    b_lim = np.square(cons.speed_limit)
+    b_lim = max_velocity_curve(cons.bounds, b_lim)
+    if rest_ends:
+        b_lim = b_lim.copy()
+        b_lim[0] = 0.0
+        b_lim[-1] = 0.0
+    h = np.diff(grid_s)
+    fwd = np.maximum(_pass(b_lim, h, cons.bounds, forward=True), 0.0)
+    return np.maximum(_pass(fwd, h, cons.bounds, forward=False), 0.0)
+
+
+def variable_min_filter(values: np.ndarray, s: np.ndarray, radius: np.ndarray) -> np.ndarray:
+    """out[i] = min{values[j] : |s[i] - s[j]| <= radius[j]}, exactly, vectorized.
+
+    Each node j covers the index range [lo_j, hi_j] of nodes within its own
+    radius (``searchsorted`` on the nonuniform grid). A range is the union of
+    two power-of-two blocks (one from each end, as in a sparse table); the
+    blocks are scattered with ``np.minimum.at`` per level and pushed down
+    level by level, so every range is covered exactly, with no index-space
+    widening on a grid whose spacing varies.
+    """
+    m = len(values)
+    if m < 2:
+        return values.copy()
+    r = np.maximum(radius, 0.0)
+    lo = np.searchsorted(s, s - r, side="left")
+    hi = np.searchsorted(s, s + r, side="right") - 1
+    length = hi - lo + 1
+    level = np.floor(np.log2(length)).astype(np.int64)
+    top = int(level.max())
+    table = np.full((top + 1, m), np.inf)
+    np.minimum.at(table, (level, lo), values)
+    np.minimum.at(table, (level, hi - (1 << level) + 1), values)
+    for k in range(top, 0, -1):  # a loop over levels (~log2 M), not nodes
+        half = 1 << (k - 1)
+        np.minimum(table[k - 1], table[k], out=table[k - 1])
+        np.minimum(table[k - 1, half:], table[k, : m - half], out=table[k - 1, half:])
+    return table[0]

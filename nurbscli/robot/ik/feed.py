@@ -1,0 +1,78 @@
+"""Path speed allowed by the joint speed limits, and the singularity check on it."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from nurbscli.constants import SINGULAR_FEED_FRACTION
+from nurbscli.errors import InfeasibleError, InputError
+from nurbscli.robot.ik.diagnose import _fmt_mm
+from nurbscli.robot.ik.jointpath import JointPath
+from nurbscli.robot.kinematics import tool_positions
+from nurbscli.robot.model import Robot
+
+
+def feed_limit_from_joints(path: JointPath, vmax_joint) -> np.ndarray:
+    """Path speed allowed by the joint speed limits.
+
+    Parameters
+    ----------
+    path : JointPath
+    vmax_joint : (n,) [rad/s or m/s] joint speed limits (inf: no limit)
+
+    Returns
+    -------
+    (M,) [m/s] min_j vmax_j / |dq_j/ds| (inf where no joint limits the feed)
+    """
+    v = np.asarray(vmax_joint, dtype=float).reshape(-1)
+    if v.shape != (path.q.shape[1],):
+        raise InputError(
+            f"vmax_joint has {v.size} values", expected=f"{path.q.shape[1]}, one per joint"
+        )
+    if np.any(np.isnan(v)) or np.any(v <= 0):
+        raise InputError(
+            f"vmax_joint {v.tolist()} has non-positive values", expected="vmax > 0 (inf for none)"
+        )
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(np.isinf(v)[None, :], np.inf, v[None, :] / np.abs(path.q_s))
+    return np.min(ratio, axis=1)
+
+
+def singular_check(path: JointPath, robot: Robot, vmax_cart: float) -> np.ndarray:
+    """Raise where the joint-limited feed collapses (a singularity).
+
+    Parameters
+    ----------
+    path : JointPath
+    robot : Robot (its joint vmax; joints without one do not limit)
+    vmax_cart : float [m/s] the job's Cartesian speed limit
+
+    Returns
+    -------
+    (M,) [m/s] the joint-limited feed, when nowhere below
+    SINGULAR_FEED_FRACTION * vmax_cart.
+
+    Raises
+    ------
+    InfeasibleError
+        Naming the first grid point (index, s, position in mm) where the
+        feed the joints allow is below SINGULAR_FEED_FRACTION * vmax_cart.
+    """
+    if not (isinstance(vmax_cart, int | float) and math.isfinite(vmax_cart) and vmax_cart > 0):
+        raise InputError(f"vmax_cart = {vmax_cart!r}", expected="a finite speed > 0 [m/s]")
+    feed = feed_limit_from_joints(path, robot.vmax)
+    floor = SINGULAR_FEED_FRACTION * vmax_cart
+    low = np.nonzero(feed < floor)[0]
+    if low.size:
+        i = int(low[0])
+        x = tool_positions(robot, path.q[i][None, :])[0]
+        j = int(np.argmax(np.abs(path.q_s[i]) / robot.vmax))
+        raise InfeasibleError(
+            f"path point {i} (s = {path.s[i]:.6g} m, at {_fmt_mm(x)}) is singular: joint {j + 1} needs "
+            f"{abs(path.q_s[i, j]):.4g} per m of path, so the joint speed limits allow only "
+            f"{1e3 * feed[i]:.4g} mm/s (< {SINGULAR_FEED_FRACTION:g} x {1e3 * vmax_cart:g} mm/s)",
+            expected="a path away from singular configurations",
+        )
+    return feed

@@ -1,0 +1,155 @@
+"""The grid between skeleton points: interpolated, polished by Newton, repaired.
+
+The skeleton (every IK_SKELETON_STEP) is solved by continuation; the grid
+points between are interpolated from it and polished by Newton, block by
+block so a block's guess is still in the caches for its polish and the
+temporaries stay small. Points the polish cannot bring onto the optimum
+near their guess are re-solved by continuation over their segment.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from nurbscli.constants import IK_POLISH_JUMP_TOL
+from nurbscli.robot.ik import newton
+from nurbscli.robot.ik.continuation import _track
+from nurbscli.robot.ik.diagnose import _unreachable
+from nurbscli.robot.ik.newton import _block_slices, _newton, _newton_blocks
+from nurbscli.robot.ik.splines import hermite_cm, quintic_intervals, slopes_cm
+
+
+class _Grid:
+    """Results at every grid point, component-major.
+
+    Attributes
+    ----------
+    q, q_s : (n, M) joints and dq/ds
+    lam : (3, M) multipliers
+    pos, opt, sig : (M,) position and optimality residuals, sigma_min
+    """
+
+    __slots__ = ("q", "q_s", "lam", "pos", "opt", "sig")
+
+    def __init__(self, n: int, m_pts: int):
+        self.q = np.empty((n, m_pts))
+        self.q_s = np.empty((n, m_pts))
+        self.lam = np.empty((3, m_pts))
+        self.pos = np.zeros(m_pts)
+        self.opt = np.zeros(m_pts)
+        self.sig = np.full(m_pts, np.inf)
+
+    def put(self, idx, nw) -> None:
+        """Store the :class:`~nurbscli.robot.ik.newton._Newton` result ``nw`` at ``idx``."""
+        self.q[:, idx], self.q_s[:, idx], self.lam[:, idx] = nw.q, nw.q_s, nw.lam
+        self.pos[idx], self.opt[idx], self.sig[idx] = nw.pos, nw.opt, nw.sigma
+
+
+def _polish_fine(robot, crit, s, xc, tangent, skel, fine_idx, grid: _Grid) -> tuple:
+    """Interpolate the grid points ``fine_idx`` between the skeleton points
+    (solved already, in ``grid``) and polish them by Newton.
+
+    The guess is the quintic Hermite spline in q, q_s and q_ss (q_ss the
+    slopes of the C2 spline through the skeleton's exact q_s), lam likewise
+    from the slopes of its C2 spline; every point takes at least one Newton
+    step, so it lands on the optimum to round-off, not merely within the
+    targets (no tolerance-sized jitter between neighbours). xc (3, M)
+    positions, tangent (3, M) dx/ds.
+
+    Returns
+    -------
+    bad : (B,) grid indices the polish did not bring onto the optimum near
+        the guess (IK_POLISH_JUMP_TOL)
+    iterations : int, the most Newton iterations of a point
+    """
+    n = grid.q.shape[0]
+    lo = crit.lo[:, None] + 1e-6 * crit.r[:, None]
+    hi = crit.hi[:, None] - 1e-6 * crit.r[:, None]
+    state = {"bad": [], "iterations": 0}
+
+    def polish(idx: np.ndarray, guess: np.ndarray) -> None:
+        gq = guess[:n]
+        np.clip(gq, lo, hi, out=gq)
+        nw = _newton(
+            robot,
+            crit,
+            gq,
+            guess[n:],
+            xc.take(idx, axis=1),
+            want_sigma=True,
+            tangent=tangent.take(idx, axis=1),
+            min_steps=1,
+        )
+        grid.put(idx, nw)
+        jump = np.abs(nw.q - gq)
+        jump /= crit.r[:, None]
+        bad = ~nw.ok | (jump.max(axis=0) > IK_POLISH_JUMP_TOL)
+        if bad.any():
+            state["bad"].append(idx[bad])
+        state["iterations"] = max(state["iterations"], int(np.max(nw.iters, initial=0)))
+
+    # q and lam stacked (n + 3 rows): values, slopes, second derivatives.
+    s_sk = s[skel]
+    y_sk = np.concatenate([grid.q[:, skel], grid.lam[:, skel]])
+    m_sk = np.concatenate([grid.q_s[:, skel], slopes_cm(s_sk, grid.lam[:, skel])])
+    c_sk = slopes_cm(s_sk, m_sk)
+    # The skeleton is uniform in grid index up to its last interval or so:
+    # there the points of a block form a (offsets, intervals) array and the
+    # guess needs no gathers.
+    counts = np.diff(skel) - 1
+    c = int(counts[0])
+    k_uni = int(np.argmax(counts != c)) if np.any(counts != c) else counts.size
+    if c == 0:
+        k_uni = 0
+    offsets = np.arange(1, c + 1)[:, None]
+    per = max(1, newton._BLOCK // max(c, 1))
+    for k0 in range(0, k_uni, per):
+        idx2 = skel[k0 : min(k0 + per, k_uni)][None, :] + offsets
+        guess = quintic_intervals(s_sk, y_sk, m_sk, c_sk, k0, s.take(idx2))
+        polish(idx2.ravel(), guess.reshape(guess.shape[0], -1))
+    if k_uni < counts.size:  # the rest, with gathers
+        interval = np.repeat(np.arange(skel.size - 1), np.diff(skel))  # of each grid point
+        rest = fine_idx[fine_idx > skel[k_uni]]
+        for sl in _block_slices(rest.size):
+            idx = rest[sl]
+            polish(idx, hermite_cm(s_sk, y_sk, m_sk, s.take(idx), cc=c_sk, i=interval.take(idx)))
+    bad = np.concatenate(state["bad"]) if state["bad"] else np.zeros(0, dtype=np.int64)
+    return bad, state["iterations"]
+
+
+def _refine_segments(robot, crit, s, x, skel, tangent, grid: _Grid, bad_idx, sigma_tol):
+    """Re-solve the skeleton segments holding bad fine points by sequential
+    continuation over their grid points (vectorized across segments)."""
+    seg = np.unique(np.searchsorted(skel, bad_idx, side="right") - 1)
+    a, b = skel[seg], skel[seg + 1]
+    length = int(np.max(b - a))
+    steps = np.minimum(a[None, :] + np.arange(1, length + 1)[:, None], b[None, :])  # (T, G)
+    qs, ls, fail, _ = _track(
+        robot, crit, grid.q[:, a], grid.lam[:, a], x[a].T, x[steps].transpose(0, 2, 1)
+    )
+    if np.any(fail < length):
+        g = int(np.argmin(np.where(fail < length, a, np.iinfo(np.int64).max)))
+        t = int(fail[g])
+        q_last = grid.q[:, a[g]] if t == 0 else qs[t - 1, :, g]
+        raise _unreachable(robot, crit, s, x, int(steps[t, g]), q_last, sigma_tol)
+    inner = steps < b[None, :]
+    idx = steps[inner]
+    grid.q[:, idx] = qs.transpose(1, 0, 2)[:, inner]
+    grid.lam[:, idx] = ls.transpose(1, 0, 2)[:, inner]
+    nw = _newton_blocks(
+        robot,
+        crit,
+        grid.q[:, idx],
+        grid.lam[:, idx],
+        x[idx].T,
+        want_sigma=True,
+        max_iter=2,
+        tangent=tangent[:, idx],
+    )
+    grid.q[:, idx], grid.pos[idx], grid.opt[idx], grid.sig[idx], grid.q_s[:, idx] = (
+        nw.q,
+        nw.pos,
+        nw.opt,
+        nw.sigma,
+        nw.q_s,
+    )
