@@ -26,8 +26,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from nurbscli.robot.ik import joints_at, solve_path  # noqa: E402
 from nurbscli.io.robot_file import load_robot  # noqa: E402
+from nurbscli.robot.ik import joints_at, solve_path  # noqa: E402
 from nurbscli.robot.kinematics import tool_positions  # noqa: E402
 
 CENTER = np.array([-0.45, -0.15, 0.35])

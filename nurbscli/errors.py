@@ -1,15 +1,42 @@
 """Error types and their exit codes.
 
 Every failure the user can cause or meet is one of these, carrying where it
-happened (file, line or index) and what was expected, so the CLI can print
-one line: ``error: <file>[:<line>]: <what is wrong> (<what was expected>)``.
+happened (file, line) and what was expected, so the CLI can print one line:
+``error: <file>[:<line>]: <what is wrong> (expected <what>)``.
+
+The core never spells a flag or a job-file key: a message about a value
+writes its field as ``{name}`` (``"{jmax} given without {amax}"``) and names
+it in ``fields``. The shell that knows where the value came from renders it
+(:meth:`NurbsError.labelled`): ``--jmax`` on the command line, ``key 'jmax'``
+in a job file, with the key's line.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
+
+
+def option_label(field: str) -> str:
+    """How the command line spells a field: ``--joint-limits`` for ``joint_limits``."""
+    return f"--{field.replace('_', '-')}"
+
+
+def key_label(field: str) -> str:
+    """How a job file spells a field."""
+    return f"key '{field}'"
+
 
 class NurbsError(Exception):
-    """Base class: a message, an optional location and an expectation."""
+    """Base class: a message, an optional location, an expectation and its fields.
+
+    Parameters
+    ----------
+    what, expected : str
+        May hold ``{field}`` placeholders for the names in ``fields``.
+    file, line : where the bad value is, when known.
+    fields : tuple of str
+        The values the message is about; the first one locates it.
+    """
 
     exit_code = 2
 
@@ -20,12 +47,20 @@ class NurbsError(Exception):
         expected: str | None = None,
         file: str | None = None,
         line: int | str | None = None,
+        fields: tuple[str, ...] | str = (),
     ) -> None:
         super().__init__(what)
         self.what = what
         self.expected = expected
         self.file = file
         self.line = line
+        self.fields = (fields,) if isinstance(fields, str) else tuple(fields)
+        self.label: Callable[[str], str] = option_label
+
+    @property
+    def field(self) -> str | None:
+        """The value the message is about first, or None."""
+        return self.fields[0] if self.fields else None
 
     def located(self, file: str | None = None, line: int | str | None = None) -> NurbsError:
         """Fill in the location if it is not known yet; returns self."""
@@ -34,6 +69,30 @@ class NurbsError(Exception):
         if self.line is None:
             self.line = line
         return self
+
+    def labelled(
+        self,
+        label: Callable[[str], str],
+        *,
+        file: str | None = None,
+        lines: Mapping[str, int] | None = None,
+    ) -> NurbsError:
+        """Render the fields with ``label``; with ``lines``, locate at the field's line."""
+        self.label = label
+        line = lines.get(self.field) if (lines and self.field is not None) else None
+        if file is not None or line is not None:
+            self.located(file=file, line=line)
+        return self
+
+    def _render(self, text: str) -> str:
+        for name in self.fields:
+            text = text.replace("{" + name + "}", self.label(name))
+        return text
+
+    @property
+    def message(self) -> str:
+        """The rendered ``what``, without location or expectation."""
+        return self._render(self.what)
 
     def __str__(self) -> str:
         where = ""
@@ -44,8 +103,8 @@ class NurbsError(Exception):
             where += ": "
         elif self.line is not None:
             where = f"{self.line}: "
-        tail = f" (expected {self.expected})" if self.expected else ""
-        return " ".join(f"{where}{self.what}{tail}".split())
+        tail = f" (expected {self._render(self.expected)})" if self.expected else ""
+        return " ".join(f"{where}{self.message}{tail}".split())
 
 
 class InputError(NurbsError, ValueError):

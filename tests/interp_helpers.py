@@ -8,8 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from nurbscli.curve.fitting import fit_waypoints
-from nurbscli.curve.nurbs import NurbsCurve, gauss_arc_lengths
+from nurbscli.curve import NurbsCurve, fit_waypoints, gauss_arc_lengths
 
 T = 2e-3  # the paper's servo period [s]
 TOL = 2e-6  # the paper's chord tolerance [m]

@@ -4,7 +4,7 @@ on planar, twisted, asymmetric and S-shaped segments."""
 import numpy as np
 import pytest
 
-from nurbscli.curve.chord import _critical_cubic, _hermite_offset_max, _two_maxima
+from nurbscli.curve import critical_cubic, hermite_offset_max, two_maxima
 
 
 def dense_offset_max(a_vec, b_vec, samples=20001):
@@ -35,7 +35,7 @@ def test_offset_max_matches_dense_search(family):
     if family == "bend":  # planar and asymmetric: both in the xy plane
         a_vec = a_vec * [1, 1, 0]
     ref = dense_offset_max(a_vec, b_vec)
-    got = _hermite_offset_max(a_vec, b_vec)
+    got = hermite_offset_max(a_vec, b_vec)
     # the dense search is itself ~1e-8 under the maximum
     assert np.all(got >= ref * (1 - 1e-12))
     assert np.all(got <= ref * (1 + 1e-7))
@@ -44,11 +44,11 @@ def test_offset_max_matches_dense_search(family):
 def test_offset_max_scale_free_and_zero():
     rng = np.random.default_rng(3)
     a_vec, b_vec = rng.normal(size=(50, 3)), rng.normal(size=(50, 3))
-    base = _hermite_offset_max(a_vec, b_vec)
+    base = hermite_offset_max(a_vec, b_vec)
     np.testing.assert_allclose(
-        _hermite_offset_max(a_vec * 1e-150, b_vec * 1e-150), base * 1e-150, rtol=1e-12
+        hermite_offset_max(a_vec * 1e-150, b_vec * 1e-150), base * 1e-150, rtol=1e-12
     )
-    assert _hermite_offset_max(np.zeros((1, 3)), np.zeros((1, 3)))[0] == 0.0
+    assert hermite_offset_max(np.zeros((1, 3)), np.zeros((1, 3)))[0] == 0.0
 
 
 def test_no_second_maximum_when_the_segment_bends_one_way():
@@ -58,9 +58,9 @@ def test_no_second_maximum_when_the_segment_bends_one_way():
     a2 = 10 ** rng.uniform(-6, 6, n)
     cos = rng.uniform(-1, 0, n)
     ab = cos * np.sqrt(a2)
-    coeffs = _critical_cubic(a2, a2 + ab, a2 + 2 * ab + 1.0)
-    assert not _two_maxima(coeffs).any()
+    coeffs = critical_cubic(a2, a2 + ab, a2 + 2 * ab + 1.0)
+    assert not two_maxima(coeffs).any()
     # and S-shaped segments do have two maxima, which the test above must catch
     a_vec = np.array([[1.0, 0.0, 0.0]])
     b_vec = np.array([[1.0, 0.05, 0.0]])
-    assert _two_maxima(_critical_cubic(*scalars(a_vec, b_vec)))[0]
+    assert two_maxima(critical_cubic(*scalars(a_vec, b_vec)))[0]

@@ -13,9 +13,8 @@ import pytest
 import yaml
 
 from nurbscli import __version__
-from nurbscli.curve.fitting import fit_waypoints
-from nurbscli.io.curve_file import load_curve
-from nurbscli.io.waypoint_file import load_waypoints
+from nurbscli.curve import fit_waypoints
+from nurbscli.io import load_curve, load_waypoints
 
 pytestmark = pytest.mark.filterwarnings("error::RuntimeWarning")
 

@@ -13,11 +13,10 @@ import numpy as np
 import pytest
 from interp_helpers import TOL, VMAX, T, circle_curve
 
-from nurbscli.plan.constraints import Limits
-from nurbscli.curve.fitting import Fit, fit_waypoints
-from nurbscli.io.curve_file import write_curve
-from nurbscli.io.setpoint_csv import read_setpoints
-from nurbscli.job.interpolation import interpolate
+from nurbscli.curve import Fit, fit_waypoints
+from nurbscli.io import read_setpoints, write_curve
+from nurbscli.job import interpolate
+from nurbscli.plan import Limits
 
 NURBS = str(Path(sys.executable).parent / "nurbs")
 BEND = np.array(

@@ -14,18 +14,16 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
+from nurbscli.curve import Fit, NurbsCurve, fit_waypoints
 from nurbscli.errors import InputError
-from nurbscli.curve.fitting import Fit, fit_waypoints
-from nurbscli.io import atomic
-from nurbscli.io.curve_file import (
-    CURVE_FORMAT,
+from nurbscli.io import (
+    atomic,
     curve_document,
     curve_from_document,
     dump_curve,
     load_curve,
     write_curve,
 )
-from nurbscli.curve.nurbs import NurbsCurve
 
 pytestmark = pytest.mark.filterwarnings("error::RuntimeWarning")
 
@@ -143,7 +141,7 @@ def test_document_keys_and_values():
         "parametrization",
         "end",
     ]
-    assert doc["format"] == CURVE_FORMAT and doc["units"] == "m" and doc["degree"] == 3
+    assert doc["format"] == "nurbs-curve/1" and doc["units"] == "m" and doc["degree"] == 3
     assert len(doc["knots"]) == 12 and len(doc["control_points"]) == 8 and len(doc["weights"]) == 8
     assert doc["waypoint_params"][0] == 0.0 and doc["waypoint_params"][-1] == 1.0
 

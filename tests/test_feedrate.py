@@ -7,10 +7,17 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from nurbscli.plan.constraints import Limits, PathConstraints, accel_interval, accel_polygon
 from nurbscli.errors import InfeasibleError, InputError
-from nurbscli.plan.topp import _scan, plan_speed, variable_min_filter
-from nurbscli.plan.profile import Profile, profile_from_speed
+from nurbscli.plan import (
+    Limits,
+    Profile,
+    accel_interval,
+    accel_polygon,
+    min_plus_scan,
+    plan_speed,
+    profile_from_speed,
+    variable_min_filter,
+)
 
 # -- Limits -----------------------------------------------------------------------
 
@@ -64,13 +71,15 @@ def test_scan_matches_python_loop(signed):
         inc = rng.exponential(0.02, m - 1)
         if signed:
             inc *= rng.choice([-1.0, 1.0], m - 1)
-        np.testing.assert_allclose(_scan(limit, inc), scan_loop(limit, inc), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(
+            min_plus_scan(limit, inc), scan_loop(limit, inc), rtol=0, atol=1e-12
+        )
 
 
 def test_scan_zero_increments_carry_the_running_minimum():
     limit = np.array([3.0, 1.0, 2.0, 5.0, 0.5, 4.0])
-    np.testing.assert_array_equal(_scan(limit, np.zeros(5)), np.minimum.accumulate(limit))
-    np.testing.assert_array_equal(_scan(limit, np.full(5, 1e9)), limit)
+    np.testing.assert_array_equal(min_plus_scan(limit, np.zeros(5)), np.minimum.accumulate(limit))
+    np.testing.assert_array_equal(min_plus_scan(limit, np.full(5, 1e9)), limit)
 
 
 # -- plan_speed --------------------------------------------------------------------------
@@ -81,9 +90,9 @@ def test_plan_speed_without_bounds_is_the_speed_limit_squared():
     s = np.cumsum(rng.uniform(1e-4, 2e-3, 300))
     s -= s[0]
     speed = rng.uniform(0.05, 0.5, 300)
-    b = plan_speed(s, PathConstraints(speed_limit=speed), rest_ends=False)
+    b = plan_speed(s, speed, rest_ends=False)
     np.testing.assert_array_equal(b, speed**2)
-    b = plan_speed(s, PathConstraints(speed_limit=speed), rest_ends=True)
+    b = plan_speed(s, speed, rest_ends=True)
     assert b[0] == 0.0 and b[-1] == 0.0
     np.testing.assert_array_equal(b[1:-1], speed[1:-1] ** 2)
 
@@ -93,10 +102,8 @@ def test_plan_speed_straight_line_is_the_phase_plane_trapezoid():
     rng = np.random.default_rng(11)
     L, vmax, amax = 0.2, 0.5, 5.0
     s = np.sort(np.concatenate([[0.0, L], rng.uniform(0.0, L, 600)]))
-    cons = PathConstraints(
-        speed_limit=np.full(len(s), vmax), bounds=(accel_polygon(np.zeros(len(s)), amax),)
-    )
-    b = plan_speed(s, cons, rest_ends=True)
+    bounds = (accel_polygon(np.zeros(len(s)), amax),)
+    b = plan_speed(s, np.full(len(s), vmax), bounds, rest_ends=True)
     ref = np.minimum(vmax**2, np.minimum(2 * amax * s, 2 * amax * (L - s)))
     np.testing.assert_allclose(b, ref, rtol=1e-12, atol=1e-15)
 
@@ -105,10 +112,8 @@ def test_plan_speed_circle_is_centripetal_limited():
     """Constant curvature: the speed tends to sqrt(amax*rho) (a polygon vertex), never above."""
     rho, amax = 0.05, 5.0
     s = np.linspace(0.0, 2 * np.pi * rho, 801)
-    cons = PathConstraints(
-        speed_limit=np.full(len(s), 10.0), bounds=(accel_polygon(np.full(len(s), 1 / rho), amax),)
-    )
-    b = plan_speed(s, cons, rest_ends=True)
+    bounds = (accel_polygon(np.full(len(s), 1 / rho), amax),)
+    b = plan_speed(s, np.full(len(s), 10.0), bounds, rest_ends=True)
     assert b[0] == 0.0 and b[-1] == 0.0
     assert b.max() <= amax * rho * (1 + 1e-12)
     assert b[len(s) // 2] >= 0.99 * amax * rho
@@ -116,7 +121,7 @@ def test_plan_speed_circle_is_centripetal_limited():
     start = s <= np.pi * rho / 4
     assert np.all(b[start] <= amax * rho * np.sin(2 * s[start] / rho) / np.cos(np.pi / 32) + 1e-12)
     # never above what |(s'', kappa*s'^2)| <= amax allows at the speed reached
-    lo, hi = accel_interval(cons.bounds, b)
+    lo, hi = accel_interval(bounds, b)
     assert np.all(lo <= hi + 1e-12)
 
 
@@ -236,8 +241,8 @@ def test_variable_min_filter_reach_bounded_on_a_jumping_grid():
 
 def trapezoid_profile(L=0.2, vmax=0.5, amax=5.0, m=801) -> Profile:
     s = np.linspace(0.0, L, m)
-    cons = PathConstraints(speed_limit=np.full(m, vmax), bounds=(accel_polygon(np.zeros(m), amax),))
-    return profile_from_speed(s, plan_speed(s, cons, rest_ends=True))
+    bounds = (accel_polygon(np.zeros(m), amax),)
+    return profile_from_speed(s, plan_speed(s, np.full(m, vmax), bounds, rest_ends=True))
 
 
 def test_profile_trapezoid_duration_and_values():
@@ -286,7 +291,7 @@ def test_profile_from_speed_zero_feed_raises():
 
 def test_closed_form_polygon_matches_the_polygon_rows():
     """The planner's closed-form polygon allows exactly what accel_polygon's rows allow."""
-    from nurbscli.plan.constraints import CirclePolygon as closed
+    from nurbscli.plan import CirclePolygon as closed
 
     rng = np.random.default_rng(29)
     amax = 5.0
@@ -303,7 +308,7 @@ def test_closed_form_polygon_matches_the_polygon_rows():
 
 def test_affine_min_scan_matches_python_loop():
     """x[0] = x0; x[j+1] = min(cap[j], alpha[j]*x[j] + beta[j]), alpha >= 0."""
-    from nurbscli.plan.topp import _affine_min_scan as scan
+    from nurbscli.plan import affine_min_scan as scan
 
     rng = np.random.default_rng(41)
     for m in (1, 2, 5, 64, 333):

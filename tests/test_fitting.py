@@ -10,15 +10,12 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 from scipy.interpolate import BSpline, make_interp_spline
 
+from nurbscli.curve import bessel_end_tangents, clamped_knots, fit_waypoints, waypoint_params
 from nurbscli.errors import InputError
-from nurbscli.curve.fitting import (
-    END_CONDITIONS,
-    PARAMETRIZATIONS,
-    bessel_end_tangents,
-    clamped_knots,
-    fit_waypoints,
-    waypoint_params,
-)
+from nurbscli.modes import EndCondition, Parametrization
+
+PARAMETRIZATIONS = [m.value for m in Parametrization]
+END_CONDITIONS = [m.value for m in EndCondition]
 
 HAND = np.array([[0.0, 0.0, 0.0], [3.0, 4.0, 0.0], [3.0, 4.0, 12.0]])  # chords 5 and 12
 

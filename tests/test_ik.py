@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 
 from nurbscli.constants import IK_OPTIMALITY_TOL, IK_POSITION_TOL, SINGULAR_FEED_FRACTION
 from nurbscli.errors import InfeasibleError, InputError
+from nurbscli.io.robot_file import load_robot
 from nurbscli.robot.ik import (
     Criterion,
     JointPath,
@@ -22,7 +23,6 @@ from nurbscli.robot.ik import (
     solve_path,
 )
 from nurbscli.robot.ik import path as ik
-from nurbscli.io.robot_file import load_robot
 from nurbscli.robot.kinematics import position_jacobian, tool_positions
 
 ROBOTS = Path(__file__).resolve().parents[1] / "configs" / "robots"

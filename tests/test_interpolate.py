@@ -27,11 +27,11 @@ from interp_helpers import (
     true_chord_errors,
 )
 
-from nurbscli.plan.constraints import Limits
+from nurbscli.curve import fit_waypoints
 from nurbscli.errors import InputError
-from nurbscli.curve.fitting import fit_waypoints
-from nurbscli.plan.lookahead import interpolate_lookahead, time_optimal_bound
-from nurbscli.job.interpolation import check_scheduler_options, interpolate
+from nurbscli.job import SchedulerOptions, check_scheduler_options, interpolate
+from nurbscli.modes import Scheduler
+from nurbscli.plan import Limits, interpolate_lookahead, time_optimal_bound
 
 LIMIT_SETS = {
     "vmax": dict(period=T, tol=TOL, vmax=VMAX),
@@ -382,7 +382,7 @@ def test_pipeline_summary_matches_the_setpoints():
     fit = fit_waypoints(points)
     lim = Limits(**LIMIT_SETS["vmax+amax"])
     res = interpolate(fit, lim, source="x.yaml", name="job")
-    sp, summ = res.setpoints, res.summary
+    sp, summ = res.setpoints, res.summary.to_dict()
     assert summ["scheduler"] == "lookahead"
     assert summ["duration"] == sp.t[-1] and summ["setpoints"] == sp.count
     assert summ["path_length"] == sp.s[-1]
@@ -393,7 +393,7 @@ def test_pipeline_summary_matches_the_setpoints():
     assert 0.0 <= summ["feed_fluctuation"] <= 1e-6
     assert summ["fd_speed_max"] <= SLACK * VMAX and summ["fd_accel_max"] <= SLACK * AMAX
     assert set(summ["binding_share"]) >= {"vmax", "chord", "amax"}
-    meta = res.meta
+    meta = res.meta.to_dict()
     assert (meta["period"], meta["tol"], meta["vmax"], meta["amax"], meta["jmax"]) == (
         T,
         TOL,
@@ -408,7 +408,6 @@ def test_pipeline_summary_matches_the_setpoints():
 @pytest.mark.parametrize(
     "scheduler,limits,adapt,vstep,match",
     [
-        ("bogus", LIMIT_SETS["vmax"], True, None, "scheduler"),
         ("paper", LIMIT_SETS["vmax+amax"], True, None, "--amax"),
         ("paper", LIMIT_SETS["vmax+amax+jmax"], True, None, "--amax"),
         ("lookahead", LIMIT_SETS["vmax"], False, None, "--no-adapt"),
@@ -417,15 +416,20 @@ def test_pipeline_summary_matches_the_setpoints():
     ],
 )
 def test_scheduler_option_combinations_rejected(scheduler, limits, adapt, vstep, match):
+    options = SchedulerOptions(scheduler=Scheduler(scheduler), adapt=adapt, vstep=vstep)
     with pytest.raises(InputError, match=match):
-        check_scheduler_options(scheduler, Limits(**limits), adapt=adapt, vstep=vstep)
+        check_scheduler_options(options, Limits(**limits))
+
+
+def test_an_unknown_scheduler_names_the_field():
+    with pytest.raises(InputError, match="--scheduler is 'bogus', not a scheduler"):
+        Scheduler.parse("bogus", "scheduler")
 
 
 def test_scheduler_option_combinations_accepted():
-    check_scheduler_options("paper", Limits(**LIMIT_SETS["vmax"]), adapt=False, vstep=0.01)
-    check_scheduler_options(
-        "lookahead", Limits(**LIMIT_SETS["vmax+amax+jmax"]), adapt=True, vstep=None
-    )
+    options = SchedulerOptions(scheduler=Scheduler.PAPER, adapt=False, vstep=0.01)
+    check_scheduler_options(options, Limits(**LIMIT_SETS["vmax"]))
+    check_scheduler_options(SchedulerOptions(), Limits(**LIMIT_SETS["vmax+amax+jmax"]))
 
 
 # -- the true chord error and arc lengths (sampling) ---------------------------------------------------
@@ -434,7 +438,7 @@ def test_scheduler_option_combinations_accepted():
 def test_chord_errors_match_brute_force_on_random_segments():
     """Every segment's reported error is the brute-force maximum, including
     asymmetric segments where Newton from t = 1/2 once stalled 12 % low."""
-    from nurbscli.curve.chord import chord_errors
+    from nurbscli.curve import chord_errors
 
     rng = np.random.default_rng(184)
     for seed in (184, 7, 31):
@@ -450,7 +454,7 @@ def test_chord_errors_match_brute_force_on_random_segments():
 def test_chord_errors_on_segments_across_knots_are_exact():
     """Segments that straddle a knot, off centre, are maximized on the curve by
     Newton's method; a sign error once sent it away from the maximum (6e-4 low)."""
-    from nurbscli.curve.chord import chord_errors
+    from nurbscli.curve import chord_errors
 
     rng = np.random.default_rng(185)
     curve = fit_waypoints(random_waypoints(185, 9)).curve
@@ -465,7 +469,7 @@ def test_chord_errors_on_segments_across_knots_are_exact():
 
 
 def test_chord_errors_asymmetric_segment_regression():
-    from nurbscli.curve.chord import chord_errors
+    from nurbscli.curve import chord_errors
 
     curve = fit_waypoints(random_waypoints(184, 7)).curve
     u = np.array([0.4359773483051854, 0.4370472696644445])
@@ -479,7 +483,7 @@ def test_chord_errors_asymmetric_segment_regression():
 
 def test_segment_arc_lengths_split_at_knots():
     """The exact circle's double knots: Gauss across a knot was off by 1e-4 of the step."""
-    from nurbscli.curve.chord import segment_arc_lengths
+    from nurbscli.curve import segment_arc_lengths
 
     R = 0.02
     curve = circle_curve(R)

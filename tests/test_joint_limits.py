@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from nurbscli.io.setpoint_csv import read_setpoints
+from nurbscli.io import read_setpoints
 
 ROOT = Path(__file__).resolve().parent.parent
 NURBS = [sys.executable, "-m", "nurbscli"]

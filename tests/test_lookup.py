@@ -4,7 +4,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from nurbscli.plan.lookup import interval_index, right_index
+from nurbscli.curve import interval_index, right_index
 
 
 @settings(max_examples=200, deadline=None)

@@ -6,7 +6,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from nurbscli.io.numformat import format_table
+from nurbscli.io import format_table
 
 STYLES = [("roundtrip",), ("fixed", 11), ("sig", 9)]
 

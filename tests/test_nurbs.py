@@ -8,8 +8,8 @@ import pytest
 from scipy.integrate import quad
 from scipy.interpolate import BSpline
 
+from nurbscli.curve import NurbsCurve, gauss_legendre
 from nurbscli.errors import InputError
-from nurbscli.curve.nurbs import NurbsCurve, gauss_legendre
 
 SQ2 = np.sqrt(2.0) / 2.0
 

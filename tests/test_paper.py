@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 from interp_helpers import TOL, VMAX, T, circle_curve, true_chord_errors
 
-from nurbscli.plan.constraints import Limits
-from nurbscli.curve.fitting import fit_waypoints
-from nurbscli.plan.paper import interpolate_paper, paper_chord_estimate
-from nurbscli.job.interpolation import interpolate
+from nurbscli.curve import fit_waypoints
+from nurbscli.job import SchedulerOptions, interpolate
+from nurbscli.modes import Scheduler
+from nurbscli.plan import Limits, interpolate_paper, paper_chord_estimate
 
 # A tight bend: rho_min ~ 6.7 mm < (V*T)^2/(8*tol) = 62.5 mm at V = 0.5 m/s, T = 2 ms, tol = 2 um.
 BEND = np.array(
@@ -144,12 +144,14 @@ def test_eq17_exact_form():
 
 def test_pipeline_labels_and_metadata():
     fit = fit_waypoints(BEND)
-    res = interpolate(fit, LIMITS, scheduler="paper", adapt=False, source="bend.yaml", bound=False)
-    assert res.summary["scheduler"] == "paper (no adaptation)"
-    assert res.meta["scheduler"] == "paper (no adaptation)"
-    assert res.summary["chord_error_over_tol"] > 0
-    assert res.summary["max_chord_error"] > TOL
+    constant = SchedulerOptions(scheduler=Scheduler.PAPER, adapt=False)
+    res = interpolate(fit, LIMITS, options=constant, source="bend.yaml", bound=False)
+    assert res.summary.scheduler == "paper (no adaptation)"
+    assert res.meta.scheduler == "paper (no adaptation)"
+    assert res.summary.chord_error_over_tol > 0
+    assert res.summary.max_chord_error > TOL
     assert res.plan is None
-    res = interpolate(fit, LIMITS, scheduler="paper", vstep=0.01, bound=False)
-    assert res.summary["scheduler"] == "paper"
-    assert res.summary["duration"] == res.setpoints.t[-1]
+    paper = SchedulerOptions(scheduler=Scheduler.PAPER, vstep=0.01)
+    res = interpolate(fit, LIMITS, options=paper, bound=False)
+    assert res.summary.scheduler == "paper"
+    assert res.summary.duration == res.setpoints.t[-1]

@@ -20,10 +20,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from nurbscli.errors import InputError
-from nurbscli.io.setpoint_csv import read_setpoints, write_setpoints
+from nurbscli.io import read_setpoints, write_setpoints
+from nurbscli.plan import Setpoints
 from nurbscli.plotting import build_figures, decimate_minmax, default_plot_dir, render_plots
 from nurbscli.plotting.style import COLORS, FIGSIZE, JOINT_COLORS
-from nurbscli.plan.setpoints import Setpoints
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -10,8 +10,7 @@ import numpy as np
 import pytest
 
 from nurbscli.errors import InputError
-from nurbscli.io.waypoint_file import load_waypoints
-from nurbscli.io.yamlsafe import check_keys, load_yaml
+from nurbscli.io import check_keys, load_waypoints, load_yaml
 
 SQUARE_MM = np.array([[0, 0, 0], [100, 0, 0], [100, 100, 0], [0, 100, 50]], dtype=float) * 1e-3
 

@@ -1,6 +1,6 @@
 """``nurbs robot ...``: inspect robot files.
 
-Registered by the main CLI with ``app.add_typer(robot_app, name="robot")``.
+Registered by :func:`nurbscli.cli.app.build_app` as the group ``robot``.
 numpy and the kinematics are imported inside the command, so ``nurbs --help``
 does not import them.
 """
@@ -11,14 +11,9 @@ from typing import Annotated
 
 import typer
 
-robot_app = typer.Typer(
-    name="robot",
-    help="Check a robot file: nurbs robot show ROBOT.",
-    add_completion=False,
-    no_args_is_help=True,
-    rich_markup_mode=None,
-    pretty_exceptions_enable=False,
-)
+from nurbscli.cli.app import new_app
+
+robot_app = new_app("robot", "Check a robot file: nurbs robot show ROBOT.")
 
 
 @robot_app.callback()

@@ -1,37 +1,36 @@
-"""From the planned s(t) to servo setpoints: the s -> u map and true chord errors."""
+"""The geometry of servo steps: the TRUE chord error of each step and its arc length."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from nurbscli.constants import (
-    CHORD_NEWTON_CONVERGED,
-    CHORD_NEWTON_STEPS,
-    HERMITE_CONVERGED,
-    HERMITE_NEWTON_STEPS,
-    HERMITE_PROBES,
-    SEGMENT_GAUSS_NODES,
-)
-from nurbscli.plan.lookup import interval_index
+from nurbscli.curve.lookup import interval_index
 from nurbscli.curve.nurbs import NurbsCurve, gauss_arc_lengths, row_norms
-from nurbscli.plan.grid import PathGrid
 
+# Newton steps on the curve stop once a step is below this share of the
+# segment's parameter span (the distance's error is then ~ its square).
+CHORD_NEWTON_CONVERGED = 1e-6
+CHORD_NEWTON_STEPS = 8
 
-def param_from_length(grid: PathGrid, s) -> np.ndarray:
-    """u(s) by quintic Hermite interpolation of (u, du/ds, d2u/ds2) on the grid, (N,).
+# Newton steps on the cubic whose root maximizes the offset |t(1-t)(A - t(A+B))|:
+# the start is exact on a planar segment and off by the torsion's tiny share
+# on a twisted one. Newton squares the error in t, and the offset's value
+# errs by the square of that, so after one step of size h the value is
+# within ~h^4 (relative); segments with h > HERMITE_CONVERGED (value error
+# ~1e-16 at the bound) are redone from probes.
+HERMITE_NEWTON_STEPS = 1
+HERMITE_CONVERGED = 1e-4
 
-    The grid is dense relative to the radius of curvature, so the map is
-    accurate to round-off: no Taylor truncation, hence no feed fluctuation.
-    Each interval's quintic is evaluated from its power-form coefficients
-    (:attr:`PathGrid.hermite_coefficients`) by Horner's rule.
-    """
-    s = np.asarray(s, dtype=float)
-    gs = grid.s
-    j = np.clip(interval_index(gs, s) - 1, 0, len(gs) - 2)
-    t = (s - gs[j]) / (gs[j + 1] - gs[j])
-    c0, c1, c2, c3, c4, c5 = grid.hermite_coefficients
-    out = c0[j] + t * (c1[j] + t * (c2[j] + t * (c3[j] + t * (c4[j] + t * c5[j]))))
-    return np.clip(out, grid.u[0], grid.u[-1])
+# Starting points probed for the cubic offset's maximum on the few segments
+# where it may have two local maxima on [0, 1] (S-shaped) or the direct
+# Newton did not converge; 7 probes put Newton in the right basin (15 gave
+# the same maxima on the test corpus).
+HERMITE_PROBES = 7
+
+# Gauss nodes for the arc of one servo step (split at knots, so |C'| is
+# smooth on it): exact to degree 7; 1e-15 m on millimetre steps of a
+# rational circle, where 3 nodes left 1e-14.
+SEGMENT_GAUSS_NODES = 4
 
 
 def chord_errors(
@@ -46,7 +45,7 @@ def chord_errors(
     Hermite of its end points and end derivatives, so its normal offset is
     n(t) = t(1-t)[(1-t)A - tB] with A, B the end derivatives' components
     normal to the chord, maximized in closed-form arithmetic
-    (:func:`_hermite_offset_max`). Rational curves and segments that cross a
+    (:func:`hermite_offset_max`). Rational curves and segments that cross a
     knot are maximized by Newton's method on the curve.
     """
     u = np.asarray(u, dtype=float)
@@ -58,7 +57,7 @@ def chord_errors(
     e = chord / np.where(length > 0, length, 1.0)[:, None]
     ua, ub = u[:-1], u[1:]
     # the offset is linear in the end derivatives, so du scales it afterwards
-    best = _hermite_offset_max(_perp(d1[:-1], e), _perp(d1[1:], e)) * (ub - ua)
+    best = hermite_offset_max(_perp(d1[:-1], e), _perp(d1[1:], e)) * (ub - ua)
     if curve.is_rational or curve.degree > 3:
         general = np.arange(len(ua))
     else:
@@ -82,7 +81,7 @@ def _offset_squared(t, a2, ag, g2):
     return np.square(t * (1.0 - t)) * np.maximum(a2 - t * (2.0 * ag - t * g2), 0.0)
 
 
-def _critical_cubic(a2, ag, g2):
+def critical_cubic(a2, ag, g2):
     """Coefficients (c0, c1, c2, c3) of p(t) = c0 - c1 t + c2 t^2 - c3 t^3.
 
     p is t(1-t)|n|^2 times the derivative of log|n|^2, halved: its roots in
@@ -105,7 +104,7 @@ def _newton_on_cubic(t, coeffs, steps: int):
     return t, step
 
 
-def _two_maxima(coeffs) -> np.ndarray:
+def two_maxima(coeffs) -> np.ndarray:
     """Whether |n| has two local maxima on (0, 1), (K,) bool: p has three roots
     in [0, 1], i.e. both its turning points inside, the first below zero
     and the second above."""
@@ -123,14 +122,14 @@ def _two_maxima(coeffs) -> np.ndarray:
         return (disc > 0) & (lo > 0) & (hi < 1) & (p_lo < 0) & (p_hi > 0)
 
 
-def _hermite_offset_max(a_vec: np.ndarray, b_vec: np.ndarray) -> np.ndarray:
+def hermite_offset_max(a_vec: np.ndarray, b_vec: np.ndarray) -> np.ndarray:
     """max over t in [0, 1] of |n(t)|, n(t) = t(1-t)[(1-t)A - tB], (K,).
 
     * If A.B <= 0 (every segment that bends one way), log|n| is strictly
       concave on (0, 1): with r(t) = (1-t)A - tB, t|r'| <= |r| for t <= 1/2
       (and (1-t)|r'| <= |r| beyond), so (log|r|)'' <= |r'|^2/|r|^2 is below
       1/t^2 + 1/(1-t)^2. The one maximum is the root of the cubic p of
-      :func:`_critical_cubic` in (0, 1).
+      :func:`critical_cubic` in (0, 1).
     * Newton's method on p starts from the extremum of n's component along
       its principal direction w (the longer of A - B and A + B), the cubic
       f(t) = t(1-t)[(1-t)a - tb] with a = A.w, b = B.w, extremal at
@@ -158,11 +157,11 @@ def _hermite_offset_max(a_vec: np.ndarray, b_vec: np.ndarray) -> np.ndarray:
     with np.errstate(divide="ignore", invalid="ignore"):
         t = pa / (lin + np.where(lin >= 0, root, -root))
     t = np.where((t > 1e-6) & (t < 1.0 - 1e-6), t, 0.5)
-    coeffs = _critical_cubic(a2, ag, g2)
+    coeffs = critical_cubic(a2, ag, g2)
     t, step = _newton_on_cubic(t, coeffs, HERMITE_NEWTON_STEPS)
     best = np.maximum(_offset_squared(t, a2, ag, g2), _offset_squared(0.5, a2, ag, g2))
     bends_back = np.flatnonzero(ab > 0)
-    two = bends_back[_two_maxima([c[bends_back] for c in coeffs])]
+    two = bends_back[two_maxima([c[bends_back] for c in coeffs])]
     hard = np.union1d(two, np.flatnonzero(~flat & (np.abs(step) > HERMITE_CONVERGED)))
     if hard.size:
         a2h, agh, g2h = a2[hard], ag[hard], g2[hard]
@@ -229,9 +228,3 @@ def segment_arc_lengths(curve: NurbsCurve, u: np.ndarray) -> np.ndarray:
     at = index + np.searchsorted(place, index, side="right")
     pieces = gauss_arc_lengths(curve, cuts[:-1], cuts[1:], nodes=SEGMENT_GAUSS_NODES)
     return np.add.reduceat(pieces, at[:-1])
-
-
-def feed_fluctuation(arc: np.ndarray, ds: np.ndarray, reference: float) -> float:
-    """max_k |arc_k - ds_k| / max(ds_k, reference): how far the servo's real
-    advance departs from the scheduled one (reference = vmax*T)."""
-    return float(np.max(np.abs(arc - ds) / np.maximum(ds, reference))) if len(ds) else 0.0

@@ -13,11 +13,9 @@ import numpy as np
 from scipy.interpolate import BSpline
 from scipy.linalg import solve_banded
 
-from nurbscli.errors import InputError
 from nurbscli.curve.nurbs import NurbsCurve
-
-PARAMETRIZATIONS = ("chord", "centripetal", "uniform")
-END_CONDITIONS = ("natural", "tangent")
+from nurbscli.errors import InputError
+from nurbscli.modes import EndCondition, Parametrization
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -29,31 +27,31 @@ class Fit:
     curve : NurbsCurve
     waypoints : (m, 3) array [m]
     params : (m,) array, the waypoints' parameters on [0, 1]
-    parametrization, end : str
+    parametrization : Parametrization
+    end : EndCondition
     """
 
     curve: NurbsCurve
     waypoints: np.ndarray
     params: np.ndarray
-    parametrization: str
-    end: str
+    parametrization: Parametrization
+    end: EndCondition
     name: str | None = None  # the job's name, carried through pipes (plots' titles)
 
 
-def waypoint_params(points: np.ndarray, method: str = "chord") -> np.ndarray:
+def waypoint_params(
+    points: np.ndarray, method: Parametrization | str = Parametrization.CHORD
+) -> np.ndarray:
     """Parameters of the waypoints on [0, 1], (m,).
 
     ``chord`` is eq. (6): u_i - u_{i-1} proportional to |q_i - q_{i-1}|;
     ``centripetal`` uses its square root (Lee 1989); ``uniform`` equal steps.
     """
-    if method not in PARAMETRIZATIONS:
-        raise InputError(
-            f"unknown parametrization {method!r}", expected="one of " + ", ".join(PARAMETRIZATIONS)
-        )
+    method = Parametrization.parse(method, "param")
     chords = np.linalg.norm(np.diff(points, axis=0), axis=1)
-    if method == "centripetal":
+    if method is Parametrization.CENTRIPETAL:
         steps = np.sqrt(chords)
-    elif method == "uniform":
+    elif method is Parametrization.UNIFORM:
         steps = np.ones_like(chords)
     else:
         steps = chords
@@ -87,21 +85,23 @@ def bessel_end_tangents(points: np.ndarray, params: np.ndarray) -> tuple[np.ndar
     return start, end
 
 
-def _direction(vec, name: str) -> np.ndarray:
+def _direction(vec, field: str) -> np.ndarray:
     v = np.asarray(vec, dtype=float).reshape(-1)
     if v.shape != (3,) or not np.all(np.isfinite(v)):
-        raise InputError(f"{name} {vec!r} is not a 3-vector", expected="X,Y,Z")
+        raise InputError(f"{{{field}}} {vec!r} is not a 3-vector", expected="X,Y,Z", fields=field)
     norm = np.linalg.norm(v)
     if not norm > 0:
-        raise InputError(f"{name} is the zero vector", expected="a non-zero direction")
+        raise InputError(
+            f"{{{field}}} is the zero vector", expected="a non-zero direction", fields=field
+        )
     return v / norm
 
 
 def fit_waypoints(
     points,
     *,
-    param: str = "chord",
-    end: str = "natural",
+    param: Parametrization | str = Parametrization.CHORD,
+    end: EndCondition | str = EndCondition.NATURAL,
     start_tangent=None,
     end_tangent=None,
 ) -> Fit:
@@ -111,8 +111,8 @@ def fit_waypoints(
     ----------
     points : (m, 3) array [m]
         Waypoints, m >= 2, no two consecutive ones equal.
-    param : {"chord", "centripetal", "uniform"}
-    end : {"natural", "tangent"}
+    param : Parametrization
+    end : EndCondition
         ``natural``: C''(0) = C''(1) = 0. ``tangent``: C'(0), C'(1) along the
         given directions (or Bessel estimates), with |C'| equal to the total
         chord length, the natural speed of a parameter on [0, 1].
@@ -129,11 +129,14 @@ def fit_waypoints(
         raise InputError(
             f"waypoints have shape {q.shape}", expected="at least 2 points of 3 coordinates"
         )
-    if end not in END_CONDITIONS:
-        raise InputError(f"unknown end condition {end!r}", expected="natural or tangent")
-    if end != "tangent" and (start_tangent is not None or end_tangent is not None):
+    param = Parametrization.parse(param, "param")
+    end = EndCondition.parse(end, "end")
+    tangents_given = start_tangent is not None or end_tangent is not None
+    if end is not EndCondition.TANGENT and tangents_given:
         raise InputError(
-            "--start-tangent/--end-tangent given without --end tangent", expected="--end tangent"
+            "{start_tangent}/{end_tangent} given without {end} tangent",
+            expected="{end} tangent",
+            fields=("start_tangent", "end_tangent", "end"),
         )
     chords = np.linalg.norm(np.diff(q, axis=0), axis=1)
     same = np.flatnonzero(chords <= 1e-12 * max(1.0, float(np.abs(q).max())))
@@ -145,33 +148,43 @@ def fit_waypoints(
         )
     u = waypoint_params(q, param)
     if len(q) == 2:
-        if start_tangent is not None or end_tangent is not None:
+        if tangents_given:
             raise InputError(
                 "end tangents given for two waypoints, whose fit is the straight line between them",
-                expected="at least 3 waypoints for --start-tangent/--end-tangent",
+                expected="at least 3 waypoints for {start_tangent}/{end_tangent}",
+                fields=("start_tangent", "end_tangent"),
             )
         curve = NurbsCurve(
             degree=1, knots=np.array([0.0, 0.0, 1.0, 1.0]), control_points=q, weights=np.ones(2)
         )
         return Fit(curve=curve, waypoints=q, params=u, parametrization=param, end=end)
+    ctrl = _solve_cubic(q, u, _end_values(q, u, end, start_tangent, end_tangent), end)
+    curve = NurbsCurve(
+        degree=3, knots=clamped_knots(u, 3), control_points=ctrl, weights=np.ones(len(ctrl))
+    )
+    return Fit(curve=curve, waypoints=q, params=u, parametrization=param, end=end)
 
+
+def _end_values(q, u, end: EndCondition, start_tangent, end_tangent) -> np.ndarray:
+    """Right-hand sides of the two end conditions, (2, 3)."""
+    if end is EndCondition.NATURAL:
+        return np.zeros((2, 3))
+    total = float(np.linalg.norm(np.diff(q, axis=0), axis=1).sum())
+    est_start, est_end = bessel_end_tangents(q, u)
+    t0 = _direction(est_start if start_tangent is None else start_tangent, "start_tangent")
+    t1 = _direction(est_end if end_tangent is None else end_tangent, "end_tangent")
+    return np.vstack([t0, t1]) * total
+
+
+def _solve_cubic(q, u, rhs_ends, end: EndCondition) -> np.ndarray:
+    """Control points of the cubic through q at u with the two end conditions, (m+2, 3)."""
     p = 3
     knots = clamped_knots(u, p)
     n_ctrl = len(q) + 2
     basis = BSpline(knots, np.eye(n_ctrl), p, extrapolate=False)
     values = BSpline.design_matrix(u, knots, p).toarray()  # (m, n_ctrl), three non-zeros a row
-    order = 2 if end == "natural" else 1
-    ends = np.array([0.0, 1.0])
-    deriv = basis(ends, nu=order)  # (2, n_ctrl)
-    if end == "natural":
-        rhs_ends = np.zeros((2, 3))
-    else:
-        total = float(chords.sum())
-        est_start, est_end = bessel_end_tangents(q, u)
-        t0 = _direction(est_start if start_tangent is None else start_tangent, "--start-tangent")
-        t1 = _direction(est_end if end_tangent is None else end_tangent, "--end-tangent")
-        rhs_ends = np.vstack([t0, t1]) * total
-
+    order = 2 if end is EndCondition.NATURAL else 1
+    deriv = basis(np.array([0.0, 1.0]), nu=order)  # (2, n_ctrl)
     # Rows: C(0), end condition at 0, C(u_1..u_{m-2}), end condition at 1, C(1);
     # in this order every row's non-zeros sit on the three central diagonals.
     dense = np.vstack([values[:1], deriv[:1], values[1:-1], deriv[1:], values[-1:]])
@@ -183,6 +196,4 @@ def fit_waypoints(
             band[k, off:] = diag
         else:
             band[k, :off] = diag
-    ctrl = solve_banded((1, 1), band, rhs)
-    curve = NurbsCurve(degree=p, knots=knots, control_points=ctrl, weights=np.ones(n_ctrl))
-    return Fit(curve=curve, waypoints=q, params=u, parametrization=param, end=end)
+    return solve_banded((1, 1), band, rhs)

@@ -1,1 +1,62 @@
-"""The I/O shell: files and formats. The numerical core never imports this."""
+"""Files and formats: the shell around the core (every read and write goes through here).
+
+The contract of the package:
+
+* waypoints: :func:`load_waypoints`; curves: :func:`load_curve`,
+  :func:`write_curve`, :func:`dump_curve`, :func:`curve_document`,
+  :func:`curve_from_document`; robots: :func:`load_robot`, :func:`parse_robot`;
+  jobs: :func:`load_job`, :class:`Job`;
+* setpoints: :func:`write_setpoints`, :func:`read_setpoints`,
+  :func:`parse_setpoints`, :func:`format_setpoints`;
+* the run folder: :func:`write_run_folder`, :func:`check_run_folder`;
+* atomic output: :func:`write_text`, :func:`write_output`, :func:`write_bytes`,
+  :func:`read_text`; safe YAML: :func:`load_yaml`, :func:`check_keys`;
+  numbers: :func:`format_table`.
+"""
+
+from nurbscli.io.atomic import read_text, write_bytes, write_output, write_text
+from nurbscli.io.curve_file import (
+    curve_document,
+    curve_from_document,
+    dump_curve,
+    load_curve,
+    write_curve,
+)
+from nurbscli.io.job_file import Job, load_job
+from nurbscli.io.numformat import format_table
+from nurbscli.io.robot_file import load_robot, parse_robot
+from nurbscli.io.run_folder import check_run_folder, write_run_folder
+from nurbscli.io.setpoint_csv import (
+    format_setpoints,
+    parse_setpoints,
+    read_setpoints,
+    write_setpoints,
+)
+from nurbscli.io.waypoint_file import load_waypoints
+from nurbscli.io.yamlsafe import check_keys, load_yaml
+
+__all__ = [
+    "Job",
+    "check_keys",
+    "check_run_folder",
+    "curve_document",
+    "curve_from_document",
+    "dump_curve",
+    "format_setpoints",
+    "format_table",
+    "load_curve",
+    "load_job",
+    "load_robot",
+    "load_waypoints",
+    "load_yaml",
+    "parse_robot",
+    "parse_setpoints",
+    "read_setpoints",
+    "read_text",
+    "write_bytes",
+    "write_curve",
+    "write_output",
+    "write_run_folder",
+    "write_setpoints",
+    "write_text",
+]

@@ -1,6 +1,9 @@
-"""Atomic output: write a temporary file beside the target, then rename.
+"""Atomic output: build a temporary file (or folder) beside the target, then rename.
 
 A failed command leaves nothing at the output path; ``-`` means stdout.
+Files (:func:`write_bytes`) and folders (:func:`temp_folder_beside`,
+:func:`replace_folder`) share the temporary naming and the permissions a
+plain ``open``/``mkdir`` would give.
 """
 
 from __future__ import annotations
@@ -79,7 +82,7 @@ def write_bytes(path: str | os.PathLike, data: bytes | list[bytes]) -> None:
             for piece in pieces:
                 fh.write(piece)
         # mkstemp makes the file 0600; give it the mode open() would (0666 & ~umask).
-        os.chmod(tmp, 0o666 & ~_umask())
+        os.chmod(tmp, 0o666 & ~current_umask())
         os.replace(tmp, target)
     except BaseException as exc:
         try:
@@ -93,10 +96,33 @@ def write_bytes(path: str | os.PathLike, data: bytes | list[bytes]) -> None:
         raise
 
 
-def _umask() -> int:
+def current_umask() -> int:
+    """The process's umask (read by setting it and putting it back)."""
     mask = os.umask(0o022)
     os.umask(mask)
     return mask
+
+
+def temp_folder_beside(target: Path) -> Path:
+    """A new private temporary folder beside ``target`` (its parents created),
+    with the mode ``mkdir`` would give."""
+    target.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
+    os.chmod(tmp, 0o777 & ~current_umask())  # mkdtemp makes it private; a result is not
+    return tmp
+
+
+def replace_folder(tmp: Path, target: Path) -> None:
+    """Move the finished folder ``tmp`` into place at ``target``, replacing an older one."""
+    import shutil
+
+    old = None
+    if target.exists():
+        old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old.", dir=target.parent))
+        target.rename(old / target.name)
+    tmp.rename(target)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
 
 
 def read_text(path: str | os.PathLike) -> tuple[str, str]:

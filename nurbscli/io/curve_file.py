@@ -7,11 +7,12 @@ from pathlib import Path
 
 import numpy as np
 
-from nurbscli.errors import InputError
-from nurbscli.curve.fitting import END_CONDITIONS, PARAMETRIZATIONS, Fit
+from nurbscli.curve.fitting import Fit
+from nurbscli.curve.nurbs import NurbsCurve
+from nurbscli.errors import InputError, key_label
 from nurbscli.io.atomic import read_text, write_text
 from nurbscli.io.yamlsafe import check_keys, load_yaml, require_kind, safe_dump
-from nurbscli.curve.nurbs import NurbsCurve
+from nurbscli.modes import EndCondition, Parametrization
 from nurbscli.units import parse_unit
 
 CURVE_FORMAT = "nurbs-curve/1"
@@ -42,8 +43,8 @@ def curve_document(fit: Fit) -> dict:
         "weights": c.weights.tolist(),
         "waypoints": fit.waypoints.tolist(),
         "waypoint_params": fit.params.tolist(),
-        "parametrization": fit.parametrization,
-        "end": fit.end,
+        "parametrization": Parametrization.parse(fit.parametrization, "parametrization").value,
+        "end": EndCondition.parse(fit.end, "end").value,
         **({"name": fit.name} if fit.name else {}),
     }
 
@@ -120,16 +121,13 @@ def curve_from_document(doc, name: str) -> Fit:
         raise InputError(
             "waypoints or waypoint_params not finite", expected="finite numbers", file=name
         )
-    parametrization = doc.get("parametrization", "chord")
-    end = doc.get("end", "natural")
-    if parametrization not in PARAMETRIZATIONS:
-        raise InputError(
-            f"parametrization {parametrization!r}",
-            expected=" or ".join(PARAMETRIZATIONS),
-            file=name,
+    try:
+        parametrization = Parametrization.parse(
+            doc.get("parametrization", "chord"), "parametrization"
         )
-    if end not in END_CONDITIONS:
-        raise InputError(f"end {end!r}", expected=" or ".join(END_CONDITIONS), file=name)
+        end = EndCondition.parse(doc.get("end", "natural"), "end")
+    except InputError as exc:
+        raise exc.labelled(key_label, file=name) from None
     label = doc.get("name")
     return Fit(
         curve=curve,

@@ -5,10 +5,19 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from nurbscli.errors import InputError, warn
+from nurbscli.errors import InputError, key_label, option_label, warn
 from nurbscli.io.atomic import read_text
 from nurbscli.io.yamlsafe import check_keys, key_lines, load_yaml, require_kind
+from nurbscli.modes import EndCondition, JointLimitPolicy, Parametrization, Scheduler
 from nurbscli.units import parse_quantity
+
+# the job keys whose values are modes, and their vocabularies
+MODE_KEYS = {
+    "scheduler": Scheduler,
+    "end": EndCondition,
+    "param": Parametrization,
+    "joint_limits": JointLimitPolicy,
+}
 
 JOB_FORMAT = "nurbs-job/1"
 JOB_KEYS = {
@@ -44,32 +53,36 @@ class Job:
     vmax: object = "500mm/s"
     amax: object = None
     jmax: object = None
-    scheduler: str = "lookahead"
+    scheduler: Scheduler = Scheduler.LOOKAHEAD
     units: str | None = None
-    end: str = "natural"
-    param: str = "chord"
+    end: EndCondition = EndCondition.NATURAL
+    param: Parametrization = Parametrization.CHORD
     start_tangent: object = None
     end_tangent: object = None
     vstep: object = None
-    joint_limits: str = "slow"
+    joint_limits: JointLimitPolicy = JointLimitPolicy.SLOW
     source: str | None = None
     overrides: dict = field(default_factory=dict)  # keys given on the command line
     lines: dict = field(default_factory=dict)  # key -> line in the job file
 
     def with_overrides(self, **values) -> Job:
+        """The job with the values given on the command line (None: not given)."""
         given = {k: v for k, v in values.items() if v is not None}
+        for key, mode in MODE_KEYS.items():
+            if key in given:
+                given[key] = mode.parse(given[key], key)  # errors name the option
         return replace(self, **given, overrides={**self.overrides, **given})
 
     def label(self, key: str) -> str:
         """How a message names a value: the option when given on the command line."""
-        return f"--{key.replace('_', '-')}" if key in self.overrides else f"key '{key}'"
+        return option_label(key) if key in self.overrides else key_label(key)
 
     def locate(self, exc: InputError) -> InputError:
-        """Put the job file and the line of the key an error names on it."""
-        if self.source is None or not self.lines:
-            return exc
-        key = next((k for k in self.lines if f"key '{k}'" in exc.what), None)
-        return exc.located(file=self.source, line=self.lines.get(key)) if key else exc
+        """Render the error's fields as this job spells them, at the key's line."""
+        field = exc.field
+        if field is None or field in self.overrides or self.source is None:
+            return exc.labelled(self.label)
+        return exc.labelled(self.label, file=self.source, lines=self.lines)
 
 
 def load_job(path: str) -> Job:
@@ -86,14 +99,13 @@ def load_job(path: str) -> Job:
     try:
         return replace(_job_from_document(doc, path, name), lines=lines)
     except InputError as exc:  # name the line of the key the message is about
-        key = next((k for k in lines if f"key '{k}'" in exc.what), None)
-        raise exc.located(file=name, line=lines.get(key) if key else None) from None
+        raise exc.labelled(key_label, file=name, lines=lines) from None
 
 
 def _job_from_document(doc: dict, path: str, name: str) -> Job:
     fmt = doc.get("format", JOB_FORMAT)
     if fmt != JOB_FORMAT:
-        raise InputError(f"key 'format' is {fmt!r}", expected=JOB_FORMAT, file=name)
+        raise InputError(f"{{format}} is {fmt!r}", expected=JOB_FORMAT, file=name, fields="format")
     if "waypoints" not in doc:
         raise InputError(
             "missing key 'waypoints'",
@@ -106,15 +118,18 @@ def _job_from_document(doc: dict, path: str, name: str) -> Job:
         if doc.get(key) is None:
             continue
         if not isinstance(doc[key], str) or not doc[key]:
-            raise InputError(f"key '{key}' is {doc[key]!r}", expected="a file path", file=name)
+            raise InputError(
+                f"{{{key}}} is {doc[key]!r}", expected="a file path", file=name, fields=key
+            )
         values[key] = (
             str((base / doc[key]).resolve()) if not Path(doc[key]).is_absolute() else doc[key]
         )
         if not Path(values[key]).is_file():
             raise InputError(
-                f"key '{key}': {doc[key]} (resolved to {values[key]}) is not a file",
+                f"{{{key}}}: {doc[key]} (resolved to {values[key]}) is not a file",
                 expected="a path relative to the job file",
                 file=name,
+                fields=key,
             )
     kinds = {
         "period": "time",
@@ -126,21 +141,15 @@ def _job_from_document(doc: dict, path: str, name: str) -> Job:
     }
     for key, kind in kinds.items():
         if doc.get(key) is not None:
-            parse_quantity(doc[key], kind, what=f"key '{key}'", positive=True)
+            try:
+                parse_quantity(doc[key], kind, what="{" + key + "}", positive=True)
+            except InputError as exc:
+                exc.fields = (key, *exc.fields)
+                raise
             values[key] = doc[key]
-    choices = {
-        "scheduler": ("lookahead", "paper"),
-        "end": ("natural", "tangent"),
-        "param": ("chord", "centripetal", "uniform"),
-        "joint_limits": ("slow", "error"),
-    }
-    for key, allowed in choices.items():
+    for key, mode in MODE_KEYS.items():
         if key in doc:
-            if doc[key] not in allowed:
-                raise InputError(
-                    f"key '{key}' is {doc[key]!r}", expected=" or ".join(allowed), file=name
-                )
-            values[key] = doc[key]
+            values[key] = mode.parse(doc[key], key)
     for key in ("start_tangent", "end_tangent"):
         if doc.get(key) is not None:
             vec = doc[key]
@@ -150,21 +159,27 @@ def _job_from_document(doc: dict, path: str, name: str) -> Job:
                 values[key] = [float(x) for x in vec]
             except (TypeError, ValueError):
                 raise InputError(
-                    f"key '{key}' is {doc[key]!r}", expected="[x, y, z]", file=name
+                    f"{{{key}}} is {doc[key]!r}", expected="[x, y, z]", file=name, fields=key
                 ) from None
             if len(values[key]) != 3:
                 raise InputError(
-                    f"key '{key}' has {len(values[key])} components",
+                    f"{{{key}}} has {len(values[key])} components",
                     expected="[x, y, z]",
                     file=name,
+                    fields=key,
                 )
     if doc.get("units") is not None:
         if not isinstance(doc["units"], str):
             raise InputError(
-                f"key 'units' is {doc['units']!r}", expected="a length unit such as mm", file=name
+                f"{{units}} is {doc['units']!r}",
+                expected="a length unit such as mm",
+                file=name,
+                fields="units",
             )
         values["units"] = doc["units"]
     job_name = doc.get("name", Path(path).stem if path != "-" else "job")
     if not isinstance(job_name, str) or not job_name or "/" in job_name:
-        raise InputError(f"key 'name' is {job_name!r}", expected="a plain name (no '/')", file=name)
+        raise InputError(
+            f"{{name}} is {job_name!r}", expected="a plain name (no '/')", file=name, fields="name"
+        )
     return Job(name=job_name, **values)

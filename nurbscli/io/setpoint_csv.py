@@ -15,71 +15,51 @@ import numpy as np
 from nurbscli.errors import InputError
 from nurbscli.io.atomic import read_text, write_output
 from nurbscli.io.numformat import format_pieces
-from nurbscli.plan.setpoints import Setpoints
+from nurbscli.plan.setpoints import SetpointMeta, Setpoints
 
 SETPOINTS_FORMAT = "nurbs-setpoints/1"
 ROUNDTRIP = ("roundtrip",)
 POSITION = ("fixed", 11)
 DERIVED = ("sig", 9)
 
-# (column, style; see nurbscli.io.numformat): t and u round-trip; positions
-# resolve 1e-11 m; derived quantities carry 9 significant digits.
-_BASE_COLUMNS = [
-    ("t", ROUNDTRIP),
-    ("u", ROUNDTRIP),
-    ("s", POSITION),
-    ("x", POSITION),
-    ("y", POSITION),
-    ("z", POSITION),
-    ("feed", DERIVED),
-    ("accel", DERIVED),
-    ("accel_normal", DERIVED),
-    ("jerk", DERIVED),
-    ("chord_error", DERIVED),
-]
+# The columns' styles (see nurbscli.io.numformat): t and u round-trip;
+# positions resolve 1e-11 m; derived quantities carry 9 significant digits.
+_STYLES = {
+    "t": ROUNDTRIP,
+    "u": ROUNDTRIP,
+    "s": POSITION,
+    "x": POSITION,
+    "y": POSITION,
+    "z": POSITION,
+}
 PARALLEL_FORMAT_ROWS = 100_000  # below this a worker costs more than it saves
+
+
+def _style(name: str) -> tuple:
+    if name in _STYLES:
+        return _STYLES[name]
+    return POSITION if name.startswith("q") else DERIVED
 
 
 def setpoint_table(sp: Setpoints) -> tuple[list[str], list[tuple], np.ndarray]:
     """Column names, styles and the (N, ncol) data matrix."""
-    names = [c for c, _ in _BASE_COLUMNS]
-    styles = [f for _, f in _BASE_COLUMNS]
-    cols = [
-        sp.t,
-        sp.u,
-        sp.s,
-        sp.xyz[:, 0],
-        sp.xyz[:, 1],
-        sp.xyz[:, 2],
-        sp.feed,
-        sp.accel,
-        sp.accel_normal,
-        sp.jerk,
-        sp.chord_error,
-    ]
-    if sp.q is not None:
-        n = sp.q.shape[1]
-        for prefix, arr, style in (
-            ("q", sp.q, POSITION),
-            ("dq", sp.dq, DERIVED),
-            ("ddq", sp.ddq, DERIVED),
-        ):
-            names += [f"{prefix}{j + 1}" for j in range(n)]
-            styles += [style] * n
-            cols += [arr[:, j] for j in range(n)]
-    data = np.column_stack(cols)
+    columns = sp.columns()
+    names = list(columns)
+    data = np.column_stack(list(columns.values()))
     data += 0.0  # turns -0.0 (a joint at rest) into 0.0, which prints without a sign
-    return names, styles, data
+    return names, [_style(n) for n in names], data
 
 
-def format_setpoints(sp: Setpoints, meta: dict) -> bytes:
+def format_setpoints(sp: Setpoints, meta: SetpointMeta | dict) -> bytes:
     """The whole CSV as UTF-8; rows are formatted in bulk, not one by one."""
     return b"".join(setpoint_pieces(sp, meta))
 
 
-def setpoint_pieces(sp: Setpoints, meta: dict) -> list[bytes]:
+def setpoint_pieces(sp: Setpoints, meta: SetpointMeta | dict) -> list[bytes]:
     """The CSV as consecutive pieces of UTF-8 (header first)."""
     names, styles, data = setpoint_table(sp)
+    if isinstance(meta, SetpointMeta):
+        meta = meta.to_dict()
     head = [f"# format: {SETPOINTS_FORMAT}"]
     for key, value in meta.items():
         if key == "format":
@@ -136,7 +116,7 @@ def format_rows(data: np.ndarray, styles: list[tuple]) -> list[bytes]:
     return [*first, second]
 
 
-def write_setpoints(path: str | None, sp: Setpoints, meta: dict) -> None:
+def write_setpoints(path: str | None, sp: Setpoints, meta: SetpointMeta | dict) -> None:
     write_output(path, setpoint_pieces(sp, meta))
 
 

@@ -1,1 +1,58 @@
-"""job"""
+"""The job layer: stages composed into typed results (computing only; ``io`` writes).
+
+* :func:`interpolate` (a curve, optionally a robot -> :class:`Interpolation`),
+  :class:`SchedulerOptions`, :func:`check_scheduler_options`;
+* :func:`run_job` (a job file's whole run -> :class:`RunResult`);
+* :class:`Summary`, :class:`JointSummary`, :class:`ConstantFeedSummary`,
+  :func:`human_line`, :func:`run_line` (the figures of merit and their lines);
+* :func:`parse_limits`, :func:`parse_value` (option values through the unit parser).
+"""
+
+from nurbscli.job.interpolation import (
+    Interpolation,
+    SchedulerOptions,
+    check_scheduler_options,
+    interpolate,
+    setpoint_meta,
+)
+from nurbscli.job.options import parse_limits, parse_value
+from nurbscli.job.runner import RunResult, constant_feed_run, run_job
+from nurbscli.job.summary import (
+    ConstantFeedSummary,
+    JointExtreme,
+    JointSummary,
+    Summary,
+    binding_masks,
+    binding_shares,
+    binding_spans,
+    feed_fluctuation,
+    human_line,
+    run_line,
+    servo_differences,
+    summarize,
+)
+
+__all__ = [
+    "ConstantFeedSummary",
+    "Interpolation",
+    "JointExtreme",
+    "JointSummary",
+    "RunResult",
+    "SchedulerOptions",
+    "Summary",
+    "binding_masks",
+    "binding_shares",
+    "binding_spans",
+    "check_scheduler_options",
+    "constant_feed_run",
+    "feed_fluctuation",
+    "human_line",
+    "interpolate",
+    "parse_limits",
+    "parse_value",
+    "run_job",
+    "run_line",
+    "servo_differences",
+    "setpoint_meta",
+    "summarize",
+]

@@ -1,364 +1,241 @@
-"""The stages composed: curve -> setpoints (-> joints), with their summary and metadata."""
+"""The interpolation stage: a curve (and a robot) to setpoints, their summary and metadata.
+
+It computes; it writes nothing (``nurbscli.io`` does).
+"""
 
 from __future__ import annotations
 
-import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
-from nurbscli.plan.constraints import Limits
-from nurbscli.errors import InputError
 from nurbscli.curve.fitting import Fit
-from nurbscli.plan.setpoints import Setpoints
+from nurbscli.errors import InputError
+from nurbscli.job.summary import (
+    JointExtreme,
+    JointSummary,
+    Summary,
+    binding_masks,
+    binding_shares,
+    feed_fluctuation,
+    summarize,
+)
+from nurbscli.modes import JointLimitPolicy, Scheduler
+from nurbscli.plan.limits import Limits
+from nurbscli.plan.lookahead import Plan
+from nurbscli.plan.setpoints import SetpointMeta, Setpoints
+from nurbscli.plan.settings import DEFAULT_PLANNER, PlannerSettings
 
-SCHEDULERS = ("lookahead", "paper")
+
+@dataclass(frozen=True, kw_only=True)
+class SchedulerOptions:
+    """How to schedule: the scheduler and the paper baseline's own options."""
+
+    scheduler: Scheduler = Scheduler.LOOKAHEAD
+    adapt: bool = True  # paper only: False is the constant-feed comparison
+    vstep: float | None = None  # paper only: the velocity decrement [m/s]
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
 class Interpolation:
+    """The result of the interpolation stage."""
+
     setpoints: Setpoints
-    summary: dict
-    meta: dict
-    plan: object | None = None
-    extra: dict = field(default_factory=dict)
+    summary: Summary
+    meta: SetpointMeta
+    plan: Plan | None = None
 
 
-def parse_limits(*, period, tol, vmax, amax=None, jmax=None, label=lambda name: f"--{name}"):
-    """The Cartesian limits from option (or job-file) values, through the one unit parser.
-
-    A bare number is SI; one that is implausibly large for its kind (--vmax 500)
-    gets a warning line, since it is probably in another unit.
-    """
-    from nurbscli.errors import warn
-    from nurbscli.units import implausible_bare_number, parse_quantity
-
-    def value(raw, kind, name):
-        if raw is None:
-            return None
-        si = parse_quantity(raw, kind, what=label(name), positive=True)
-        note = implausible_bare_number(raw, kind, si, label(name))
-        if note:
-            warn(note)
-        return si
-
-    if jmax is not None and amax is None:
-        raise InputError(
-            f"{label('jmax')} given without {label('amax')}",
-            expected="an acceleration bound as well: the jerk-limited profile needs one",
-        )
-    return Limits(
-        period=value(period, "time", "period"),
-        tol=value(tol, "length", "tol"),
-        vmax=value(vmax, "speed", "vmax"),
-        amax=value(amax, "accel", "amax"),
-        jmax=value(jmax, "jerk", "jmax"),
-    )
-
-
-def check_scheduler_options(
-    scheduler: str,
-    limits: Limits,
-    *,
-    adapt: bool,
-    vstep: float | None,
-    label=lambda name: f"--{name.replace('_', '-')}",
-) -> None:
+def check_scheduler_options(options: SchedulerOptions, limits: Limits) -> None:
     """Reject option combinations that do not belong together (exit 2)."""
-    if scheduler not in SCHEDULERS:
-        raise InputError(f"{label('scheduler')} {scheduler!r}", expected="lookahead or paper")
-    if scheduler == "paper":
+    if options.scheduler is Scheduler.PAPER:
         if limits.amax is not None or limits.jmax is not None:
             raise InputError(
-                f"{label('scheduler')} paper takes no {label('amax')} or {label('jmax')}",
+                "{scheduler} paper takes no {amax} or {jmax}",
                 expected="the paper's limits only: period, tol, vmax",
+                fields=("scheduler", "amax", "jmax"),
             )
-        if vstep is not None and not vstep > 0:
-            raise InputError(f"{label('vstep')} {vstep!r}", expected="a speed > 0")
-    else:
-        if not adapt:
-            raise InputError(
-                "--no-adapt belongs to --scheduler paper", expected="--scheduler paper --no-adapt"
-            )
-        if vstep is not None:
-            raise InputError(
-                f"{label('vstep')} belongs to {label('scheduler')} paper",
-                expected="the paper scheduler with vstep, or no vstep",
-            )
+        if options.vstep is not None and not options.vstep > 0:
+            raise InputError(f"{{vstep}} {options.vstep!r}", expected="a speed > 0", fields="vstep")
+        return
+    if not options.adapt:
+        raise InputError(
+            "{no_adapt} belongs to {scheduler} paper",
+            expected="{scheduler} paper {no_adapt}",
+            fields=("no_adapt", "scheduler"),
+        )
+    if options.vstep is not None:
+        raise InputError(
+            "{vstep} belongs to {scheduler} paper",
+            expected="the paper scheduler with vstep, or no vstep",
+            fields=("vstep", "scheduler"),
+        )
 
 
 def interpolate(
     fit: Fit,
     limits: Limits,
     *,
-    scheduler: str = "lookahead",
-    adapt: bool = True,
-    vstep: float | None = None,
+    options: SchedulerOptions = SchedulerOptions(),
     source: str | None = None,
     name: str | None = None,
     robot=None,
-    joint_limits: str = "slow",
+    joint_limits: JointLimitPolicy = JointLimitPolicy.SLOW,
     bound: bool = True,
+    settings: PlannerSettings = DEFAULT_PLANNER,
 ) -> Interpolation:
     """Run the interpolation stage, and IK when a robot is given."""
-    from nurbscli.curve.chord import feed_fluctuation, segment_arc_lengths
-    from nurbscli.job.summary import binding_masks, binding_shares, binding_spans, summarize
-
-    check_scheduler_options(scheduler, limits, adapt=adapt, vstep=vstep)
-    curve = fit.curve
-    joint_ctx = None
-    if robot is not None:
-        from nurbscli.robot.joint_limits import JointContext
-
-        joint_ctx = JointContext(robot=robot, curve=curve, limits=limits, mode=joint_limits)
-    extra = joint_ctx.constraints if (joint_ctx is not None and joint_limits == "slow") else None
-    plan = None
-    if scheduler == "paper":
-        from nurbscli.plan.paper import interpolate_paper
-
-        sp = interpolate_paper(curve, limits, adapt=adapt, vstep=vstep)
-        scheduled = sp.feed[1:] * limits.period
-        arc = segment_arc_lengths(curve, sp.u)
-        # the final step is cut short to land on the end; it has no schedule
-        fluct = feed_fluctuation(arc[:-1], scheduled[:-1], limits.vmax * limits.period)
-        masks = binding_masks(sp, limits)
-        label = "paper" if adapt else "paper (no adaptation)"
+    check_scheduler_options(options, limits)
+    joint_path, sources = _joint_path(fit, limits, robot, joint_limits, options, settings)
+    if options.scheduler is Scheduler.PAPER:
+        sp, fluct, masks, label, plan = _paper(fit, limits, options)
     else:
-        from nurbscli.plan.lookahead import interpolate_lookahead
-
-        plan = interpolate_lookahead(
-            curve,
-            limits,
-            extra_constraints=extra,
-            verify=joint_ctx.violations if extra is not None else None,
-        )
-        sp = plan.setpoints
-        arc = segment_arc_lengths(curve, sp.u)
-        fluct = feed_fluctuation(arc, np.diff(sp.s), limits.vmax * limits.period)
-        masks = binding_masks(sp, limits, plan.extra["sources"], plan.grid.s)
-        label = "lookahead"
+        sp, fluct, masks, label, plan = _lookahead(fit, limits, sources, joint_path, settings)
     lower = None
     if bound:
-        from nurbscli.plan.lookahead import time_optimal_bound
+        from nurbscli.plan.bound import time_optimal_bound
 
-        lower = time_optimal_bound(curve, limits, extra_constraints=extra)
+        lower = time_optimal_bound(fit.curve, limits, sources=sources, settings=settings)
+    joint_masks = joints = None
+    if robot is not None:
+        sp, joints, joint_masks = _attach_joints(sp, robot, joint_path, plan, limits, joint_limits)
     summary = summarize(
         sp,
         limits,
         scheduler=label,
         fluctuation=fluct,
         lower_bound=lower,
-        shares=binding_shares(masks),
+        masks=masks,
+        joint_masks=joint_masks,
+        joints=joints,
     )
-    summary["binding_spans"] = binding_spans(sp.t, masks)
-    if joint_ctx is not None:
-        sp, joint_summary = joint_ctx.attach(sp, plan)
-        summary["binding_spans"].update(joint_summary.pop("joint_binding_spans"))
-        summary["binding_share"].update(joint_summary["joint_binding_share"])
-        summary.update(joint_summary)
-    meta = {
-        "name": name,
-        "period": limits.period,
-        "tol": limits.tol,
-        "vmax": limits.vmax,
-        "amax": limits.amax,
-        "jmax": limits.jmax,
-        "scheduler": label,
-        "curve": source,
-        "waypoints": fit.waypoints.tolist(),
-        "control_points": curve.control_points.tolist(),
-    }
-    if joint_ctx is not None:
-        meta.update(joint_ctx.meta())
+    meta = setpoint_meta(fit, limits, label, source, name, robot)
     return Interpolation(setpoints=sp, summary=summary, meta=meta, plan=plan)
 
 
-def run_job(job, out_dir: str, *, plots: bool = True, fmt: str = "png", dpi: int = 100) -> dict:
-    """fit -> interpolate (-> IK) -> constant-feed comparison -> plots, into out_dir.
+def _joint_path(fit, limits, robot, policy, options, settings):
+    """The joint path on the planning grid and the joint limits as planner sources."""
+    if robot is None:
+        return None, ()
+    from nurbscli.plan.grid import build_grid
+    from nurbscli.plan.lookahead import grid_spacing
+    from nurbscli.robot.ik import singular_check, solve_path
+    from nurbscli.robot.joint_limits import JointLimits
 
-    Everything is built in a temporary folder beside out_dir and renamed
-    into place at the end, so a failure at any stage leaves no output folder.
-    """
-    import json
-    import shutil
-    import tempfile
-    from pathlib import Path
-
-    from nurbscli.curve.fitting import fit_waypoints
-    from nurbscli.io.curve_file import write_curve
-    from nurbscli.io.setpoint_csv import (
-        format_setpoints,
-        parse_setpoints,
-        read_setpoints,
-        write_setpoints,
+    curve = fit.curve
+    if options.scheduler is Scheduler.PAPER:
+        spacing = max(limits.vmax * limits.period, curve.length / 2000)
+    else:
+        spacing = grid_spacing(curve.length, limits, settings)
+    grid = build_grid(curve, spacing, settings)
+    path = solve_path(robot, grid.s, grid.point)
+    if policy is not JointLimitPolicy.SLOW or options.scheduler is Scheduler.PAPER:
+        return (grid, path), ()
+    singular_check(path, robot, limits.vmax)
+    source = JointLimits(
+        robot=robot, path=path, period=limits.period, margin=settings.joint_check_margin
     )
-    from nurbscli.io.waypoint_file import load_waypoints
-    from nurbscli.units import parse_quantity
+    return (grid, path), (source,)
 
-    check_run_folder(out_dir)  # before any work: refuse to clobber what is there
 
-    def q(key, kind, optional=False):
-        value = getattr(job, key)
-        if value is None and optional:
-            return None
-        return parse_quantity(value, kind, what=job.label(key), positive=True)
-
-    try:
-        limits = parse_limits(
-            period=job.period,
-            tol=job.tol,
-            vmax=job.vmax,
-            amax=job.amax,
-            jmax=job.jmax,
-            label=job.label,
-        )
-        vstep = q("vstep", "speed", True)
-        check_scheduler_options(job.scheduler, limits, adapt=True, vstep=vstep, label=job.label)
-    except InputError as exc:
-        raise job.locate(exc) from None
-    points, wp_name = load_waypoints(job.waypoints, job.units)
-    try:
-        fit = fit_waypoints(
-            points,
-            param=job.param,
-            end=job.end,
-            start_tangent=job.start_tangent,
-            end_tangent=job.end_tangent,
-        )
-    except InputError as exc:
-        raise exc.located(file=wp_name) from None
-    from dataclasses import replace
-
-    fit = replace(fit, name=job.name)
-    robot = None
-    if job.robot is not None:
-        from nurbscli.io.robot_file import load_robot
-
-        robot = load_robot(job.robot)
-    result = interpolate(
-        fit,
-        limits,
-        scheduler=job.scheduler,
-        vstep=vstep,
-        source="curve.yaml",
-        name=job.name,
-        robot=robot,
-        joint_limits=job.joint_limits,
-    )
-    # the paper's Fig. 7 comparison: the same path at constant feed vmax
+def _paper(fit, limits, options):
+    from nurbscli.curve.chord import segment_arc_lengths
     from nurbscli.plan.paper import interpolate_paper
 
-    constant = interpolate_paper(
-        fit.curve, Limits(period=limits.period, tol=limits.tol, vmax=limits.vmax), adapt=False
+    sp = interpolate_paper(fit.curve, limits, adapt=options.adapt, vstep=options.vstep)
+    scheduled = sp.feed[1:] * limits.period
+    arc = segment_arc_lengths(fit.curve, sp.u)
+    # the final step is cut short to land on the end; it has no schedule
+    fluct = feed_fluctuation(arc[:-1], scheduled[:-1], limits.vmax * limits.period)
+    label = "paper" if options.adapt else "paper (no adaptation)"
+    return sp, fluct, binding_masks(sp, limits), label, None
+
+
+def _lookahead(fit, limits, sources, joint_path, settings):
+    from nurbscli.curve.chord import segment_arc_lengths
+    from nurbscli.plan.lookahead import interpolate_lookahead
+
+    grid = None if joint_path is None else joint_path[0]
+    plan = interpolate_lookahead(fit.curve, limits, sources=sources, grid=grid, settings=settings)
+    sp = plan.setpoints
+    arc = segment_arc_lengths(fit.curve, sp.u)
+    fluct = feed_fluctuation(arc, np.diff(sp.s), limits.vmax * limits.period)
+    masks = binding_masks(sp, limits, plan.speeds, plan.grid.s)
+    return sp, fluct, masks, "lookahead", plan
+
+
+def _attach_joints(sp, robot, joint_path, plan, limits, policy):
+    """Joint columns, the joint summary and the joints' binding masks."""
+    from nurbscli.robot.ik import joints_at
+    from nurbscli.robot.joint_limits import (
+        JointSamples,
+        first_violation,
+        joint_masks,
+        joint_units,
+        with_joints,
     )
-    summary = dict(result.summary)
-    summary["name"] = job.name
-    summary["constant_feed"] = {
-        "max_chord_error": float(constant.chord_error.max()),
-        "time_of_max_chord_error": float(constant.t[int(np.argmax(constant.chord_error))]),
-        "s_of_max_chord_error": float(constant.s[int(np.argmax(constant.chord_error))]),
-        "duration": float(constant.t[-1]),
-        "chord_error_over_tol": int(np.count_nonzero(constant.chord_error > limits.tol)),
+
+    _, path = joint_path
+    samples = (
+        next((c.data for c in plan.checks if isinstance(c.data, JointSamples)), None)
+        if plan
+        else None
+    )
+    if samples is None:
+        q, residual = joints_at(robot, path, sp.s, sp.xyz)
+    else:
+        q, residual = samples.q, samples.residual
+    if policy is JointLimitPolicy.ERROR:
+        first_violation(robot, sp, q, limits.amax is not None)
+    out = with_joints(sp, robot, path, q)
+    T = limits.period
+    fd_dq = np.abs(np.diff(q, axis=0)) / T
+    fd_ddq = np.abs(np.diff(q, 2, axis=0)) / T**2
+    units = joint_units(robot)
+    masks = joint_masks(robot, q, T)
+    extremes = {
+        name: JointExtreme(
+            min=float(q[:, j].min()),
+            max=float(q[:, j].max()),
+            max_abs_speed=float(fd_dq[:, j].max()),
+            max_abs_accel=float(fd_ddq[:, j].max()) if len(fd_ddq) else 0.0,
+            unit=units[j],
+        )
+        for j, name in enumerate(out.joint_names)
     }
-    sp = result.setpoints
-
-    target = Path(out_dir)
-    check_run_folder(target)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
-    try:
-        os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes it private; a result is not
-        write_curve(fit, str(tmp / "curve.yaml"))
-        write_setpoints(str(tmp / "setpoints.csv"), sp, result.meta)
-        (tmp / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-        if plots:
-            from nurbscli.plotting import render_plots
-
-            columns, meta = read_setpoints(str(tmp / "setpoints.csv"))
-            comp_meta = dict(result.meta, scheduler="constant feed")
-            text = format_setpoints(constant, comp_meta).decode("utf-8")
-            comparison, _ = parse_setpoints(text, "constant feed")
-            render_plots(
-                columns, meta, tmp / "plots", fmt=fmt, dpi=dpi, comparison=comparison, job=job.name
-            )
-        _replace_folder(tmp, target)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    return summary
-
-
-RUN_FOLDER_ENTRIES = {"curve.yaml", "setpoints.csv", "summary.json", "plots"}
-
-
-def check_run_folder(target) -> None:
-    """The output folder of a run must be new, or one a previous run wrote.
-
-    A run replaces its folder as a whole; anything else at that path (a
-    file, a device, a folder with other files) is refused rather than lost.
-    """
-    from pathlib import Path
-
-    target = Path(target)
-    if not target.exists() and not target.is_symlink():
-        return
-    if target.is_symlink() or not target.is_dir():
-        raise InputError(
-            "exists and is not a folder",
-            expected="a new folder, or one written by nurbs run",
-            file=str(target),
-        )
-    extra = sorted(p.name for p in target.iterdir() if p.name not in RUN_FOLDER_ENTRIES)
-    if extra:
-        raise InputError(
-            f"exists and holds other files ({', '.join(extra[:3])}{', ...' if len(extra) > 3 else ''})",
-            expected="a new folder, or one written by nurbs run (curve.yaml, setpoints.csv, summary.json, plots/)",
-            file=str(target),
-        )
-
-
-def _replace_folder(tmp, target) -> None:
-    """Move the finished folder into place, replacing a previous run's."""
-    import shutil
-    import tempfile
-    from pathlib import Path
-
-    check_run_folder(target)
-    old = None
-    if target.exists():
-        old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old.", dir=target.parent))
-        target.rename(old / target.name)
-    tmp.rename(target)
-    if old is not None:
-        shutil.rmtree(old, ignore_errors=True)
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-def run_line(summary: dict) -> str:
-    """The short human summary of `nurbs run`."""
-    spans = summary.get("binding_spans", {})
-
-    def stretch(a: float, b: float) -> str:
-        first, last = f"{a:.2f}", f"{b:.2f}"
-        return f"{first} s" if first == last else f"{first}-{last} s"
-
-    where = (
-        "; ".join(f"{k} at " + ", ".join(stretch(a, b) for a, b in v) for k, v in spans.items())
-        or "no limit binds"
+    joints = JointSummary(
+        robot=robot.name,
+        ik_max_residual=float(max(residual, path.residual)),
+        ik_iterations=int(path.iterations),
+        ik_optimality=float(getattr(path, "optimality", 0.0)),
+        start_distance=float(path.start_distance),
+        joint_extremes=extremes,
+        joint_binding_share=binding_shares(masks),
     )
-    cf = summary.get("constant_feed", {})
-    text = (
-        f"{summary['name']}: {summary['duration']:.3f} s, {summary['setpoints']} setpoints, "
-        f"max chord error {summary['max_chord_error'] * 1e6:.3f} um (tol {summary['tol'] * 1e6:.3g} um"
-    )
-    if cf:
-        text += f"; constant feed: {cf['max_chord_error'] * 1e6:.3f} um at {cf['time_of_max_chord_error']:.3f} s"
-    text += f"); binds (longest stretches): {where}"
-    from nurbscli.job.summary import start_note
+    return out, joints, masks
 
-    return text + start_note(summary)
+
+def setpoint_meta(fit: Fit, limits: Limits, label: str, source, name, robot) -> SetpointMeta:
+    """The metadata that travels with the setpoints."""
+    robot_keys = {}
+    if robot is not None:
+        robot_keys = {
+            "robot": robot.name,
+            "joint_vmax": [None if not np.isfinite(v) else float(v) for v in robot.vmax],
+            "joint_amax": [None if not np.isfinite(a) else float(a) for a in robot.amax],
+            "joint_lower": robot.lower.tolist(),
+            "joint_upper": robot.upper.tolist(),
+        }
+    return SetpointMeta(
+        name=name,
+        period=limits.period,
+        tol=limits.tol,
+        vmax=limits.vmax,
+        amax=limits.amax,
+        jmax=limits.jmax,
+        scheduler=label,
+        curve=source,
+        waypoints=fit.waypoints.tolist(),
+        control_points=fit.curve.control_points.tolist(),
+        **robot_keys,
+    )

@@ -1,41 +1,151 @@
-"""Figures of merit of a set of setpoints: what binds, how close to optimal."""
+"""Figures of merit of a run, as typed values built in one place, and their renderings.
+
+:class:`Summary` is what ``summary.json`` holds (``to_dict`` keeps its keys
+and their order), with :class:`JointSummary` for a robot and
+:class:`ConstantFeedSummary` for ``nurbs run``'s comparison; the one-line
+renderings for stderr are :func:`human_line` and :func:`run_line`.
+"""
 
 from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from nurbscli.constants import BIND_FRACTION, START_DISTANCE_NOTE
-from nurbscli.plan.constraints import Limits
+from nurbscli.plan.limits import Limits
 from nurbscli.plan.setpoints import Setpoints
 
 
-def servo_differences(sp: Setpoints, period: float) -> dict:
-    """What the servo sees: finite differences of the samples.
+@dataclass(frozen=True, kw_only=True)
+class JointExtreme:
+    """One joint's range and largest finite-difference rates over the run."""
 
-    speed |x_{k+1}-x_k|/T, acceleration |second difference of x|/T^2 and
-    jerk |third difference of s|/T^3, their maxima.
+    min: float
+    max: float
+    max_abs_speed: float
+    max_abs_accel: float
+    unit: str
+
+
+@dataclass(frozen=True, kw_only=True)
+class JointSummary:
+    """The robot's part of the summary."""
+
+    robot: str
+    ik_max_residual: float
+    ik_iterations: int
+    ik_optimality: float
+    start_distance: float
+    joint_extremes: dict[str, JointExtreme]
+    joint_binding_share: dict[str, float]
+
+    def to_dict(self) -> dict:
+        return {
+            "robot": self.robot,
+            "ik_max_residual": self.ik_max_residual,
+            "ik_iterations": self.ik_iterations,
+            "ik_optimality": self.ik_optimality,
+            "start_distance": self.start_distance,
+            "joint_extremes": {k: vars(v).copy() for k, v in self.joint_extremes.items()},
+            "joint_binding_share": dict(self.joint_binding_share),
+        }
+
+
+@dataclass(frozen=True, kw_only=True)
+class ConstantFeedSummary:
+    """The paper's Fig. 7 comparison: the same path at constant feed vmax."""
+
+    max_chord_error: float
+    time_of_max_chord_error: float
+    s_of_max_chord_error: float
+    duration: float
+    chord_error_over_tol: int
+
+
+@dataclass(frozen=True, kw_only=True)
+class Summary:
+    """What a run did: durations, extremes (scheduled and seen by the servo), what binds."""
+
+    scheduler: str
+    duration: float
+    setpoints: int
+    path_length: float
+    period: float
+    tol: float
+    vmax: float
+    amax: float | None
+    jmax: float | None
+    max_chord_error: float
+    chord_error_over_tol: int
+    max_feed: float
+    max_accel: float
+    max_jerk: float
+    binding_share: dict[str, float]
+    time_optimal_bound: float | None
+    ratio_to_optimum: float | None
+    feed_fluctuation: float
+    fd_speed_max: float
+    fd_accel_max: float
+    fd_jerk_max: float
+    binding_spans: dict[str, list[list[float]]]
+    joints: JointSummary | None = None
+    name: str | None = None
+    constant_feed: ConstantFeedSummary | None = field(default=None)
+
+    def to_dict(self) -> dict:
+        """The ``summary.json`` document (JSON-ready, SI units)."""
+        out = {
+            k: getattr(self, k)
+            for k in self.__dataclass_fields__
+            if k not in ("joints", "name", "constant_feed")
+        }
+        out["binding_share"] = dict(self.binding_share)
+        out["binding_spans"] = {k: [list(s) for s in v] for k, v in self.binding_spans.items()}
+        if self.joints is not None:
+            out.update(self.joints.to_dict())
+        if self.name is not None:
+            out["name"] = self.name
+        if self.constant_feed is not None:
+            out["constant_feed"] = vars(self.constant_feed).copy()
+        return out
+
+    def named(self, name: str, constant_feed: ConstantFeedSummary | None) -> Summary:
+        return replace(self, name=name, constant_feed=constant_feed)
+
+
+def servo_differences(sp: Setpoints, period: float) -> tuple[float, float, float]:
+    """What the servo sees: the largest finite differences of the samples.
+
+    Speed |x_{k+1}-x_k|/T, acceleration |second difference of x|/T^2 and
+    jerk |third difference of s|/T^3.
     """
     x = sp.xyz
-    out = {
-        "fd_speed_max": float(np.max(np.linalg.norm(np.diff(x, axis=0), axis=1)) / period),
-        "fd_accel_max": float(
-            np.max(np.linalg.norm(np.diff(x, 2, axis=0), axis=1), initial=0.0) / period**2
-        ),
-        "fd_jerk_max": float(np.max(np.abs(np.diff(sp.s, 3)), initial=0.0) / period**3),
-    }
-    return out
+    speed = float(np.max(np.linalg.norm(np.diff(x, axis=0), axis=1)) / period)
+    accel = float(np.max(np.linalg.norm(np.diff(x, 2, axis=0), axis=1), initial=0.0) / period**2)
+    jerk = float(np.max(np.abs(np.diff(sp.s, 3)), initial=0.0) / period**3)
+    return speed, accel, jerk
+
+
+def feed_fluctuation(arc: np.ndarray, ds: np.ndarray, reference: float) -> float:
+    """max_k |arc_k - ds_k| / max(ds_k, reference): how far the servo's real
+    advance departs from the scheduled one (reference = vmax*T)."""
+    return float(np.max(np.abs(arc - ds) / np.maximum(ds, reference))) if len(ds) else 0.0
 
 
 def binding_masks(
-    sp: Setpoints, limits: Limits, speed_sources: dict | None = None, s_grid=None
-) -> dict:
-    """Where each limit binds: {name: (N,) bool}, within BIND_FRACTION of it."""
+    sp: Setpoints, limits: Limits, speeds=(), s_grid: np.ndarray | None = None
+) -> dict[str, np.ndarray]:
+    """Where each limit binds: {name: (N,) bool}, within BIND_FRACTION of it.
+
+    ``speeds`` are the planner's named speed limits on the grid ``s_grid``.
+    """
     near = 1.0 - BIND_FRACTION
     masks = {"vmax": sp.feed >= near * limits.vmax}
-    if speed_sources is not None and s_grid is not None:
-        for name, lim in speed_sources.items():
-            if name != "vmax":
-                masks[name] = sp.feed >= near * np.interp(sp.s, s_grid, np.minimum(lim, 1e300))
+    for speed in speeds:
+        if speed.name != "vmax":
+            lim = np.interp(sp.s, s_grid, np.minimum(speed.limit, 1e300))
+            masks[speed.name] = sp.feed >= near * lim
     if limits.amax is not None:
         masks["amax"] = np.hypot(sp.accel, sp.accel_normal) >= near * limits.amax
     if limits.jmax is not None:
@@ -43,12 +153,12 @@ def binding_masks(
     return masks
 
 
-def binding_shares(masks: dict) -> dict:
+def binding_shares(masks: dict) -> dict[str, float]:
     """Share of setpoints at which each limit binds."""
     return {name: float(np.mean(mask)) for name, mask in masks.items()}
 
 
-def binding_spans(t: np.ndarray, masks: dict, top: int = 3) -> dict:
+def binding_spans(t: np.ndarray, masks: dict, top: int = 3) -> dict[str, list[list[float]]]:
     """For each limit, its longest binding stretches as [t_start, t_end] [s], in time order."""
     spans = {}
     for name, mask in masks.items():
@@ -69,59 +179,94 @@ def summarize(
     scheduler: str,
     fluctuation: float,
     lower_bound: float | None,
-    shares: dict,
-) -> dict:
-    """The interpolation summary (JSON-ready, SI units)."""
+    masks: dict[str, np.ndarray],
+    joint_masks: dict[str, np.ndarray] | None = None,
+    joints: JointSummary | None = None,
+) -> Summary:
+    """The summary of one interpolation (SI units)."""
     amag = np.hypot(sp.accel, sp.accel_normal)
     duration = float(sp.t[-1])
-    out = {
-        "scheduler": scheduler,
-        "duration": duration,
-        "setpoints": int(sp.count),
-        "path_length": float(sp.s[-1]),
-        "period": limits.period,
-        "tol": limits.tol,
-        "vmax": limits.vmax,
-        "amax": limits.amax,
-        "jmax": limits.jmax,
-        "max_chord_error": float(sp.chord_error.max()),
-        "chord_error_over_tol": int(np.count_nonzero(sp.chord_error > limits.tol)),
-        "max_feed": float(sp.feed.max()),
-        "max_accel": float(amag.max()),
-        "max_jerk": float(np.abs(sp.jerk).max()),
-        "binding_share": shares,
-        "time_optimal_bound": lower_bound,
-        "ratio_to_optimum": (duration / lower_bound) if lower_bound else None,
-        "feed_fluctuation": fluctuation,
-    }
-    out.update(servo_differences(sp, limits.period))
-    return out
+    shares = binding_shares(masks)
+    spans = binding_spans(sp.t, masks)
+    if joint_masks is not None:
+        # the joints' own finite-difference masks win over the planner's
+        # joint speed limit, which only says where the plan expected them
+        shares.update(binding_shares(joint_masks))
+        spans.update(binding_spans(sp.t, joint_masks))
+    fd_speed, fd_accel, fd_jerk = servo_differences(sp, limits.period)
+    return Summary(
+        scheduler=scheduler,
+        duration=duration,
+        setpoints=int(sp.count),
+        path_length=float(sp.s[-1]),
+        period=limits.period,
+        tol=limits.tol,
+        vmax=limits.vmax,
+        amax=limits.amax,
+        jmax=limits.jmax,
+        max_chord_error=float(sp.chord_error.max()),
+        chord_error_over_tol=int(np.count_nonzero(sp.chord_error > limits.tol)),
+        max_feed=float(sp.feed.max()),
+        max_accel=float(amag.max()),
+        max_jerk=float(np.abs(sp.jerk).max()),
+        binding_share=shares,
+        time_optimal_bound=lower_bound,
+        ratio_to_optimum=(duration / lower_bound) if lower_bound else None,
+        feed_fluctuation=fluctuation,
+        fd_speed_max=fd_speed,
+        fd_accel_max=fd_accel,
+        fd_jerk_max=fd_jerk,
+        binding_spans=spans,
+        joints=joints,
+    )
 
 
-def human_line(summary: dict) -> str:
+def human_line(summary: Summary) -> str:
     """One line for stderr."""
-    ratio = summary.get("ratio_to_optimum")
-    binds = (
-        ", ".join(f"{k} {v:.0%}" for k, v in summary["binding_share"].items() if v > 0) or "none"
-    )
+    binds = ", ".join(f"{k} {v:.0%}" for k, v in summary.binding_share.items() if v > 0) or "none"
     text = (
-        f"{summary['scheduler']}: {summary['duration']:.3f} s, {summary['setpoints']} setpoints, "
-        f"{summary['path_length'] * 1e3:.1f} mm; max chord error {summary['max_chord_error'] * 1e6:.3f} um "
-        f"(tol {summary['tol'] * 1e6:.3g} um); max feed {summary['max_feed'] * 1e3:.1f} mm/s, "
-        f"|a| {summary['max_accel']:.3g} m/s^2, jerk {summary['max_jerk']:.3g} m/s^3; binds: {binds}"
+        f"{summary.scheduler}: {summary.duration:.3f} s, {summary.setpoints} setpoints, "
+        f"{summary.path_length * 1e3:.1f} mm; max chord error {summary.max_chord_error * 1e6:.3f} um "
+        f"(tol {summary.tol * 1e6:.3g} um); max feed {summary.max_feed * 1e3:.1f} mm/s, "
+        f"|a| {summary.max_accel:.3g} m/s^2, jerk {summary.max_jerk:.3g} m/s^3; binds: {binds}"
     )
-    if ratio:
+    if summary.ratio_to_optimum:
         # the bound has no jerk limit: a jerk-limited run is compared with the
         # acceleration-limited optimum, and says so
-        bound = "the no-jerk bound" if summary.get("jmax") else "optimum"
-        text += f"; {ratio:.4f}x {bound}"
-    text += f"; fluctuation {summary['feed_fluctuation']:.1e}"
+        bound = "the no-jerk bound" if summary.jmax else "optimum"
+        text += f"; {summary.ratio_to_optimum:.4f}x {bound}"
+    text += f"; fluctuation {summary.feed_fluctuation:.1e}"
     return text + start_note(summary)
 
 
-def start_note(summary: dict) -> str:
+def run_line(summary: Summary) -> str:
+    """The short human summary of `nurbs run`."""
+
+    def stretch(a: float, b: float) -> str:
+        first, last = f"{a:.2f}", f"{b:.2f}"
+        return f"{first} s" if first == last else f"{first}-{last} s"
+
+    where = (
+        "; ".join(
+            f"{k} at " + ", ".join(stretch(a, b) for a, b in v)
+            for k, v in summary.binding_spans.items()
+        )
+        or "no limit binds"
+    )
+    cf = summary.constant_feed
+    text = (
+        f"{summary.name}: {summary.duration:.3f} s, {summary.setpoints} setpoints, "
+        f"max chord error {summary.max_chord_error * 1e6:.3f} um (tol {summary.tol * 1e6:.3g} um"
+    )
+    if cf is not None:
+        text += f"; constant feed: {cf.max_chord_error * 1e6:.3f} um at {cf.time_of_max_chord_error:.3f} s"
+    text += f"); binds (longest stretches): {where}"
+    return text + start_note(summary)
+
+
+def start_note(summary: Summary) -> str:
     """'; the robot at home is ... from the first waypoint' when it is far enough to matter."""
-    start = summary.get("start_distance")
+    start = None if summary.joints is None else summary.joints.start_distance
     if start is None or not start > START_DISTANCE_NOTE:
         return ""
     return (

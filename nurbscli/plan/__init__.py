@@ -1,1 +1,90 @@
-"""plan"""
+"""Feed planning: from a curve and limits to period-locked servo setpoints.
+
+The contract of the package:
+
+* values: :class:`Limits` (Cartesian limits), :class:`PlannerSettings`
+  (tunables), :class:`Setpoints` (the samples), :class:`Plan` (what the
+  look-ahead produced), :class:`PathGrid` (the planning grid);
+* constraints: :class:`PathLimit` (a source of limits with a check of the
+  samples, e.g. the joints), :class:`AccelConstraint` (s'' bounds per node),
+  :class:`LinearBounds`, :class:`CirclePolygon`, :class:`SpeedLimit`,
+  :class:`PathConstraints`, :class:`Violations`;
+* schedulers: :func:`interpolate_lookahead` (time-optimal, every limit
+  verified on the samples) and :func:`interpolate_paper` (the seed paper's
+  baseline); :func:`time_optimal_bound` (the summary's lower bound).
+
+Modules: ``limits``, ``settings``, ``constraints``, ``grid`` (the grid and
+the s -> u map), ``topp`` (the phase-plane prefix scans), ``profile``
+(time profiles, the jerk filter), ``feed_profile``, ``chord_limit``,
+``sampler``, ``lookahead``, ``bound``, ``paper``, ``setpoints``.
+"""
+
+from nurbscli.plan.bound import time_optimal_bound
+from nurbscli.plan.chord_limit import chord_limit_on_grid, chord_speed_limit, peak_curvature
+from nurbscli.plan.constraints import (
+    AccelConstraint,
+    CirclePolygon,
+    LinearBounds,
+    PathConstraints,
+    PathLimit,
+    SpeedLimit,
+    Violations,
+    accel_interval,
+    accel_polygon,
+)
+from nurbscli.plan.grid import PathGrid, build_grid, param_derivatives
+from nurbscli.plan.limits import Limits
+from nurbscli.plan.lookahead import (
+    Plan,
+    cartesian_violations,
+    grid_spacing,
+    interpolate_lookahead,
+)
+from nurbscli.plan.paper import interpolate_paper, paper_chord_estimate
+from nurbscli.plan.profile import Profile, profile_from_speed, rest_to_rest_caps
+from nurbscli.plan.setpoints import Setpoints
+from nurbscli.plan.settings import DEFAULT_PLANNER, PlannerSettings
+from nurbscli.plan.topp import (
+    affine_min_scan,
+    max_velocity_curve,
+    min_plus_scan,
+    plan_speed,
+    variable_min_filter,
+)
+
+__all__ = [
+    "DEFAULT_PLANNER",
+    "AccelConstraint",
+    "CirclePolygon",
+    "Limits",
+    "LinearBounds",
+    "PathConstraints",
+    "PathGrid",
+    "PathLimit",
+    "Plan",
+    "PlannerSettings",
+    "Profile",
+    "Setpoints",
+    "SpeedLimit",
+    "Violations",
+    "accel_interval",
+    "accel_polygon",
+    "affine_min_scan",
+    "build_grid",
+    "cartesian_violations",
+    "chord_limit_on_grid",
+    "chord_speed_limit",
+    "grid_spacing",
+    "interpolate_lookahead",
+    "interpolate_paper",
+    "max_velocity_curve",
+    "min_plus_scan",
+    "paper_chord_estimate",
+    "param_derivatives",
+    "peak_curvature",
+    "plan_speed",
+    "profile_from_speed",
+    "rest_to_rest_caps",
+    "time_optimal_bound",
+    "variable_min_filter",
+]

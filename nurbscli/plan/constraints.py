@@ -1,53 +1,105 @@
-"""What the feed planner honours: limits, and constraints in the phase plane.
+"""What the feed planner honours: one interface for every limit.
 
-One interface for every limit: a speed limit per node of the grid and linear
-bounds  A*s'' + B*s'^2 <= C  per node. Cartesian |a| <= amax (tangential s''
-and centripetal kappa*s'^2 together) is an inscribed polygon of such rows,
-and a joint's limits are q' = q_s*s' (a speed limit) and
-q'' = q_s*s'' + q_ss*s'^2 (two rows).
+Every limit is, on the planning grid, either a speed limit per node (an
+upper bound on s') or rows ``a*s'' + b*s'^2 <= c`` per node: an
+:class:`AccelConstraint`. Cartesian |a| <= amax (tangential s'' and
+centripetal kappa*s'^2 together) is an inscribed polygon of such rows; a
+joint's limits are q' = q_s*s' (a speed limit) and q'' = q_s*s'' + q_ss*s'^2
+(two rows). A source of limits that also checks the sampled servo steps (the
+joints) is a :class:`PathLimit`.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 import numpy as np
 
-from nurbscli.constants import ACCEL_POLYGON_EDGES
-from nurbscli.errors import InputError
+from nurbscli.plan.settings import DEFAULT_PLANNER
+
+if TYPE_CHECKING:
+    from nurbscli.plan.grid import PathGrid
+    from nurbscli.plan.setpoints import Setpoints
 
 
-@dataclass(frozen=True, kw_only=True)
-class Limits:
-    """Cartesian limits of the tool point.
+@runtime_checkable
+class AccelConstraint(Protocol):
+    """Bounds on s'' that depend on the squared speed b = s'^2, per node."""
+
+    name: str
+
+    def interval(self, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The s'' interval [lo, hi] allowed at squared speed b, (M,) each."""
+        ...
+
+    def take(self, idx: np.ndarray) -> AccelConstraint:
+        """The same constraint at the nodes ``idx`` only."""
+        ...
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class SpeedLimit:
+    """An upper bound on the path speed s' at every node, (M,) [m/s], named for the summary."""
+
+    name: str
+    limit: np.ndarray
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class PathConstraints:
+    """What the planner honours on the grid: speed limits and s'' bounds.
 
     Attributes
     ----------
-    period : float [s]   servo period T
-    tol : float [m]      chord tolerance
-    vmax : float [m/s]   path speed limit
-    amax : float [m/s^2] or None, bound on |tool acceleration| (tangential and centripetal)
-    jmax : float [m/s^3] or None, bound on the tangential jerk d3s/dt3
+    speeds : tuple of SpeedLimit, each (M,) [m/s]
+    bounds : tuple of AccelConstraint
     """
 
-    period: float
-    tol: float
-    vmax: float
-    amax: float | None = None
-    jmax: float | None = None
+    speeds: tuple[SpeedLimit, ...] = ()
+    bounds: tuple[AccelConstraint, ...] = ()
 
-    def __post_init__(self) -> None:
-        for name in ("period", "tol", "vmax", "amax", "jmax"):
-            value = getattr(self, name)
-            if value is None and name in ("amax", "jmax"):
-                continue
-            if not (isinstance(value, int | float) and np.isfinite(value) and value > 0):
-                raise InputError(f"--{name} is {value!r}", expected="a finite value > 0")
-        if self.jmax is not None and self.amax is None:
-            raise InputError(
-                "--jmax given without --amax",
-                expected="--amax as well: the jerk-limited profile needs an acceleration bound",
-            )
+    def speed_limit(self, m: int) -> np.ndarray:
+        """The smallest of the speed limits at each of the m nodes, (M,) [m/s]."""
+        out = np.full(m, np.inf)
+        for speed in self.speeds:
+            out = np.minimum(out, speed.limit)
+        return out
+
+    def __add__(self, other: PathConstraints) -> PathConstraints:
+        return PathConstraints(speeds=self.speeds + other.speeds, bounds=self.bounds + other.bounds)
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class Violations:
+    """Where a check of the sampled setpoints failed.
+
+    Attributes
+    ----------
+    index : (K,) int, setpoints k whose segment (k-1, k) or second difference is over a limit
+    factor : (K,) the speed factor < 1 each needs
+    data : what the check computed on the way (the joints, for reuse), or None
+    """
+
+    index: np.ndarray
+    factor: np.ndarray
+    data: object = field(default=None)
+
+    @staticmethod
+    def none(data: object = None) -> Violations:
+        return Violations(index=np.zeros(0, dtype=np.int64), factor=np.zeros(0), data=data)
+
+
+class PathLimit(Protocol):
+    """A source of limits: constraints on the grid, and an exact check on the samples."""
+
+    def on_grid(self, grid: PathGrid) -> PathConstraints:
+        """Speed limits and s'' bounds at the grid's nodes."""
+        ...
+
+    def check(self, sp: Setpoints) -> Violations:
+        """The setpoints where the servo would see a limit exceeded."""
+        ...
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -90,7 +142,7 @@ class CirclePolygon:
 
     kappa: np.ndarray
     amax: float
-    edges: int = ACCEL_POLYGON_EDGES
+    edges: int = DEFAULT_PLANNER.accel_polygon_edges
     inscribed: bool = True
     name: str = "amax"
 
@@ -114,22 +166,12 @@ class CirclePolygon:
         return -hi, hi
 
 
-@dataclass(frozen=True, kw_only=True, eq=False)
-class PathConstraints:
-    """What the planner honours on the grid.
-
-    Attributes
-    ----------
-    speed_limit : (M,) [m/s]   upper bound on s' (vmax, chord, joint speeds)
-    bounds : list of LinearBounds, rows in (s'', s'^2)
-    """
-
-    speed_limit: np.ndarray
-    bounds: tuple[LinearBounds, ...] = ()
-
-
 def accel_polygon(
-    kappa: np.ndarray, amax: float, edges: int = ACCEL_POLYGON_EDGES, *, inscribed: bool = True
+    kappa: np.ndarray,
+    amax: float,
+    edges: int = DEFAULT_PLANNER.accel_polygon_edges,
+    *,
+    inscribed: bool = True,
 ) -> LinearBounds:
     """|(s'', kappa*s'^2)| <= amax as a polygon of linear rows.
 
@@ -147,18 +189,6 @@ def accel_polygon(
         b=kappa[:, None] * np.sin(phi)[None, :],
         c=np.full((1, edges), reach),
         name="amax",
-    )
-
-
-def joint_bounds(q_s: np.ndarray, q_ss: np.ndarray, amax: np.ndarray) -> LinearBounds:
-    """|q_s*s'' + q_ss*s'^2| <= amax_j per joint, (M, 2n) rows; joints without amax are dropped."""
-    keep = np.isfinite(amax)
-    qs, qss, am = q_s[:, keep], q_ss[:, keep], amax[keep]
-    return LinearBounds(
-        a=np.hstack([qs, -qs]),
-        b=np.hstack([qss, -qss]),
-        c=np.concatenate([am, am])[None, :],
-        name="joint_amax",
     )
 
 

@@ -12,15 +12,17 @@ from functools import cached_property
 
 import numpy as np
 
-from nurbscli.constants import (
-    GRID_GAUSS_NODES,
-    GRID_MAX_NODES,
-    GRID_PER_RADIUS,
-    GRID_PER_SPAN,
-    GRID_PER_SPEED_FOLD,
-)
-from nurbscli.errors import InfeasibleError
+from nurbscli.curve.hermite import horner5, quintic_coefficients
+from nurbscli.curve.lookup import interval_index
 from nurbscli.curve.nurbs import NurbsCurve, curvature_from_derivatives, gauss_arc_lengths
+from nurbscli.errors import InfeasibleError
+from nurbscli.plan.settings import DEFAULT_PLANNER, PlannerSettings
+
+
+def param_derivatives(d1: np.ndarray, d2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """du/ds = 1/|C'| and d2u/ds2 = -(C'.C'')/|C'|^4 from (M, 3) derivatives, (M,) each."""
+    speed = np.linalg.norm(d1, axis=1)
+    return 1.0 / speed, -np.einsum("ij,ij->i", d1, d2) / speed**4
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -54,16 +56,19 @@ class PathGrid:
         """|C'(u)| at the nodes, (M,) [m per unit parameter]."""
         return np.linalg.norm(self.d1, axis=1)
 
+    @cached_property
+    def _param_derivatives(self) -> tuple[np.ndarray, np.ndarray]:
+        return param_derivatives(self.d1, self.d2)
+
     @property
     def u_s(self) -> np.ndarray:
         """du/ds, (M,)."""
-        return 1.0 / self.speed
+        return self._param_derivatives[0]
 
     @property
     def u_ss(self) -> np.ndarray:
         """d2u/ds2 = -(C'.C'')/|C'|^4, (M,)."""
-        sp = self.speed
-        return -np.einsum("ij,ij->i", self.d1, self.d2) / sp**4
+        return self._param_derivatives[1]
 
     @cached_property
     def hermite_coefficients(self) -> tuple[np.ndarray, ...]:
@@ -73,20 +78,32 @@ class PathGrid:
         interval's own variable t = (s - s_j)/h; its right end takes the
         left-hand limits (they differ at knots of reduced continuity).
         """
-        h = np.diff(self.s)
         us_end = self.u_s_left if self.u_s_left is not None else self.u_s
         uss_end = self.u_ss_left if self.u_ss_left is not None else self.u_ss
-        rise = np.diff(self.u)
-        v0, v1 = h * self.u_s[:-1], h * us_end[1:]
-        a0, a1 = h * h * self.u_ss[:-1], h * h * uss_end[1:]
-        return (
+        return quintic_coefficients(
             self.u[:-1],
-            v0,
-            0.5 * a0,
-            10.0 * rise - 6.0 * v0 - 4.0 * v1 - 1.5 * a0 + 0.5 * a1,
-            -15.0 * rise + 8.0 * v0 + 7.0 * v1 + 1.5 * a0 - a1,
-            6.0 * rise - 3.0 * v0 - 3.0 * v1 - 0.5 * a0 + 0.5 * a1,
+            self.u[1:],
+            self.u_s[:-1],
+            us_end[1:],
+            self.u_ss[:-1],
+            uss_end[1:],
+            np.diff(self.s),
         )
+
+    def param_at(self, s) -> np.ndarray:
+        """u(s) by quintic Hermite interpolation of (u, du/ds, d2u/ds2) on the grid, (N,).
+
+        The grid is dense relative to the radius of curvature, so the map is
+        accurate to round-off: no Taylor truncation, hence no feed fluctuation.
+        Each interval's quintic is evaluated from its power-form coefficients
+        (:attr:`hermite_coefficients`) by Horner's rule.
+        """
+        s = np.asarray(s, dtype=float)
+        gs = self.s
+        j = np.clip(interval_index(gs, s) - 1, 0, len(gs) - 2)
+        t = (s - gs[j]) / (gs[j + 1] - gs[j])
+        out = horner5(tuple(c[j] for c in self.hermite_coefficients), t)
+        return np.clip(out, self.u[0], self.u[-1])
 
     @property
     def tangent(self) -> np.ndarray:
@@ -100,7 +117,9 @@ class PathGrid:
         return self.d2 * (us**2)[:, None] + self.d1 * uss[:, None]
 
 
-def build_grid(curve: NurbsCurve, spacing: float) -> PathGrid:
+def build_grid(
+    curve: NurbsCurve, spacing: float, settings: PlannerSettings = DEFAULT_PLANNER
+) -> PathGrid:
     """Build the planning grid.
 
     Parameters
@@ -108,8 +127,41 @@ def build_grid(curve: NurbsCurve, spacing: float) -> PathGrid:
     curve : NurbsCurve
     spacing : float [m]
         Largest node spacing in arc length; it is also kept below
-        1/(GRID_PER_RADIUS*kappa) so that u(s) interpolates to round-off.
+        1/(grid_per_radius*kappa) so that u(s) interpolates to round-off.
+    settings : PlannerSettings (grid density and size guard)
     """
+    bp = curve.breakpoints
+    pieces = _nodes_per_span(curve, spacing, settings)
+    total = int(pieces.sum()) + 1
+    if total > settings.grid_max_nodes:
+        raise InfeasibleError(
+            f"the path needs {total} planning nodes",
+            expected=f"at most {settings.grid_max_nodes}: a shorter path, a larger period or fewer sharp corners",
+        )
+    span_of = np.repeat(np.arange(len(pieces)), pieces)
+    first = np.concatenate([[0], np.cumsum(pieces)[:-1]])
+    local = np.arange(total - 1) - np.repeat(first, pieces)
+    u = bp[span_of] + np.diff(bp)[span_of] * (local / pieces[span_of])
+    u = np.append(u, bp[-1])
+    ds = gauss_arc_lengths(curve, u[:-1], u[1:], nodes=settings.grid_gauss_nodes)
+    s = np.concatenate([[0.0], np.cumsum(ds)])
+    point, d1, d2 = curve.derivatives(u, 2)
+    u_s, u_ss = param_derivatives(d1, d2)
+    left_u_s, left_u_ss = _left_limits(curve, u, u_s, u_ss)
+    return PathGrid(
+        s=s,
+        u=u,
+        point=point,
+        d1=d1,
+        d2=d2,
+        kappa=curvature_from_derivatives(d1, d2),
+        u_s_left=left_u_s,
+        u_ss_left=left_u_ss,
+    )
+
+
+def _nodes_per_span(curve: NurbsCurve, spacing: float, settings: PlannerSettings) -> np.ndarray:
+    """Grid intervals in each knot span, (spans,) int: by length, curvature and parameter speed."""
     bp = curve.breakpoints
     probe = np.linspace(0.0, 1.0, 33)
     u_probe = (bp[:-1, None] + np.diff(bp)[:, None] * probe).ravel()
@@ -121,42 +173,22 @@ def build_grid(curve: NurbsCurve, spacing: float) -> PathGrid:
     speed_folds = np.abs(np.diff(log_speed, axis=1)).sum(axis=1)
     span_len = gauss_arc_lengths(curve, bp[:-1], bp[1:])
     pieces = np.maximum(
-        np.ceil(span_len / spacing), np.ceil(span_len * kappa_probe * GRID_PER_RADIUS)
+        np.ceil(span_len / spacing), np.ceil(span_len * kappa_probe * settings.grid_per_radius)
     )
-    pieces = np.maximum(pieces, np.ceil(speed_folds * GRID_PER_SPEED_FOLD))
-    pieces = np.maximum(pieces, GRID_PER_SPAN).astype(np.int64)
-    total = int(pieces.sum()) + 1
-    if total > GRID_MAX_NODES:
-        raise InfeasibleError(
-            f"the path needs {total} planning nodes",
-            expected=f"at most {GRID_MAX_NODES}: a shorter path, a larger period or fewer sharp corners",
-        )
-    span_of = np.repeat(np.arange(len(pieces)), pieces)
-    first = np.concatenate([[0], np.cumsum(pieces)[:-1]])
-    local = np.arange(total - 1) - np.repeat(first, pieces)
-    u = bp[span_of] + np.diff(bp)[span_of] * (local / pieces[span_of])
-    u = np.append(u, bp[-1])
-    ds = gauss_arc_lengths(curve, u[:-1], u[1:], nodes=GRID_GAUSS_NODES)
-    s = np.concatenate([[0.0], np.cumsum(ds)])
-    point, d1, d2 = curve.derivatives(u, 2)
-    grid = PathGrid(s=s, u=u, point=point, d1=d1, d2=d2, kappa=curvature_from_derivatives(d1, d2))
-    # left limits at interior knots: where the curve is only C1 (a double
-    # knot of a quadratic, as in a NURBS circle) d2u/ds2 jumps there, and the
-    # interval that ends at the knot must use the value from its own side
-    left_u_s, left_u_ss = grid.u_s.copy(), grid.u_ss.copy()
-    at_knot = np.flatnonzero(np.isin(u, bp[1:-1]))
+    pieces = np.maximum(pieces, np.ceil(speed_folds * settings.grid_per_speed_fold))
+    return np.maximum(pieces, settings.grid_per_span).astype(np.int64)
+
+
+def _left_limits(curve: NurbsCurve, u: np.ndarray, u_s: np.ndarray, u_ss: np.ndarray):
+    """du/ds and d2u/ds2 with their left-hand limits at interior knots, (M,) each.
+
+    Where the curve is only C1 (a double knot of a quadratic, as in a NURBS
+    circle) d2u/ds2 jumps at the knot, and the interval that ends there must
+    use the value from its own side.
+    """
+    left_u_s, left_u_ss = u_s.copy(), u_ss.copy()
+    at_knot = np.flatnonzero(np.isin(u, curve.breakpoints[1:-1]))
     if at_knot.size:
         _, l1, l2 = curve.derivatives(np.nextafter(u[at_knot], -np.inf), 2)
-        sp = np.linalg.norm(l1, axis=1)
-        left_u_s[at_knot] = 1.0 / sp
-        left_u_ss[at_knot] = -np.einsum("ij,ij->i", l1, l2) / sp**4
-    return PathGrid(
-        s=s,
-        u=u,
-        point=point,
-        d1=d1,
-        d2=d2,
-        kappa=grid.kappa,
-        u_s_left=left_u_s,
-        u_ss_left=left_u_ss,
-    )
+        left_u_s[at_knot], left_u_ss[at_knot] = param_derivatives(l1, l2)
+    return left_u_s, left_u_ss

@@ -15,9 +15,9 @@ import math
 
 import numpy as np
 
-from nurbscli.plan.constraints import Limits
-from nurbscli.curve.nurbs import NurbsCurve, curvature_from_derivatives
 from nurbscli.curve.chord import chord_errors
+from nurbscli.curve.nurbs import NurbsCurve, curvature_from_derivatives
+from nurbscli.plan.limits import Limits
 from nurbscli.plan.setpoints import Setpoints
 
 # The loop can't stall: a cycle whose u does not advance raises.

@@ -18,8 +18,8 @@ from functools import cached_property
 
 import numpy as np
 
+from nurbscli.curve.lookup import interval_index
 from nurbscli.errors import InfeasibleError
-from nurbscli.plan.lookup import interval_index
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)

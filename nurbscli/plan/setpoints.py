@@ -65,9 +65,68 @@ class Setpoints:
     def count(self) -> int:
         return len(self.t)
 
+    def columns(self) -> dict[str, np.ndarray]:
+        """The columns by their names in the setpoint CSV, in its order, (N,) each:
+        t, u, s, x, y, z, feed, accel, accel_normal, jerk, chord_error, then
+        q1..qn, dq1..dqn, ddq1..ddqn with joints."""
+        out = {
+            "t": self.t,
+            "u": self.u,
+            "s": self.s,
+            "x": self.xyz[:, 0],
+            "y": self.xyz[:, 1],
+            "z": self.xyz[:, 2],
+            "feed": self.feed,
+            "accel": self.accel,
+            "accel_normal": self.accel_normal,
+            "jerk": self.jerk,
+            "chord_error": self.chord_error,
+        }
+        if self.q is not None:
+            for prefix, arr in (("q", self.q), ("dq", self.dq), ("ddq", self.ddq)):
+                out.update({f"{prefix}{j + 1}": arr[:, j] for j in range(arr.shape[1])})
+        return out
+
     def with_joints(self, q, dq, ddq, names, units) -> Setpoints:
         from dataclasses import replace
 
         return replace(
             self, q=q, dq=dq, ddq=ddq, joint_names=tuple(names), joint_units=tuple(units)
         )
+
+
+@dataclass(frozen=True, kw_only=True)
+class SetpointMeta:
+    """What travels with the setpoints (the CSV's ``#`` lines): the job, its limits, its geometry.
+
+    Attributes
+    ----------
+    name, scheduler, curve : the job's name, the scheduler's label, the curve file
+    period, tol, vmax, amax, jmax : the limits [SI]
+    waypoints, control_points : lists of [x, y, z] [m]
+    robot : the robot's name, or None; joint_vmax .. joint_upper its limits (None: unlimited)
+    """
+
+    name: str | None
+    period: float
+    tol: float
+    vmax: float
+    amax: float | None
+    jmax: float | None
+    scheduler: str
+    curve: str | None
+    waypoints: list
+    control_points: list
+    robot: str | None = None
+    joint_vmax: list | None = None
+    joint_amax: list | None = None
+    joint_lower: list | None = None
+    joint_upper: list | None = None
+
+    def to_dict(self) -> dict:
+        """The metadata lines' keys and values, in the file's order (robot keys only with one)."""
+        out = {k: getattr(self, k) for k in self.__dataclass_fields__}
+        if self.robot is None:
+            for key in ("robot", "joint_vmax", "joint_amax", "joint_lower", "joint_upper"):
+                out.pop(key)
+        return out

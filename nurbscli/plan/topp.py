@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from nurbscli.constants import SCAN_BLOCK, SCAN_CONVERGED, SCAN_ROUNDS
-from nurbscli.plan.constraints import PathConstraints, accel_interval
+from nurbscli.plan.constraints import accel_interval
+from nurbscli.plan.settings import DEFAULT_PLANNER, PlannerSettings
 
 
 def max_velocity_curve(bounds, b_lim: np.ndarray, iters: int = 50) -> np.ndarray:
@@ -38,7 +38,7 @@ def max_velocity_curve(bounds, b_lim: np.ndarray, iters: int = 50) -> np.ndarray
     return out
 
 
-def _scan(limit: np.ndarray, inc: np.ndarray) -> np.ndarray:
+def min_plus_scan(limit: np.ndarray, inc: np.ndarray) -> np.ndarray:
     """b[0] = limit[0]; b[j+1] = min(limit[j+1], b[j] + inc[j]), as a min-plus prefix scan."""
     offset = np.concatenate([[0.0], np.cumsum(inc)])
     return offset + np.minimum.accumulate(limit - offset)
@@ -57,17 +57,19 @@ def _compose_scan(c: np.ndarray, a: np.ndarray, b: np.ndarray, axis: int = -1) -
             d *= 2
 
 
-def _affine_min_scan(cap: np.ndarray, alpha: np.ndarray, beta: np.ndarray, x0: float) -> np.ndarray:
+def affine_min_scan(
+    cap: np.ndarray, alpha: np.ndarray, beta: np.ndarray, x0: float, block: int = 32
+) -> np.ndarray:
     """x[0] = x0; x[j+1] = min(cap[j], alpha[j]*x[j] + beta[j]) for alpha >= 0.
 
     Maps x -> min(c, a*x + b) are closed under composition,
     (c2, a2, b2) o (c1, a1, b1) = (min(c2, a2*c1 + b2), a2*a1, a2*b1 + b2),
-    so the recurrence is a parallel-prefix scan: blocks of SCAN_BLOCK steps
+    so the recurrence is a parallel-prefix scan: blocks of ``block`` steps
     are scanned side by side (log2 of the block size whole-array steps),
     then the block totals, then each block is started from its entry value.
     """
     n = len(cap)
-    blk = SCAN_BLOCK
+    blk = block
     nb = -(-n // blk)
     pad = nb * blk - n
     # identity maps (min(inf, 1*x + 0)) pad the last block
@@ -95,7 +97,9 @@ def _node_room(bounds, b: np.ndarray, forward: bool) -> tuple[np.ndarray, np.nda
     return np.where(np.isnan(room), -np.inf, room), np.where(np.isfinite(slope), slope, 0.0)
 
 
-def _pass(limit: np.ndarray, h: np.ndarray, bounds, forward: bool) -> np.ndarray:
+def _pass(
+    limit: np.ndarray, h: np.ndarray, bounds, forward: bool, settings: PlannerSettings
+) -> np.ndarray:
     """One direction of TOPP.
 
     Forward: b[j+1] = min(limit[j+1], b[j] + 2h*room), with the room (the
@@ -110,7 +114,7 @@ def _pass(limit: np.ndarray, h: np.ndarray, bounds, forward: bool) -> np.ndarray
         return limit
     est = limit.copy()
     two_h = 2.0 * h
-    for _ in range(SCAN_ROUNDS):
+    for _ in range(settings.scan_rounds):
         room, slope = _node_room(bounds, est, forward)
         if forward:
             known, unknown = slice(None, -1), slice(1, None)
@@ -131,38 +135,49 @@ def _pass(limit: np.ndarray, h: np.ndarray, bounds, forward: bool) -> np.ndarray
         beta = np.where(use_u, beta_u, beta_k)
         beta = np.where(np.isnan(beta), -np.inf, beta)
         if forward:
-            new = _affine_min_scan(limit[1:], alpha, beta, float(limit[0]))
+            new = affine_min_scan(limit[1:], alpha, beta, float(limit[0]), settings.scan_block)
         else:
-            new = _affine_min_scan(limit[:-1][::-1], alpha[::-1], beta[::-1], float(limit[-1]))[
-                ::-1
-            ]
+            new = affine_min_scan(
+                limit[:-1][::-1], alpha[::-1], beta[::-1], float(limit[-1]), settings.scan_block
+            )[::-1]
         new = np.maximum(np.where(np.isnan(new), 0.0, new), 0.0)
-        done = np.max(np.abs(new - est)) <= SCAN_CONVERGED * max(float(limit.max()), 1e-300)
+        done = np.max(np.abs(new - est)) <= settings.scan_converged * max(
+            float(limit.max()), 1e-300
+        )
         est = new
         if done:
             break
     return est
 
 
-def plan_speed(grid_s: np.ndarray, cons: PathConstraints, *, rest_ends: bool) -> np.ndarray:
+def plan_speed(
+    grid_s: np.ndarray,
+    speed_limit: np.ndarray,
+    bounds=(),
+    *,
+    rest_ends: bool,
+    settings: PlannerSettings = DEFAULT_PLANNER,
+) -> np.ndarray:
     """Time-optimal squared speed b = s'^2 at the nodes, (M,) [m^2/s^2].
 
     Parameters
     ----------
     grid_s : (M,) [m]
-    cons : PathConstraints
+    speed_limit : (M,) [m/s] upper bound on s' at each node
+    bounds : sequence of AccelConstraint, the s'' bounds per node
     rest_ends : bool
         Start and end at rest (when accelerations are bounded).
+    settings : PlannerSettings (the scans' rounds, tolerance and block size)
     """
-    b_lim = np.square(cons.speed_limit)
-    b_lim = max_velocity_curve(cons.bounds, b_lim)
+    b_lim = np.square(speed_limit)
+    b_lim = max_velocity_curve(bounds, b_lim)
     if rest_ends:
         b_lim = b_lim.copy()
         b_lim[0] = 0.0
         b_lim[-1] = 0.0
     h = np.diff(grid_s)
-    fwd = np.maximum(_pass(b_lim, h, cons.bounds, forward=True), 0.0)
-    return np.maximum(_pass(fwd, h, cons.bounds, forward=False), 0.0)
+    fwd = np.maximum(_pass(b_lim, h, bounds, True, settings), 0.0)
+    return np.maximum(_pass(fwd, h, bounds, False, settings), 0.0)
 
 
 def variable_min_filter(values: np.ndarray, s: np.ndarray, radius: np.ndarray) -> np.ndarray:

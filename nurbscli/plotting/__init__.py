@@ -22,15 +22,15 @@ from pathlib import Path
 from nurbscli.errors import InputError
 from nurbscli.io.atomic import write_bytes
 from nurbscli.plotting.figures import (
-    _fig_chord_error,
-    _fig_feedrate,
-    _fig_joint_velocity,
-    _fig_joints,
-    _fig_path,
-    _joints,
+    chord_error_figure,
+    feedrate_figure,
+    joint_series,
+    joint_velocity_figure,
+    joints_figure,
+    path_figure,
 )
-from nurbscli.plotting.metadata import _check_columns, _check_dpi, _check_fmt, _job_name
-from nurbscli.plotting.style import _pixel_columns, _style, _to_bytes, decimate_minmax
+from nurbscli.plotting.metadata import check_columns, check_dpi, check_format, job_title
+from nurbscli.plotting.style import decimate_minmax, figure_bytes, pixel_columns, plot_style
 
 __all__ = ["render_plots", "build_figures", "decimate_minmax", "default_plot_dir"]
 
@@ -42,9 +42,21 @@ def default_plot_dir(input_path: str) -> Path:
     return Path(input_path).parent / "plots"
 
 
+def plot_inputs(setpoints, meta) -> tuple[Mapping, dict]:
+    """Columns and metadata from a :class:`~nurbscli.plan.Setpoints` and a
+    :class:`~nurbscli.plan.setpoints.SetpointMeta` (or a column dict and a
+    metadata dict read from a setpoint file)."""
+    columns = setpoints.columns() if hasattr(setpoints, "columns") else setpoints
+    meta_dict = meta.to_dict() if hasattr(meta, "to_dict") else dict(meta or {})
+    if hasattr(setpoints, "joint_names") and setpoints.q is not None:
+        meta_dict["joint_names"] = list(setpoints.joint_names)
+        meta_dict["joint_units"] = list(setpoints.joint_units)
+    return columns, meta_dict
+
+
 def render_plots(
-    columns: Mapping,
-    meta: Mapping | None,
+    columns,
+    meta,
     out_dir,
     *,
     fmt: str = "png",
@@ -54,10 +66,11 @@ def render_plots(
 ) -> list[Path]:
     """Render the plots of one setpoint run into ``out_dir`` (created).
 
-    ``columns`` is the column dict of :func:`nurbscli.io.setpoint_csv.read_setpoints`
-    (SI), ``meta`` its metadata (limits, waypoints, control points; any key
-    may be missing or null), ``comparison`` optionally the columns of a
-    constant-feed run of the same curve, drawn against the adaptive run in
+    ``columns`` is a :class:`~nurbscli.plan.Setpoints` value or the column
+    dict of :func:`nurbscli.io.setpoint_csv.read_setpoints` (SI), ``meta``
+    its metadata (a SetpointMeta or a dict: limits, waypoints, control
+    points; any key may be missing or null), ``comparison`` optionally a
+    constant-feed run of the same curve (the same kinds), drawn against the adaptive run in
     the chord-error plot. ``job`` names the run in the titles (default
     ``meta["name"]``).
 
@@ -65,24 +78,25 @@ def render_plots(
     joint_velocity, each ``<name>.<fmt>``; returns the paths written, in that
     order. Raises InputError for a bad format, dpi, output folder or column.
     """
-    fmt = _check_fmt(fmt)
-    dpi = _check_dpi(dpi)
-    cols = _check_columns(columns, "setpoints")
+    fmt = check_format(fmt)
+    dpi = check_dpi(dpi)
+    columns, meta = plot_inputs(columns, meta)
+    cols = check_columns(columns, "setpoints")
     comp = None
     if comparison is not None:
-        comp = _check_columns(comparison, "comparison run", need=("s", "chord_error"))
-    meta = dict(meta or {})
+        comparison, _ = plot_inputs(comparison, None)
+        comp = check_columns(comparison, "comparison run", need=("s", "chord_error"))
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise InputError("is not a folder", expected="a folder for the plots", file=str(out))
-    title = _job_name(job, meta)
-    n_columns = _pixel_columns(fmt, dpi)
+    title = job_title(job, meta)
+    n_columns = pixel_columns(fmt, dpi)
 
     rendered: list[tuple[Path, bytes]] = []
-    with _style():
+    with plot_style():
         for name, build in _figure_builders(cols, meta, comp, title, n_columns):
             fig = build()
-            rendered.append((out / f"{name}.{fmt}", _to_bytes(fig, fmt, dpi)))
+            rendered.append((out / f"{name}.{fmt}", figure_bytes(fig, fmt, dpi)))
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -95,8 +109,8 @@ def render_plots(
 
 
 def build_figures(
-    columns: Mapping,
-    meta: Mapping | None = None,
+    columns,
+    meta=None,
     *,
     comparison: Mapping | None = None,
     job: str | None = None,
@@ -106,19 +120,21 @@ def build_figures(
 
     For inspection and tests; the figures are built under the plot style.
     """
-    dpi = _check_dpi(dpi)
-    cols = _check_columns(columns, "setpoints")
+    dpi = check_dpi(dpi)
+    columns, meta = plot_inputs(columns, meta)
+    cols = check_columns(columns, "setpoints")
     comp = (
         None
         if comparison is None
-        else _check_columns(comparison, "comparison run", need=("s", "chord_error"))
+        else check_columns(
+            plot_inputs(comparison, None)[0], "comparison run", need=("s", "chord_error")
+        )
     )
-    meta = dict(meta or {})
-    with _style():
+    with plot_style():
         return {
             name: build()
             for name, build in _figure_builders(
-                cols, meta, comp, _job_name(job, meta), _pixel_columns("png", dpi)
+                cols, meta, comp, job_title(job, meta), pixel_columns("png", dpi)
             )
         }
 
@@ -126,16 +142,21 @@ def build_figures(
 def _figure_builders(
     cols: dict, meta: dict, comp: dict | None, job: str, n_columns: int
 ) -> list[tuple[str, Callable]]:
-    builders: list[tuple[str, Callable]] = [("path", lambda: _fig_path(cols, meta, job))]
+    builders: list[tuple[str, Callable]] = [("path", lambda: path_figure(cols, meta, job))]
     if "chord_error" in cols:
-        builders.append(("chord_error", lambda: _fig_chord_error(cols, meta, comp, job, n_columns)))
+        builders.append(
+            ("chord_error", lambda: chord_error_figure(cols, meta, comp, job, n_columns))
+        )
     if any(k in cols for k in ("feed", "accel", "jerk")):
-        builders.append(("feedrate", lambda: _fig_feedrate(cols, meta, job, n_columns)))
-    joints = _joints(cols, meta)
+        builders.append(("feedrate", lambda: feedrate_figure(cols, meta, job, n_columns)))
+    joints = joint_series(cols, meta)
     if joints:
-        builders.append(("joints", lambda: _fig_joints(cols, joints, job, n_columns, meta)))
+        builders.append(("joints", lambda: joints_figure(cols, joints, job, n_columns, meta)))
         if all(f"dq{j.index}" in cols for j in joints):
             builders.append(
-                ("joint_velocity", lambda: _fig_joint_velocity(cols, meta, joints, job, n_columns))
+                (
+                    "joint_velocity",
+                    lambda: joint_velocity_figure(cols, meta, joints, job, n_columns),
+                )
             )
     return builders

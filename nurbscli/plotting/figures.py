@@ -4,23 +4,23 @@ from __future__ import annotations
 
 import numpy as np
 
-from nurbscli.plotting.metadata import _finite, _limit, _meta_list, _points
+from nurbscli.plotting.metadata import finite_or_none, meta_list, meta_points, positive_limit
 from nurbscli.plotting.style import (
-    _JOINT_SCALE,
-    _Q_COLUMN,
     COLORS,
     JOINT_COLORS,
+    JOINT_SCALE,
     PATH_MAX_POINTS,
-    _g,
-    _hlimits,
-    _legend,
-    _line,
-    _new_figure,
+    Q_COLUMN,
+    add_legend,
+    draw_limits,
+    draw_line,
+    fmt_g,
+    new_figure,
 )
 
 
-def _fig_path(cols: dict, meta: dict, job: str):
-    fig = _new_figure()
+def path_figure(cols: dict, meta: dict, job: str):
+    fig = new_figure()
     ax = fig.add_subplot(projection="3d")
     ax.computed_zorder = False  # markers stay on top of the line they sit on
     xyz = np.column_stack([cols["x"], cols["y"], cols["z"]]) * 1e3
@@ -35,7 +35,7 @@ def _fig_path(cols: dict, meta: dict, job: str):
         *drawn.T, color=COLORS["main"], lw=1.8, zorder=2, label=f"interpolated path ({n} setpoints)"
     )
     extent = [xyz]
-    ctrl = _points(meta, "control_points")
+    ctrl = meta_points(meta, "control_points")
     if ctrl is not None:
         ctrl = ctrl * 1e3
         ax.plot(
@@ -49,7 +49,7 @@ def _fig_path(cols: dict, meta: dict, job: str):
             label=f"control polygon ({len(ctrl)} points)",
         )
         extent.append(ctrl)
-    wp = _points(meta, "waypoints")
+    wp = meta_points(meta, "waypoints")
     if wp is not None:
         wp = wp * 1e3
         ax.scatter(
@@ -80,7 +80,7 @@ def _fig_path(cols: dict, meta: dict, job: str):
     ax.set_ylabel("y [mm]")
     ax.set_zlabel("z [mm]")
     length = cols["s"][-1] - cols["s"][0]
-    fig.suptitle(f"{job}: path through the waypoints (length {_g(length * 1e3)} mm)")
+    fig.suptitle(f"{job}: path through the waypoints (length {fmt_g(length * 1e3)} mm)")
     fig.legend(loc="outside right center")
     return fig
 
@@ -104,77 +104,79 @@ def _equal_scale_3d(ax, pts: np.ndarray) -> None:
         axis.set_major_locator(MaxNLocator(nbins=max(2, round(8 * extent / biggest))))
 
 
-def _fig_chord_error(cols: dict, meta: dict, comp: dict | None, job: str, n_columns: int):
-    fig = _new_figure()
-    tol = _limit(meta, "tol")
+def chord_error_figure(cols: dict, meta: dict, comp: dict | None, job: str, n_columns: int):
+    fig = new_figure()
+    tol = positive_limit(meta, "tol")
     tol_um = None if tol is None else tol * 1e6
     scheduler = meta.get("scheduler") if isinstance(meta.get("scheduler"), str) else None
     adaptive = "adaptive feedrate" + (f" ({scheduler})" if scheduler else "")
     s_mm = cols["s"] * 1e3
     err_um = cols["chord_error"] * 1e6
-    peak = f"max {_g(float(err_um.max()))} µm"
+    peak = f"max {fmt_g(float(err_um.max()))} µm"
     if comp is None:
         ax = fig.add_subplot()
-        _line(ax, s_mm, err_um, n_columns, color=COLORS["main"], label=f"{adaptive}, {peak}")
-        _hlimits(ax, tol_um, "tolerance {v} µm", symmetric=False)
+        draw_line(ax, s_mm, err_um, n_columns, color=COLORS["main"], label=f"{adaptive}, {peak}")
+        draw_limits(ax, tol_um, "tolerance {v} µm", symmetric=False)
         ax.set_ylim(bottom=0)
         ax.set_xlabel("path length s [mm]")
         ax.set_ylabel("true chord error [µm]")
-        _legend(ax)
+        add_legend(ax)
     else:
         top, bottom = fig.subplots(2, 1, sharex=True)
         cs_mm, cerr_um = comp["s"] * 1e3, comp["chord_error"] * 1e6
-        comp_label = f"constant feed (no adaptation), max {_g(float(cerr_um.max()))} µm"
-        _line(top, cs_mm, cerr_um, n_columns, color=COLORS["compare"], label=comp_label)
-        _line(top, s_mm, err_um, n_columns, color=COLORS["main"], label=f"{adaptive}, {peak}")
-        _hlimits(top, tol_um, "tolerance {v} µm", symmetric=False)
+        comp_label = f"constant feed (no adaptation), max {fmt_g(float(cerr_um.max()))} µm"
+        draw_line(top, cs_mm, cerr_um, n_columns, color=COLORS["compare"], label=comp_label)
+        draw_line(top, s_mm, err_um, n_columns, color=COLORS["main"], label=f"{adaptive}, {peak}")
+        draw_limits(top, tol_um, "tolerance {v} µm", symmetric=False)
         top.set_ylim(bottom=0)
         top.set_ylabel("chord error [µm]")
         top.set_title("adaptive against constant feed", loc="left")
-        _legend(top)
-        _line(bottom, s_mm, err_um, n_columns, color=COLORS["main"], label=f"{adaptive}, {peak}")
-        _hlimits(bottom, tol_um, "tolerance {v} µm", symmetric=False)
+        add_legend(top)
+        draw_line(
+            bottom, s_mm, err_um, n_columns, color=COLORS["main"], label=f"{adaptive}, {peak}"
+        )
+        draw_limits(bottom, tol_um, "tolerance {v} µm", symmetric=False)
         bottom.set_ylim(bottom=0)
         bottom.set_ylabel("chord error [µm]")
         bottom.set_title("adaptive run, to scale with the tolerance", loc="left")
         bottom.set_xlabel("path length s [mm]")
-        _legend(bottom)
+        add_legend(bottom)
     fig.suptitle(f"{job}: true chord error along the path")
     return fig
 
 
-def _fig_feedrate(cols: dict, meta: dict, job: str, n_columns: int):
-    fig = _new_figure()
+def feedrate_figure(cols: dict, meta: dict, job: str, n_columns: int):
+    fig = new_figure()
     panels = [k for k in ("feed", "accel", "jerk") if k in cols]
     axes = np.atleast_1d(fig.subplots(len(panels), 1, sharex=True))
     t = cols["t"]
     for ax, key in zip(axes, panels, strict=True):
         if key == "feed":
             v = cols["feed"] * 1e3
-            _line(
+            draw_line(
                 ax,
                 t,
                 v,
                 n_columns,
                 color=COLORS["main"],
-                label=f"feed, max {_g(float(v.max()))} mm/s",
+                label=f"feed, max {fmt_g(float(v.max()))} mm/s",
             )
-            vmax = _limit(meta, "vmax")
-            _hlimits(ax, None if vmax is None else vmax * 1e3, "vmax {v} mm/s", symmetric=False)
+            vmax = positive_limit(meta, "vmax")
+            draw_limits(ax, None if vmax is None else vmax * 1e3, "vmax {v} mm/s", symmetric=False)
             ax.set_ylim(bottom=0)
             ax.set_ylabel("feed [mm/s]")
         elif key == "accel":
             a = cols["accel"]
-            _line(
+            draw_line(
                 ax,
                 t,
                 a,
                 n_columns,
                 color=COLORS["main"],
-                label=f"tangential, max |a| {_g(float(np.abs(a).max()))} m/s²",
+                label=f"tangential, max |a| {fmt_g(float(np.abs(a).max()))} m/s²",
             )
             if "accel_normal" in cols:
-                _line(
+                draw_line(
                     ax,
                     t,
                     cols["accel_normal"],
@@ -183,23 +185,23 @@ def _fig_feedrate(cols: dict, meta: dict, job: str, n_columns: int):
                     lw=1.0,
                     label="normal (centripetal)",
                 )
-            amax = _limit(meta, "amax")
-            _hlimits(ax, amax, "±amax {v} m/s²", symmetric=True)
+            amax = positive_limit(meta, "amax")
+            draw_limits(ax, amax, "±amax {v} m/s²", symmetric=True)
             ax.set_ylabel("acceleration [m/s²]")
         else:
             j = cols["jerk"]
-            _line(
+            draw_line(
                 ax,
                 t,
                 j,
                 n_columns,
                 color=COLORS["main"],
-                label=f"tangential jerk, max |j| {_g(float(np.abs(j).max()))} m/s³",
+                label=f"tangential jerk, max |j| {fmt_g(float(np.abs(j).max()))} m/s³",
             )
-            jmax = _limit(meta, "jmax")
-            _hlimits(ax, jmax, "±jmax {v} m/s³", symmetric=True)
+            jmax = positive_limit(meta, "jmax")
+            draw_limits(ax, jmax, "±jmax {v} m/s³", symmetric=True)
             ax.set_ylabel("jerk [m/s³]")
-        _legend(ax)
+        add_legend(ax)
     axes[-1].set_xlabel("time t [s]")
     axes[-1].set_xlim(t[0], t[-1])
     fig.suptitle(f"{job}: feedrate, acceleration and jerk ({len(t)} setpoints)")
@@ -214,17 +216,17 @@ class _Joint:
         self.name = name
         self.si_unit = unit
         # Units unknown (no joint_units in the metadata): SI values as they are.
-        self.scale, self.unit = _JOINT_SCALE.get(unit, (1.0, unit or "rad or m"))
+        self.scale, self.unit = JOINT_SCALE.get(unit, (1.0, unit or "rad or m"))
         self.rate_unit = f"{self.unit}/s" if unit else "rad/s or m/s"
         self.color = color
 
 
-def _joints(cols: dict, meta: dict) -> list[_Joint]:
-    indices = sorted(int(m.group(1)) for key in cols if (m := _Q_COLUMN.match(key)))
+def joint_series(cols: dict, meta: dict) -> list[_Joint]:
+    indices = sorted(int(m.group(1)) for key in cols if (m := Q_COLUMN.match(key)))
     if not indices:
         return []
-    names = _meta_list(meta, "joint_names", len(indices))
-    units = _meta_list(meta, "joint_units", len(indices))
+    names = meta_list(meta, "joint_names", len(indices))
+    units = meta_list(meta, "joint_units", len(indices))
     joints = []
     for k, index in enumerate(indices):
         label = f"q{index}"
@@ -247,23 +249,23 @@ def _joint_groups(joints: list[_Joint]) -> list[list[_Joint]]:
 JOINT_LIMIT_REACH = 1.5
 
 
-def _fig_joints(
+def joints_figure(
     cols: dict, joints: list[_Joint], job: str, n_columns: int, meta: dict | None = None
 ):
-    fig = _new_figure()
+    fig = new_figure()
     groups = _joint_groups(joints)
     axes = np.atleast_1d(fig.subplots(len(groups), 1, sharex=True))
     t = cols["t"]
     meta = meta or {}
-    lower = _meta_list(meta, "joint_lower", len(joints))
-    upper = _meta_list(meta, "joint_upper", len(joints))
+    lower = meta_list(meta, "joint_lower", len(joints))
+    upper = meta_list(meta, "joint_upper", len(joints))
     for ax, group in zip(axes, groups, strict=True):
         for j in group:
             q = cols[f"q{j.index}"] * j.scale
-            _line(ax, t, q, n_columns, color=j.color, label=j.name)
+            draw_line(ax, t, q, n_columns, color=j.color, label=j.name)
             k = joints.index(j)
-            lo = _finite(lower[k]) if lower is not None else None
-            hi = _finite(upper[k]) if upper is not None else None
+            lo = finite_or_none(lower[k]) if lower is not None else None
+            hi = finite_or_none(upper[k]) if upper is not None else None
             # limits near the motion are drawn (dotted, in the joint's colour);
             # far ones would squash the curves, so only their margin is given
             span = max(float(np.ptp(q)), 1e-9)
@@ -284,34 +286,34 @@ def _fig_joints(
                     [],
                     color=j.color,
                     ls=":" if drawn else "none",
-                    label=f"{j.name} limits: {_g(min(margins))} {j.unit} away at closest"
+                    label=f"{j.name} limits: {fmt_g(min(margins))} {j.unit} away at closest"
                     + ("" if drawn else " (off the plot)"),
                 )
         kind = {"deg": "revolute", "mm": "prismatic"}.get(group[0].unit, "joint")
         ax.set_ylabel(f"{kind} position [{group[0].unit}]")
-        _legend(ax)
+        add_legend(ax)
     axes[-1].set_xlabel("time t [s]")
     axes[-1].set_xlim(t[0], t[-1])
     fig.suptitle(f"{job}: joint positions")
     return fig
 
 
-def _fig_joint_velocity(cols: dict, meta: dict, joints: list[_Joint], job: str, n_columns: int):
-    fig = _new_figure()
+def joint_velocity_figure(cols: dict, meta: dict, joints: list[_Joint], job: str, n_columns: int):
+    fig = new_figure()
     groups = _joint_groups(joints)
     axes = np.atleast_1d(fig.subplots(len(groups), 1, sharex=True))
     t = cols["t"]
-    vmax = _meta_list(meta, "joint_vmax", len(joints))
+    vmax = meta_list(meta, "joint_vmax", len(joints))
     limit_of = {}
     if vmax is not None:
         for j, value in zip(joints, vmax, strict=True):
-            v = _limit({"v": value}, "v")
+            v = positive_limit({"v": value}, "v")
             if v is not None:
                 limit_of[j.index] = v * j.scale
     for ax, group in zip(axes, groups, strict=True):
         unit = group[0].rate_unit
         for j in group:
-            _line(ax, t, cols[f"dq{j.index}"] * j.scale, n_columns, color=j.color, label=j.name)
+            draw_line(ax, t, cols[f"dq{j.index}"] * j.scale, n_columns, color=j.color, label=j.name)
         # One pair of limit lines per distinct limit: a limit shared by several
         # joints in the limit colour, a joint's own limit in the joint's colour.
         by_value: dict[float, list[_Joint]] = {}
@@ -323,7 +325,7 @@ def _fig_joint_velocity(cols: dict, meta: dict, joints: list[_Joint], job: str, 
         for k, (value, owners) in enumerate(sorted(by_value.items())):
             who = ", ".join(f"q{j.index}" for j in owners)
             color = owners[0].color if len(owners) == 1 else COLORS["limit"]
-            _hlimits(
+            draw_limits(
                 ax,
                 value,
                 f"±vmax {who}: {{v}} {unit}",
@@ -333,7 +335,7 @@ def _fig_joint_velocity(cols: dict, meta: dict, joints: list[_Joint], job: str, 
             )
         kind = {"deg": "revolute", "mm": "prismatic"}.get(group[0].unit, "joint")
         ax.set_ylabel(f"{kind} velocity [{unit}]")
-        _legend(ax)
+        add_legend(ax)
     axes[-1].set_xlabel("time t [s]")
     axes[-1].set_xlim(t[0], t[-1])
     fig.suptitle(f"{job}: joint velocities" + (" and their limits" if limit_of else ""))

@@ -12,13 +12,13 @@ from nurbscli.errors import InputError
 from nurbscli.plotting.style import DPI_MAX, DPI_MIN, FORMATS
 
 
-def _check_fmt(fmt) -> str:
+def check_format(fmt) -> str:
     if not isinstance(fmt, str) or fmt.strip().lstrip(".").lower() not in FORMATS:
         raise InputError(f"plot format {fmt!r}", expected=" or ".join(FORMATS))
     return fmt.strip().lstrip(".").lower()
 
 
-def _check_dpi(dpi) -> float:
+def check_dpi(dpi) -> float:
     if isinstance(dpi, bool) or not isinstance(dpi, numbers.Real) or not math.isfinite(dpi):
         raise InputError(f"dpi {dpi!r}", expected=f"a number from {DPI_MIN} to {DPI_MAX}")
     if not DPI_MIN <= dpi <= DPI_MAX:
@@ -26,7 +26,7 @@ def _check_dpi(dpi) -> float:
     return float(dpi)
 
 
-def _check_columns(columns, what: str, need=("t", "x", "y", "z")) -> dict[str, np.ndarray]:
+def check_columns(columns, what: str, need=("t", "x", "y", "z")) -> dict[str, np.ndarray]:
     if not isinstance(columns, Mapping):
         raise InputError(
             f"{what}: columns are a {type(columns).__name__}", expected="a dict of columns"
@@ -64,21 +64,21 @@ def _check_columns(columns, what: str, need=("t", "x", "y", "z")) -> dict[str, n
     return cols
 
 
-def _job_name(job, meta: dict) -> str:
+def job_title(job, meta: dict) -> str:
     for name in (job, meta.get("name")):
         if isinstance(name, str) and name.strip():
             return name.strip()
     return "nurbs job"
 
 
-def _finite(value) -> float | None:
+def finite_or_none(value) -> float | None:
     """A finite number (any sign), else None."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         return None
     return float(value) if math.isfinite(value) else None
 
 
-def _limit(meta: dict, key: str) -> float | None:
+def positive_limit(meta: dict, key: str) -> float | None:
     """A positive finite number from the metadata, else None."""
     value = meta.get(key)
     if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -86,7 +86,7 @@ def _limit(meta: dict, key: str) -> float | None:
     return float(value) if math.isfinite(value) and value > 0 else None
 
 
-def _points(meta: dict, key: str) -> np.ndarray | None:
+def meta_points(meta: dict, key: str) -> np.ndarray | None:
     """An (k, 3) array of finite points from the metadata, else None."""
     value = meta.get(key)
     if not isinstance(value, list) or not value:
@@ -100,6 +100,6 @@ def _points(meta: dict, key: str) -> np.ndarray | None:
     return arr
 
 
-def _meta_list(meta: dict, key: str, n: int) -> list | None:
+def meta_list(meta: dict, key: str, n: int) -> list | None:
     value = meta.get(key)
     return value if isinstance(value, list) and len(value) == n else None

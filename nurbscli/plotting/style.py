@@ -73,8 +73,8 @@ STYLE = {
 }
 
 # SI joint unit -> (factor to the plotted unit, plotted unit).
-_JOINT_SCALE = {"rad": (180.0 / math.pi, "deg"), "m": (1e3, "mm")}
-_Q_COLUMN = re.compile(r"^q(\d+)$")
+JOINT_SCALE = {"rad": (180.0 / math.pi, "deg"), "m": (1e3, "mm")}
+Q_COLUMN = re.compile(r"^q(\d+)$")
 
 
 def decimate_minmax(x, y, n_columns: int) -> tuple[np.ndarray, np.ndarray]:
@@ -127,12 +127,12 @@ def _first_in_bin(mask: np.ndarray, bins: np.ndarray) -> np.ndarray:
     return idx[first]
 
 
-def _pixel_columns(fmt: str, dpi: float) -> int:
+def pixel_columns(fmt: str, dpi: float) -> int:
     """Bins for decimate_minmax: the figure width in pixels (SVG: at 200 dpi)."""
     return int(FIGSIZE[0] * (max(dpi, 200) if fmt == "svg" else dpi))
 
 
-def _g(value: float) -> str:
+def fmt_g(value: float) -> str:
     """A number for a label: 3 significant digits, no exponent for 1e-3..1e5."""
     if value == 0:
         return "0"
@@ -144,14 +144,14 @@ def _g(value: float) -> str:
 
 
 @contextmanager
-def _style() -> Iterator[None]:
+def plot_style() -> Iterator[None]:
     import matplotlib
 
     with matplotlib.rc_context(STYLE):
         yield
 
 
-def _new_figure(dpi: float = 100):
+def new_figure(dpi: float = 100):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -160,7 +160,7 @@ def _new_figure(dpi: float = 100):
     return fig
 
 
-def _to_bytes(fig, fmt: str, dpi: float) -> bytes:
+def figure_bytes(fig, fmt: str, dpi: float) -> bytes:
     buf = io.BytesIO()
     if fmt == "svg":
         fig.savefig(buf, format="svg", dpi=dpi, metadata={"Date": None})
@@ -169,14 +169,16 @@ def _to_bytes(fig, fmt: str, dpi: float) -> bytes:
     return buf.getvalue()
 
 
-def _line(ax, x, y, n_columns: int, **kwargs):
+def draw_line(ax, x, y, n_columns: int, **kwargs):
     """A time/arc-length series, decimated so no peak is lost."""
     xd, yd = decimate_minmax(x, y, n_columns)
     (line,) = ax.plot(xd, yd, **kwargs)
     return line
 
 
-def _hlimits(ax, value: float | None, label: str, *, symmetric: bool, color=None, ls="--") -> None:
+def draw_limits(
+    ax, value: float | None, label: str, *, symmetric: bool, color=None, ls="--"
+) -> None:
     """Horizontal limit line(s) at value (and -value), when known.
 
     ``label`` is a template: ``{v}`` becomes the value in 3 digits.
@@ -184,10 +186,10 @@ def _hlimits(ax, value: float | None, label: str, *, symmetric: bool, color=None
     if value is None:
         return
     color = color or COLORS["limit"]
-    ax.axhline(value, color=color, ls=ls, lw=1.5, label=label.replace("{v}", _g(value)))
+    ax.axhline(value, color=color, ls=ls, lw=1.5, label=label.replace("{v}", fmt_g(value)))
     if symmetric:
         ax.axhline(-value, color=color, ls=ls, lw=1.5)
 
 
-def _legend(ax, loc="upper left") -> None:
+def add_legend(ax, loc="upper left") -> None:
     ax.legend(loc=loc, bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)

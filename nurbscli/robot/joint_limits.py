@@ -1,83 +1,89 @@
-"""Joint space along the path: IK on the planning grid, joint limits as scheduler constraints.
+"""Joint space along the path: the joints' limits as a PathLimit of the planner.
 
 The joint path q(s) is solved once on the scheduler's geometric grid, so it
 and its derivatives q_s, q_ss do not depend on the schedule. Joint limits
 enter the look-ahead through the same interface as the Cartesian ones:
 |q_s|*s' <= vmax_j is a speed limit and |q_s*s'' + q_ss*s'^2| <= amax_j two
 linear (s'', s'^2) rows per joint. After sampling, the servo's view (finite
-differences of the polished joint setpoints) is verified and the feed is
-lowered where a joint would exceed its limit by more than the slack.
+differences of the polished joint setpoints) is checked and the feed is
+lowered where a joint would exceed its limit by more than the margin.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
-from nurbscli.constants import BIND_FRACTION, JOINT_CHECK_MARGIN, LIMIT_CHECK_SLACK
-from nurbscli.plan.constraints import Limits, joint_bounds
+from nurbscli.constants import BIND_FRACTION, LIMIT_CHECK_SLACK
 from nurbscli.errors import InfeasibleError
-from nurbscli.curve.nurbs import NurbsCurve
-from nurbscli.plan.grid import PathGrid, build_grid
+from nurbscli.plan.constraints import LinearBounds, PathConstraints, SpeedLimit, Violations
+from nurbscli.plan.grid import PathGrid
 from nurbscli.plan.setpoints import Setpoints
-from nurbscli.job.summary import binding_shares, binding_spans
+from nurbscli.robot.ik import JointPath, feed_limit_from_joints, hermite, joints_at, solve_path
+from nurbscli.robot.model import Robot
 
 
-@dataclass(kw_only=True, eq=False)
-class JointContext:
-    """The robot's part of one interpolation (holds the solved joint path)."""
+@dataclass(frozen=True, kw_only=True, eq=False)
+class JointSamples:
+    """The joints at the setpoints: q (N, n) [rad or m] and the largest IK residual [m]."""
 
-    robot: object
-    curve: NurbsCurve
-    limits: Limits
-    mode: str = "slow"
-    path: object | None = None
-    _last: tuple | None = field(default=None, repr=False)
+    q: np.ndarray
+    residual: float
 
-    # -- constraints for the scheduler ----------------------------------------
-    def solve(self, grid: PathGrid):
-        from nurbscli.robot.ik import singular_check, solve_path
 
-        if (
-            self.path is None
-            or len(self.path.s) != len(grid.s)
-            or not np.array_equal(self.path.s, grid.s)
-        ):
-            self.path = solve_path(self.robot, grid.s, grid.point)
-            if self.mode == "slow":
-                singular_check(self.path, self.robot, self.limits.vmax)
-        return self.path
+def joint_bounds(q_s: np.ndarray, q_ss: np.ndarray, amax: np.ndarray) -> LinearBounds:
+    """|q_s*s'' + q_ss*s'^2| <= amax_j per joint, (M, 2n) rows; joints without amax are dropped."""
+    keep = np.isfinite(amax)
+    qs, qss, am = q_s[:, keep], q_ss[:, keep], amax[keep]
+    return LinearBounds(
+        a=np.hstack([qs, -qs]),
+        b=np.hstack([qss, -qss]),
+        c=np.concatenate([am, am])[None, :],
+        name="joint_amax",
+    )
 
-    def constraints(self, grid: PathGrid):
-        """(speed limit (M,) [m/s], [LinearBounds]) from the joints' vmax and amax."""
-        from nurbscli.robot.ik import feed_limit_from_joints
 
-        path = self.solve(grid)
-        speed = feed_limit_from_joints(path, self.robot.vmax)
+@dataclass(frozen=True, kw_only=True, eq=False)
+class JointLimits:
+    """The robot's joint vmax/amax as a PathLimit, on a joint path solved on the grid.
+
+    Attributes
+    ----------
+    robot : Robot
+    path : JointPath solved on the planning grid
+    period : float [s] the servo period
+    margin : float, the share a finite-difference rate may exceed its limit
+        by before the feed is lowered there (below the 1 % acceptance slack)
+    """
+
+    robot: Robot
+    path: JointPath
+    period: float
+    margin: float
+
+    def on_grid(self, grid: PathGrid) -> PathConstraints:
+        """Speed limits and (s'', s'^2) rows from the joints' vmax and amax on ``grid``."""
+        path = self.path
+        if len(path.s) != len(grid.s) or not np.array_equal(path.s, grid.s):
+            path = solve_path(self.robot, grid.s, grid.point)
+        speeds = (
+            SpeedLimit(name="joint_vmax", limit=feed_limit_from_joints(path, self.robot.vmax)),
+        )
         amax = self.robot.amax
-        bounds = [joint_bounds(path.q_s, path.q_ss, amax)] if np.isfinite(amax).any() else []
-        return speed, bounds
+        bounds = (joint_bounds(path.q_s, path.q_ss, amax),) if np.isfinite(amax).any() else ()
+        return PathConstraints(speeds=speeds, bounds=bounds)
 
-    # -- setpoints --------------------------------------------------------------
-    def joints(self, sp: Setpoints) -> tuple[np.ndarray, float]:
-        from nurbscli.robot.ik import joints_at
-
-        if self._last is not None and self._last[0] is sp:
-            return self._last[1], self._last[2]
-        q, residual = joints_at(self.robot, self.path, sp.s, sp.xyz)
-        self._last = (sp, q, residual)
-        return q, residual
-
-    def violations(self, sp: Setpoints) -> tuple[np.ndarray, np.ndarray]:
+    def check(self, sp: Setpoints) -> Violations:
         """Setpoint segments whose finite-difference joint rates exceed the limits.
 
-        Returns (indices k of segments ending at k, speed factors < 1 there).
+        Returns the segments k (ending at setpoint k) and the speed factors < 1
+        there, with the joints computed on the way (a :class:`JointSamples`).
         """
-        q, _ = self.joints(sp)
-        T = self.limits.period
+        q, residual = joints_at(self.robot, self.path, sp.s, sp.xyz)
+        T = self.period
         vmax, amax = self.robot.vmax, self.robot.amax
-        aim = 1.0 + JOINT_CHECK_MARGIN
+        aim = 1.0 + self.margin
         dq = np.abs(np.diff(q, axis=0)) / T  # segment k-1..k
         ddq = np.abs(np.diff(q, 2, axis=0)) / T**2  # centred on k
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -89,103 +95,74 @@ class JointContext:
         factor[1:-1] = np.minimum(factor[1:-1], acc_factor)
         factor[2:] = np.minimum(factor[2:], acc_factor)
         bad = np.flatnonzero(factor < 1.0)
-        return bad, factor[bad]
+        return Violations(index=bad, factor=factor[bad], data=JointSamples(q=q, residual=residual))
 
-    def first_violation(self, sp: Setpoints) -> None:
-        """--joint-limits error: raise at the first joint over its limit (with the slack)."""
-        q, _ = self.joints(sp)
-        T = self.limits.period
-        slack = 1.0 + LIMIT_CHECK_SLACK
-        names = [f"q{j + 1}" for j in range(q.shape[1])]
-        # the robot stands before the first setpoint and after the last: without
-        # --amax the feed jumps there, and so do the joint speeds
-        standing = np.concatenate([q[:1], q, q[-1:]])
-        # index k of either difference below belongs to setpoint k
-        checks = [
-            ("speed", np.abs(np.diff(standing, axis=0))[:-1] / T, self.robot.vmax),
-            ("acceleration", np.abs(np.diff(standing, 2, axis=0)) / T**2, self.robot.amax),
-        ]
-        first = None
-        for label, value, lim in checks:
-            over = value > slack * lim[None, :]
-            if over.any():
-                k, j = np.argwhere(over)[0]
-                if first is None or k < first[0]:
-                    first = (k, j, label, value[k, j], lim[j])
-        if first is not None:
-            k, j, label, value, lim = first
-            unit = "rad" if self.robot.revolute[j] else "m"
-            power = "/s" if label == "speed" else "/s^2"
-            ends = k in (0, len(q) - 1) and self.limits.amax is None
-            hint = (
-                "--amax, so that the move starts and stops at rest, " if ends else "a slower job, "
-            )
-            raise InfeasibleError(
-                f"joint {names[j]} {label} {value:.4g} {unit}{power} exceeds its limit {lim:.4g} {unit}{power} "
-                f"at t = {sp.t[k]:.4f} s (setpoint {k}, position {np.round(sp.xyz[k] * 1e3, 3).tolist()} mm)",
-                expected=f"{hint}or --joint-limits slow to lower the feed where a joint needs it",
-            )
 
-    def attach(self, sp: Setpoints, plan) -> tuple[Setpoints, dict]:
-        """Joint columns and the joint part of the summary."""
-        if self.path is None:
-            grid = (
-                plan.grid
-                if plan is not None
-                else build_grid(
-                    self.curve, max(self.limits.vmax * self.limits.period, self.curve.length / 2000)
-                )
-            )
-            self.solve(grid)
-        if self.mode == "error":
-            self.first_violation(sp)
-        q, residual = self.joints(sp)
-        path = self.path
-        q_s = np.column_stack([np.interp(sp.s, path.s, path.q_s[:, j]) for j in range(q.shape[1])])
-        q_ss = np.column_stack(
-            [np.interp(sp.s, path.s, path.q_ss[:, j]) for j in range(q.shape[1])]
-        )
-        dq = q_s * sp.feed[:, None]
-        ddq = q_s * sp.accel[:, None] + q_ss * np.square(sp.feed)[:, None]
-        names = [f"q{j + 1}" for j in range(q.shape[1])]
-        units = ["rad" if r else "m" for r in self.robot.revolute]
-        out = sp.with_joints(q, dq, ddq, names, units)
-        T = self.limits.period
-        fd_dq = np.abs(np.diff(q, axis=0)) / T
-        fd_ddq = np.abs(np.diff(q, 2, axis=0)) / T**2
-        vmax, amax = self.robot.vmax, self.robot.amax
-        near = 1.0 - BIND_FRACTION
-        # per setpoint: the segment ending there, the second difference centred there
-        v_mask = np.concatenate([[False], (fd_dq >= near * vmax[None, :]).any(axis=1)])
-        a_mask = np.concatenate([[False], (fd_ddq >= near * amax[None, :]).any(axis=1), [False]])
-        masks = {"joint_vmax": v_mask, "joint_amax": a_mask}
-        summary = {
-            "robot": self.robot.name,
-            "ik_max_residual": float(max(residual, path.residual)),
-            "ik_iterations": int(path.iterations),
-            "ik_optimality": float(getattr(path, "optimality", 0.0)),
-            "start_distance": float(path.start_distance),
-            "joint_extremes": {
-                n: {
-                    "min": float(q[:, j].min()),
-                    "max": float(q[:, j].max()),
-                    "max_abs_speed": float(fd_dq[:, j].max()),
-                    "max_abs_accel": float(fd_ddq[:, j].max()) if len(fd_ddq) else 0.0,
-                    "unit": units[j],
-                }
-                for j, n in enumerate(names)
-            },
-            "joint_binding_share": binding_shares(masks),
-            "joint_binding_spans": binding_spans(sp.t, masks),
-        }
-        return out, summary
+def joint_names(robot: Robot) -> list[str]:
+    """The joints' names in the setpoint columns: q1..qn."""
+    return [f"q{j + 1}" for j in range(robot.n)]
 
-    def meta(self) -> dict:
-        robot = self.robot
-        return {
-            "robot": robot.name,
-            "joint_vmax": [None if not np.isfinite(v) else float(v) for v in robot.vmax],
-            "joint_amax": [None if not np.isfinite(a) else float(a) for a in robot.amax],
-            "joint_lower": robot.lower.tolist(),
-            "joint_upper": robot.upper.tolist(),
-        }
+
+def joint_units(robot: Robot) -> list[str]:
+    return ["rad" if r else "m" for r in robot.revolute]
+
+
+def first_violation(robot: Robot, sp: Setpoints, q: np.ndarray, amax_given: bool) -> None:
+    """--joint-limits error: raise at the first joint over its limit (with the slack).
+
+    The robot stands before the first setpoint and after the last: without
+    an acceleration bound the feed jumps there, and so do the joint speeds.
+    """
+    T = float(sp.t[1] - sp.t[0])
+    slack = 1.0 + LIMIT_CHECK_SLACK
+    standing = np.concatenate([q[:1], q, q[-1:]])
+    # index k of either difference below belongs to setpoint k
+    checks = [
+        ("speed", np.abs(np.diff(standing, axis=0))[:-1] / T, robot.vmax),
+        ("acceleration", np.abs(np.diff(standing, 2, axis=0)) / T**2, robot.amax),
+    ]
+    first = None
+    for label, value, lim in checks:
+        over = value > slack * lim[None, :]
+        if over.any():
+            k, j = np.argwhere(over)[0]
+            if first is None or k < first[0]:
+                first = (k, j, label, value[k, j], lim[j])
+    if first is None:
+        return
+    k, j, label, value, lim = first
+    unit = "rad" if robot.revolute[j] else "m"
+    power = "/s" if label == "speed" else "/s^2"
+    ends = k in (0, len(q) - 1) and not amax_given
+    hint = "{amax}, so that the move starts and stops at rest, " if ends else "a slower job, "
+    raise InfeasibleError(
+        f"joint {joint_names(robot)[j]} {label} {value:.4g} {unit}{power} exceeds its limit {lim:.4g} {unit}{power} "
+        f"at t = {sp.t[k]:.4f} s (setpoint {k}, position {np.round(sp.xyz[k] * 1e3, 3).tolist()} mm)",
+        expected=f"{hint}or {{joint_limits}} slow to lower the feed where a joint needs it",
+        fields=("joint_limits", "amax"),
+    )
+
+
+def with_joints(sp: Setpoints, robot: Robot, path: JointPath, q: np.ndarray) -> Setpoints:
+    """The setpoints with joint columns: q, dq = q_s*feed, ddq = q_s*accel + q_ss*feed^2.
+
+    q_s between the grid's nodes is the cubic Hermite of q_s with slopes q_ss
+    (error ~h^4), q_ss the linear interpolation.
+    """
+    n = q.shape[1]
+    q_s = hermite(path.s, path.q_s, path.q_ss, sp.s)
+    q_ss = np.column_stack([np.interp(sp.s, path.s, path.q_ss[:, j]) for j in range(n)])
+    dq = q_s * sp.feed[:, None]
+    ddq = q_s * sp.accel[:, None] + q_ss * np.square(sp.feed)[:, None]
+    return sp.with_joints(q, dq, ddq, joint_names(robot), joint_units(robot))
+
+
+def joint_masks(robot: Robot, q: np.ndarray, period: float) -> dict[str, np.ndarray]:
+    """Where a joint limit binds, per setpoint: the segment ending there, the
+    second difference centred there (within BIND_FRACTION of the limit)."""
+    near = 1.0 - BIND_FRACTION
+    fd_dq = np.abs(np.diff(q, axis=0)) / period
+    fd_ddq = np.abs(np.diff(q, 2, axis=0)) / period**2
+    v_mask = np.concatenate([[False], (fd_dq >= near * robot.vmax[None, :]).any(axis=1)])
+    a_mask = np.concatenate([[False], (fd_ddq >= near * robot.amax[None, :]).any(axis=1), [False]])
+    return {"joint_vmax": v_mask, "joint_amax": a_mask}

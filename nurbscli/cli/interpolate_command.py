@@ -1,0 +1,130 @@
+"""``nurbs interpolate``: a curve to servo setpoints, joints with a robot."""
+
+from __future__ import annotations
+
+import sys
+from typing import Annotated
+
+import typer
+
+from nurbscli.cli.options import (
+    DEFAULT_PERIOD,
+    DEFAULT_TOL,
+    DEFAULT_VMAX,
+    Amax,
+    Jmax,
+    JointLimits,
+    Name,
+    Output,
+    Period,
+    Quiet,
+    RobotOpt,
+    SchedulerOpt,
+    Tol,
+    Vmax,
+)
+
+
+def interpolate(
+    curve: Annotated[
+        str, typer.Argument(metavar="CURVE", help="Curve file from 'nurbs fit', or '-' for stdin.")
+    ],
+    output: Output = None,
+    period: Period = None,
+    tol: Tol = None,
+    vmax: Vmax = None,
+    amax: Amax = None,
+    jmax: Jmax = None,
+    scheduler: SchedulerOpt = None,
+    no_adapt: Annotated[
+        bool,
+        typer.Option("--no-adapt", help="Paper scheduler at constant feed (Fig. 7's comparison)."),
+    ] = False,
+    vstep: Annotated[
+        str | None,
+        typer.Option(
+            "--vstep",
+            metavar="SPEED",
+            help="Paper scheduler's velocity decrement (default 1% of vmax).",
+        ),
+    ] = None,
+    robot: RobotOpt = None,
+    joint_limits: JointLimits = None,
+    summary: Annotated[
+        str | None,
+        typer.Option("--summary", metavar="FILE", help="Write the summary as JSON to this file."),
+    ] = None,
+    name: Name = None,
+    quiet: Quiet = False,
+) -> None:
+    """Sample the curve at the servo period with an adaptive feed (paper sections 2.3, 3).
+
+    Example: nurbs fit pts.csv | nurbs interpolate - --amax 5m/s^2 --jmax 200m/s^3 > sp.csv
+    """
+    from nurbscli.errors import InputError, option_label
+    from nurbscli.job import SchedulerOptions, check_scheduler_options, parse_limits, parse_value
+    from nurbscli.modes import JointLimitPolicy, Scheduler
+
+    limits = parse_limits(
+        period=period or DEFAULT_PERIOD,
+        tol=tol or DEFAULT_TOL,
+        vmax=vmax or DEFAULT_VMAX,
+        amax=amax,
+        jmax=jmax,
+        label=option_label,
+    )
+    policy = JointLimitPolicy.parse(joint_limits or JointLimitPolicy.SLOW, "joint_limits")
+    if robot is None and joint_limits is not None and policy is not JointLimitPolicy.SLOW:
+        raise InputError(
+            "{joint_limits} without {robot}",
+            expected="{robot} ROBOT.yaml",
+            fields=("joint_limits", "robot"),
+        )
+    options = SchedulerOptions(
+        scheduler=Scheduler.parse(scheduler or Scheduler.LOOKAHEAD, "scheduler"),
+        adapt=not no_adapt,
+        vstep=parse_value(vstep, "speed", "vstep", option_label),
+    )
+    check_scheduler_options(options, limits)
+    _run(curve, output, limits, options, robot, policy, summary, name, quiet)
+
+
+def _run(curve, output, limits, options, robot, policy, summary, name, quiet) -> None:
+    import json
+    from pathlib import Path
+
+    from nurbscli.errors import warn
+    from nurbscli.io.atomic import write_text
+    from nurbscli.io.curve_file import load_curve
+    from nurbscli.io.setpoint_csv import write_setpoints
+    from nurbscli.job import human_line, interpolate
+    from nurbscli.modes import Scheduler
+
+    fit = load_curve(curve)
+    robot_model = None
+    if robot is not None:
+        from nurbscli.io.robot_file import load_robot
+
+        robot_model = load_robot(robot)
+    job = name or fit.name or (Path(curve).stem if curve != "-" else "stdin")
+    result = interpolate(
+        fit,
+        limits,
+        options=options,
+        source=curve,
+        name=job,
+        robot=robot_model,
+        joint_limits=policy,
+    )
+    if summary is not None:
+        write_text(summary, json.dumps(result.summary.to_dict(), indent=2) + "\n")
+    write_setpoints(output, result.setpoints, result.meta)
+    if not quiet:
+        print(human_line(result.summary), file=sys.stderr)
+    over = result.summary.chord_error_over_tol
+    if options.scheduler is Scheduler.PAPER and over:
+        warn(
+            f"the paper's rule let the TRUE chord error exceed tol on {over} segments "
+            f"(up to {result.summary.max_chord_error * 1e6:.3f} um): it estimates the error "
+            "from the curvature at the current point only; the look-ahead scheduler guarantees it"
+        )

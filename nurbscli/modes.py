@@ -1,0 +1,101 @@
+"""The modes of the tool as Enums: one vocabulary for the CLI, the job file and the core.
+
+Each mode's values are its spelling everywhere (``--scheduler paper``,
+``scheduler: paper``); :meth:`Mode.parse` turns text into the member or
+raises an InputError about the field, which the shell renders as the option
+or the job-file key. Adding a mode is adding a member here.
+"""
+
+from __future__ import annotations
+
+from enum import StrEnum
+
+from nurbscli.errors import InputError
+
+
+class Mode(StrEnum):
+    """Base of the modes: a str value, parsed with a field-aware error."""
+
+    @classmethod
+    def parse(cls, value: object, field: str) -> Mode:
+        """The member spelled ``value`` (a member passes through)."""
+        if isinstance(value, cls):
+            return value
+        for member in cls:
+            if value == member.value:
+                return member
+        raise InputError(
+            f"{{{field}}} is {value!r}, not {cls.noun()}", expected=cls.expected(), fields=field
+        )
+
+    @classmethod
+    def noun(cls) -> str:
+        """What a member is, for messages ('a scheduler')."""
+        return "a mode"
+
+    @classmethod
+    def metavar(cls) -> str:
+        """``lookahead|paper``, for help texts."""
+        return "|".join(m.value for m in cls)
+
+    @classmethod
+    def expected(cls) -> str:
+        """``lookahead or paper``, ``chord, centripetal or uniform``."""
+        names = [m.value for m in cls]
+        return names[0] if len(names) == 1 else ", ".join(names[:-1]) + " or " + names[-1]
+
+
+class Scheduler(Mode):
+    """How the feed is scheduled."""
+
+    LOOKAHEAD = "lookahead"  # time-optimal, every limit guaranteed
+    PAPER = "paper"  # the seed paper's per-cycle loop, the baseline
+
+    @classmethod
+    def noun(cls) -> str:
+        return "a scheduler"
+
+
+class JointLimitPolicy(Mode):
+    """What a joint over its limit does."""
+
+    SLOW = "slow"  # lower the feed where a joint needs it
+    ERROR = "error"  # exit 1 at the first violation
+
+    @classmethod
+    def noun(cls) -> str:
+        return "a joint-limit policy"
+
+
+class Parametrization(Mode):
+    """How waypoints get their curve parameters."""
+
+    CHORD = "chord"  # paper eq. (6)
+    CENTRIPETAL = "centripetal"  # Lee 1989
+    UNIFORM = "uniform"
+
+    @classmethod
+    def noun(cls) -> str:
+        return "a parametrization"
+
+
+class EndCondition(Mode):
+    """The fit's end conditions."""
+
+    NATURAL = "natural"  # C'' = 0
+    TANGENT = "tangent"  # C' along given (or estimated) directions
+
+    @classmethod
+    def noun(cls) -> str:
+        return "an end condition"
+
+
+class PlotFormat(Mode):
+    """The plots' file format."""
+
+    PNG = "png"
+    SVG = "svg"
+
+    @classmethod
+    def noun(cls) -> str:
+        return "a plot format"
