@@ -29,13 +29,10 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from nurbscli.curve.chord import feed_fluctuation, segment_arc_lengths  # noqa: E402
-from nurbscli.curve.fitting import fit_waypoints  # noqa: E402
-from nurbscli.io.curve_file import write_curve  # noqa: E402
-from nurbscli.io.waypoint_file import load_waypoints  # noqa: E402
-from nurbscli.plan.constraints import Limits  # noqa: E402
-from nurbscli.plan.lookahead import interpolate_lookahead  # noqa: E402
-from nurbscli.plan.paper import interpolate_paper  # noqa: E402
+from nurbscli.curve import fit_waypoints, segment_arc_lengths  # noqa: E402
+from nurbscli.io import load_waypoints, write_curve  # noqa: E402
+from nurbscli.job import feed_fluctuation  # noqa: E402
+from nurbscli.plan import Limits, interpolate_lookahead, interpolate_paper  # noqa: E402
 
 T, TOL, VMAX, AMAX, JMAX = 2e-3, 2e-6, 0.5, 5.0, 200.0
 REPEATS = 3

@@ -227,6 +227,17 @@ def parse_quantity(
     return result
 
 
+# The kind of every named quantity that options and job files share.
+QUANTITY_FIELDS = {
+    "period": "time",
+    "tol": "length",
+    "vmax": "speed",
+    "amax": "accel",
+    "jmax": "jerk",
+    "vstep": "speed",
+}
+
+
 def si_name(kind: str) -> str:
     """The SI unit written in files and messages for a kind."""
     return _SI_NAMES[kind]

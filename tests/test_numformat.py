@@ -117,7 +117,7 @@ def test_any_double(value):
 
 
 def test_forked_halves_equal_one_process():
-    from nurbscli.io.setpoint_csv import PARALLEL_FORMAT_ROWS, format_rows
+    from nurbscli.io import PARALLEL_FORMAT_ROWS, format_rows
 
     rng = np.random.default_rng(16)
     data = rng.normal(size=(PARALLEL_FORMAT_ROWS + 1001, 3))

@@ -22,8 +22,15 @@ from hypothesis import strategies as st
 from nurbscli.errors import InputError
 from nurbscli.io import read_setpoints, write_setpoints
 from nurbscli.plan import Setpoints
-from nurbscli.plotting import build_figures, decimate_minmax, default_plot_dir, render_plots
-from nurbscli.plotting.style import COLORS, FIGSIZE, JOINT_COLORS
+from nurbscli.plotting import (
+    COLORS,
+    FIGSIZE,
+    JOINT_COLORS,
+    build_figures,
+    decimate_minmax,
+    default_plot_dir,
+    render_plots,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 

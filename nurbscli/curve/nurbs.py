@@ -17,8 +17,19 @@ from math import comb, factorial
 import numpy as np
 from scipy.interpolate import BSpline, PPoly
 
-from nurbscli.constants import ARC_NEWTON_ITERS, ARC_TABLE_SUBDIV, GAUSS_NODES
 from nurbscli.errors import InputError
+
+# Gauss-Legendre nodes per knot sub-interval: 8 nodes integrate a degree-15
+# polynomial exactly, far beyond what |C'(u)| of a cubic needs at our splits.
+GAUSS_NODES = 8
+
+# Sub-intervals per knot span for the arc-length table; the table is refined
+# further by the scheduler's grid, this is only the coarse skeleton.
+ARC_TABLE_SUBDIV = 16
+
+# Newton iterations for s -> u: quadratic convergence from a Hermite guess
+# reaches machine precision in two or three steps.
+ARC_NEWTON_ITERS = 3
 
 
 def _as_array(name: str, value, ndim: int) -> np.ndarray:

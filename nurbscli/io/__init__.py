@@ -7,7 +7,7 @@ The contract of the package:
   :func:`curve_from_document`; robots: :func:`load_robot`, :func:`parse_robot`;
   jobs: :func:`load_job`, :class:`Job`;
 * setpoints: :func:`write_setpoints`, :func:`read_setpoints`,
-  :func:`parse_setpoints`, :func:`format_setpoints`;
+  :func:`parse_setpoints`, :func:`format_setpoints`, :func:`format_rows`;
 * the run folder: :func:`write_run_folder`, :func:`check_run_folder`;
 * atomic output: :func:`write_text`, :func:`write_output`, :func:`write_bytes`,
   :func:`read_text`; safe YAML: :func:`load_yaml`, :func:`check_keys`;
@@ -27,6 +27,8 @@ from nurbscli.io.numformat import format_table
 from nurbscli.io.robot_file import load_robot, parse_robot
 from nurbscli.io.run_folder import check_run_folder, write_run_folder
 from nurbscli.io.setpoint_csv import (
+    PARALLEL_FORMAT_ROWS,
+    format_rows,
     format_setpoints,
     parse_setpoints,
     read_setpoints,
@@ -36,7 +38,9 @@ from nurbscli.io.waypoint_file import load_waypoints
 from nurbscli.io.yamlsafe import check_keys, load_yaml
 
 __all__ = [
+    "PARALLEL_FORMAT_ROWS",
     "Job",
+    "format_rows",
     "check_keys",
     "check_run_folder",
     "curve_document",

@@ -9,7 +9,7 @@ from nurbscli.errors import InputError, key_label, option_label, warn
 from nurbscli.io.atomic import read_text
 from nurbscli.io.yamlsafe import check_keys, key_lines, load_yaml, require_kind
 from nurbscli.modes import EndCondition, JointLimitPolicy, Parametrization, Scheduler
-from nurbscli.units import parse_quantity
+from nurbscli.units import QUANTITY_FIELDS, parse_quantity
 
 # the job keys whose values are modes, and their vocabularies
 MODE_KEYS = {
@@ -112,8 +112,42 @@ def _job_from_document(doc: dict, path: str, name: str) -> Job:
             expected="waypoints: a path relative to the job file",
             file=name,
         )
+    values: dict = {"source": name, **_paths(doc, path, name)}
+    for key, kind in QUANTITY_FIELDS.items():
+        if doc.get(key) is not None:
+            try:
+                parse_quantity(doc[key], kind, what="{" + key + "}", positive=True)
+            except InputError as exc:
+                exc.fields = (key, *exc.fields)
+                raise
+            values[key] = doc[key]
+    for key, mode in MODE_KEYS.items():
+        if key in doc:
+            values[key] = mode.parse(doc[key], key)
+    for key in ("start_tangent", "end_tangent"):
+        if doc.get(key) is not None:
+            values[key] = _vector(doc[key], key, name)
+    if doc.get("units") is not None:
+        if not isinstance(doc["units"], str):
+            raise InputError(
+                f"{{units}} is {doc['units']!r}",
+                expected="a length unit such as mm",
+                file=name,
+                fields="units",
+            )
+        values["units"] = doc["units"]
+    job_name = doc.get("name", Path(path).stem if path != "-" else "job")
+    if not isinstance(job_name, str) or not job_name or "/" in job_name:
+        raise InputError(
+            f"{{name}} is {job_name!r}", expected="a plain name (no '/')", file=name, fields="name"
+        )
+    return Job(name=job_name, **values)
+
+
+def _paths(doc: dict, path: str, name: str) -> dict:
+    """The job's file keys, resolved relative to the job file and checked to exist."""
     base = Path(path).resolve().parent
-    values: dict = {"source": name}
+    values = {}
     for key in ("waypoints", "robot"):
         if doc.get(key) is None:
             continue
@@ -131,55 +165,20 @@ def _job_from_document(doc: dict, path: str, name: str) -> Job:
                 file=name,
                 fields=key,
             )
-    kinds = {
-        "period": "time",
-        "tol": "length",
-        "vmax": "speed",
-        "amax": "accel",
-        "jmax": "jerk",
-        "vstep": "speed",
-    }
-    for key, kind in kinds.items():
-        if doc.get(key) is not None:
-            try:
-                parse_quantity(doc[key], kind, what="{" + key + "}", positive=True)
-            except InputError as exc:
-                exc.fields = (key, *exc.fields)
-                raise
-            values[key] = doc[key]
-    for key, mode in MODE_KEYS.items():
-        if key in doc:
-            values[key] = mode.parse(doc[key], key)
-    for key in ("start_tangent", "end_tangent"):
-        if doc.get(key) is not None:
-            vec = doc[key]
-            if isinstance(vec, str):
-                vec = [p.strip() for p in vec.split(",")]
-            try:
-                values[key] = [float(x) for x in vec]
-            except (TypeError, ValueError):
-                raise InputError(
-                    f"{{{key}}} is {doc[key]!r}", expected="[x, y, z]", file=name, fields=key
-                ) from None
-            if len(values[key]) != 3:
-                raise InputError(
-                    f"{{{key}}} has {len(values[key])} components",
-                    expected="[x, y, z]",
-                    file=name,
-                    fields=key,
-                )
-    if doc.get("units") is not None:
-        if not isinstance(doc["units"], str):
-            raise InputError(
-                f"{{units}} is {doc['units']!r}",
-                expected="a length unit such as mm",
-                file=name,
-                fields="units",
-            )
-        values["units"] = doc["units"]
-    job_name = doc.get("name", Path(path).stem if path != "-" else "job")
-    if not isinstance(job_name, str) or not job_name or "/" in job_name:
+    return values
+
+
+def _vector(value, key: str, name: str) -> list[float]:
+    """[x, y, z] from a list or 'X,Y,Z'."""
+    vec = [p.strip() for p in value.split(",")] if isinstance(value, str) else value
+    try:
+        out = [float(x) for x in vec]
+    except (TypeError, ValueError):
         raise InputError(
-            f"{{name}} is {job_name!r}", expected="a plain name (no '/')", file=name, fields="name"
+            f"{{{key}}} is {value!r}", expected="[x, y, z]", file=name, fields=key
+        ) from None
+    if len(out) != 3:
+        raise InputError(
+            f"{{{key}}} has {len(out)} components", expected="[x, y, z]", file=name, fields=key
         )
-    return Job(name=job_name, **values)
+    return out

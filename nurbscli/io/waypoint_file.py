@@ -9,11 +9,14 @@ from pathlib import Path
 
 import numpy as np
 
-from nurbscli.constants import CSV_METRES_NOTE
 from nurbscli.errors import InputError, warn
 from nurbscli.io.atomic import read_text
 from nurbscli.io.yamlsafe import check_keys, item_lines, load_yaml, require_kind
 from nurbscli.units import parse_quantity, parse_unit
+
+# CSV coordinates are metres unless --units says otherwise; beyond this
+# (metres, larger than any arm's workspace) they are probably millimetres.
+CSV_METRES_NOTE = 10.0
 
 
 def _looks_like_csv(text: str) -> bool:

@@ -4,8 +4,14 @@ from __future__ import annotations
 
 import yaml
 
-from nurbscli.constants import YAML_MAX_DEPTH, YAML_MAX_NODES
 from nurbscli.errors import InputError, warn
+
+# Largest number of nodes a YAML document may expand to (alias bombs).
+YAML_MAX_NODES = 2_000_000
+
+# Deepest YAML nesting accepted: every project file is a few levels deep;
+# libyaml parses any depth, and deeper documents are hostile or broken.
+YAML_MAX_DEPTH = 64
 
 
 def _children(node) -> list:

@@ -8,9 +8,7 @@ from __future__ import annotations
 
 from nurbscli.errors import InputError, warn
 from nurbscli.plan.limits import Limits
-from nurbscli.units import implausible_bare_number, parse_quantity
-
-LIMIT_KINDS = {"period": "time", "tol": "length", "vmax": "speed", "amax": "accel", "jmax": "jerk"}
+from nurbscli.units import QUANTITY_FIELDS, implausible_bare_number, parse_quantity
 
 
 def parse_value(raw, kind: str, field: str, label) -> float | None:
@@ -39,4 +37,4 @@ def parse_limits(*, period, tol, vmax, amax=None, jmax=None, label) -> Limits:
             fields=("jmax", "amax"),
         )
     raw = {"period": period, "tol": tol, "vmax": vmax, "amax": amax, "jmax": jmax}
-    return Limits(**{k: parse_value(v, LIMIT_KINDS[k], k, label) for k, v in raw.items()})
+    return Limits(**{k: parse_value(v, QUANTITY_FIELDS[k], k, label) for k, v in raw.items()})

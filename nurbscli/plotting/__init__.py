@@ -30,9 +30,26 @@ from nurbscli.plotting.figures import (
     path_figure,
 )
 from nurbscli.plotting.metadata import check_columns, check_dpi, check_format, job_title
-from nurbscli.plotting.style import decimate_minmax, figure_bytes, pixel_columns, plot_style
+from nurbscli.plotting.style import (
+    COLORS,
+    FIGSIZE,
+    JOINT_COLORS,
+    decimate_minmax,
+    figure_bytes,
+    pixel_columns,
+    plot_style,
+)
 
-__all__ = ["render_plots", "build_figures", "decimate_minmax", "default_plot_dir"]
+__all__ = [
+    "COLORS",
+    "FIGSIZE",
+    "JOINT_COLORS",
+    "build_figures",
+    "decimate_minmax",
+    "default_plot_dir",
+    "plot_inputs",
+    "render_plots",
+]
 
 
 def default_plot_dir(input_path: str) -> Path:
