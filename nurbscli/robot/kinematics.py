@@ -132,63 +132,82 @@ def chain(robot: Robot, qc: np.ndarray, *, full: bool = True, trig: list | None 
     computed); the values used are returned in ``Chain.trig``.
     """
     base = robot.base
-    x = tuple(float(v) for v in base[:3, 0])
-    y = tuple(float(v) for v in base[:3, 1])
-    z = tuple(float(v) for v in base[:3, 2])
-    p = tuple(float(v) for v in base[:3, 3])
+    frame = _Frame(
+        x=tuple(float(v) for v in base[:3, 0]),
+        y=tuple(float(v) for v in base[:3, 1]),
+        z=tuple(float(v) for v in base[:3, 2]),
+        p=tuple(float(v) for v in base[:3, 3]),
+    )
     axes: list = []
     origins: list = []
-    modified = robot.convention == "modified"
     t = robot.tool[:3, 3]
     tx, ty, tz = float(t[0]), float(t[1]), float(t[2])
-    last = robot.n - 1
     used: list = [None] * robot.n
     for i, jt in enumerate(robot.joints):
-        ca, sa = _snap(math.cos(jt.alpha)), _snap(math.sin(jt.alpha))
-        if modified:  # Rx(alpha_{i-1}) Tx(a_{i-1}) = Tx(a) Rx(alpha)
-            p = _add_scaled(p, jt.a, x)
-            y, z = _rot_x_frame(y, z, ca, sa)
-        axes.append(z)
-        origins.append(p)
-        if jt.revolute:
-            th = qc[i] + jt.offset if jt.offset else qc[i]
-            dd = jt.d
-            # The last joint's rotation moves the tip only through x, y: skip it
-            # when nothing downstream uses them.
-            skip = (
-                not full
-                and i == last
-                and tx == 0.0
-                and ty == 0.0
-                and (modified or (jt.a == 0.0 and sa == 0.0))
-            )
-            if skip:
-                c = s = None
-            elif trig is not None and trig[i] is not None:
-                c, s = trig[i]
-            else:
-                c, s = np.cos(th), np.sin(th)
-            used[i] = None if c is None else (c, s)
-        else:
-            c, s = _snap(math.cos(jt.theta)), _snap(math.sin(jt.theta))
-            dd = qc[i] + jt.offset if jt.offset else qc[i]
-        # Rz(theta) Tz(d): translation along the (unchanged) z, then rotate x, y.
-        p = _add_scaled(p, dd, z)
-        if c is not None and not (_is(c, 1.0) and _is(s, 0.0)):
-            x, y = _comb(c, x, s, y), _comb(-s, x, c, y)
-        if not modified:  # Tx(a) Rx(alpha)
-            p = _add_scaled(p, jt.a, x)
-            if c is None:  # skipped: a = 0 and sin(alpha) = 0, so z' = cos(alpha) z
-                z = tuple(_term(ca, zi) for zi in z)
-            else:
-                y, z = _rot_x_frame(y, z, ca, sa)
-        if c is None:
-            x = y = None  # not computed (full=False)
-    tip = p
-    for coef, axis in ((tx, x), (ty, y), (tz, z)):
+        # The last joint's rotation moves the tip only through x, y: it may be
+        # skipped when nothing downstream uses them.
+        skippable = not full and i == robot.n - 1 and tx == 0.0 and ty == 0.0
+        given = None if trig is None else trig[i]
+        used[i] = _joint_step(frame, jt, qc[i], robot.convention == "modified", skippable, given)
+        axes.append(frame.axes_before)
+        origins.append(frame.origin_before)
+    tip = frame.p
+    for coef, axis in ((tx, frame.x), (ty, frame.y), (tz, frame.z)):
         if coef != 0.0:
             tip = _add_scaled(tip, coef, axis)
-    return Chain(x=x, y=y, z=z, p=p, tip=tip, axes=axes, origins=origins, trig=used)
+    return Chain(
+        x=frame.x, y=frame.y, z=frame.z, p=frame.p, tip=tip, axes=axes, origins=origins, trig=used
+    )
+
+
+class _Frame:
+    """The running frame of :func:`chain` (3-tuples of (N,) arrays or floats),
+    and the joint axis and origin of the last joint stepped through."""
+
+    __slots__ = ("x", "y", "z", "p", "axes_before", "origin_before")
+
+    def __init__(self, *, x, y, z, p):
+        self.x, self.y, self.z, self.p = x, y, z, p
+        self.axes_before = self.origin_before = None
+
+
+def _joint_step(fr: _Frame, jt, q, modified: bool, skippable: bool, given):
+    """Advance the frame through one joint's transform at joint values q (N,).
+
+    Returns the (cos, sin) of theta used for a revolute joint, or None (a
+    prismatic joint, or a skipped last rotation)."""
+    ca, sa = _snap(math.cos(jt.alpha)), _snap(math.sin(jt.alpha))
+    if modified:  # Rx(alpha_{i-1}) Tx(a_{i-1}) = Tx(a) Rx(alpha)
+        fr.p = _add_scaled(fr.p, jt.a, fr.x)
+        fr.y, fr.z = _rot_x_frame(fr.y, fr.z, ca, sa)
+    fr.axes_before, fr.origin_before = fr.z, fr.p
+    used = None
+    if jt.revolute:
+        th = q + jt.offset if jt.offset else q
+        dd = jt.d
+        if skippable and (modified or (jt.a == 0.0 and sa == 0.0)):
+            c = s = None
+        elif given is not None:
+            c, s = given
+        else:
+            c, s = np.cos(th), np.sin(th)
+        used = None if c is None else (c, s)
+    else:
+        c, s = _snap(math.cos(jt.theta)), _snap(math.sin(jt.theta))
+        dd = q + jt.offset if jt.offset else q
+    # Rz(theta) Tz(d): translation along the (unchanged) z, then rotate x, y.
+    fr.p = _add_scaled(fr.p, dd, fr.z)
+    if c is not None and not (_is(c, 1.0) and _is(s, 0.0)):
+        fr.x, fr.y = _comb(c, fr.x, s, fr.y), _comb(-s, fr.x, c, fr.y)
+    if not modified:  # Tx(a) Rx(alpha)
+        fr.p = _add_scaled(fr.p, jt.a, fr.x)
+        if c is None:  # skipped: a = 0 and sin(alpha) = 0, so z' = cos(alpha) z
+            fr.z = tuple(_term(ca, zi) for zi in fr.z)
+        else:
+            fr.y, fr.z = _rot_x_frame(fr.y, fr.z, ca, sa)
+    if c is None:
+        fr.x = fr.y = None  # not computed (full=False)
+    return used
 
 
 def _cross(a: tuple, b: tuple) -> tuple:
