@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import math
 import re
 from pathlib import Path
@@ -11,20 +12,23 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from nurbscli.constants import IK_OPTIMALITY_TOL, IK_POSITION_TOL, SINGULAR_FEED_FRACTION
 from nurbscli.errors import InfeasibleError, InputError
+from nurbscli.io.robot_file import load_robot
 from nurbscli.robot.ik import (
     Criterion,
+    IKSettings,
     JointPath,
     feed_limit_from_joints,
     joints_at,
     singular_check,
     solve_path,
 )
-from nurbscli.robot.ik import path as ik
-from nurbscli.io.robot_file import load_robot
 from nurbscli.robot.kinematics import position_jacobian, tool_positions
 
+DEFAULTS = IKSettings()
+IK_POSITION_TOL = DEFAULTS.position_tol
+IK_OPTIMALITY_TOL = DEFAULTS.optimality_tol
+SINGULAR_FEED_FRACTION = DEFAULTS.singular_feed_fraction
 ROBOTS = Path(__file__).resolve().parents[1] / "configs" / "robots"
 SHIPPED = ["ffsr4", "puma560", "ur5", "scara"]
 _CACHE: dict = {}
@@ -187,15 +191,14 @@ def test_property_continuous_within_limits_and_exact(name, seed, amp, length):
     assert np.max(np.abs(dq - pred)) < 1e-5
 
 
-def test_long_path_lanes_agree_with_one_sequential_lane(monkeypatch):
+def test_long_path_lanes_agree_with_one_sequential_lane():
     """Several lanes swept side by side give the continuation of one lane."""
     robot = shipped("ur5")
     rng = np.random.default_rng(104)
     x = wiggle(robot, None, rng, amp=0.1)
     s = np.linspace(0.0, 2.4, 2401)  # 300 skeleton steps -> 19 lanes
     multi = solve_path(robot, s, x(s))
-    monkeypatch.setattr(ik, "IK_SINGLE_LANE_STEPS", 10**6)
-    single = solve_path(robot, s, x(s))
+    single = solve_path(robot, s, x(s), settings=IKSettings(single_lane_steps=10**6))
     np.testing.assert_allclose(multi.q, single.q, atol=1e-10)
     np.testing.assert_allclose(multi.q_s, single.q_s, atol=1e-7)
 
@@ -208,17 +211,19 @@ def test_lanes_without_a_start_are_filled_by_the_chain(monkeypatch):
     x = wiggle(robot, None, rng, amp=0.08)
     s = np.linspace(0.0, 1.6, 1601)
     reference = solve_path(robot, s, x(s))
-    original = ik._from_home
+    # fault injection into the internal step that provides the lane starts
+    steps = importlib.import_module("nurbscli.robot.ik.path")
+    original = steps.from_home
 
-    def broken(robot_, crit, qh, lh, xh, goals):
-        qs, ls, ok, fail, targets, iters = original(robot_, crit, qh, lh, xh, goals)
+    def broken(pb, qh, lh, xh, goals):
+        qs, ls, ok, fail, targets, iters = original(pb, qh, lh, xh, goals)
         ok = ok.copy()
         ok[3:7] = False  # four lanes in a row without a start
         qs = qs.copy()
         qs[-1][:, 9] += 0.2  # and one with a wrong start
         return qs, ls, ok, fail, targets, iters
 
-    monkeypatch.setattr(ik, "_from_home", broken)
+    monkeypatch.setattr(steps, "from_home", broken)
     repaired = solve_path(robot, s, x(s))
     np.testing.assert_allclose(repaired.q, reference.q, atol=1e-10)
 

@@ -240,7 +240,7 @@ def test_jacobian_matches_finite_differences(name):
 
 def test_chain_hessian_matches_finite_differences():
     """The exact curvature the IK's Newton uses: d2p/dqa dqb = z_a x J_b (a <= b)."""
-    from nurbscli.robot.ik import Criterion, _hessian, _jac_array
+    from nurbscli.robot.ik import Criterion, chain_hessian, jacobian_array
     from nurbscli.robot.kinematics import chain
 
     for name in SHIPPED:
@@ -250,9 +250,9 @@ def test_chain_hessian_matches_finite_differences():
         lam = rng.standard_normal((3, 3))
         qc = q.T.copy()
         ch = chain(robot, qc, full=False)
-        jac = _jac_array(robot, ch, 3)
+        jac = jacobian_array(robot, ch, 3)
         zero = np.zeros((robot.n, 3))
-        h = _hessian(robot, ch.axes, jac, zero, lam)
+        h = chain_hessian(robot, ch.axes, jac, zero, lam)
         eps = 1e-6
         for a in range(robot.n):
             dq = np.zeros(robot.n)

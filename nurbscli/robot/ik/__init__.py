@@ -8,8 +8,8 @@ of one criterion, solved tightly:
                      + mu sum_j [ beta((q_j - lo_j) / r_j) + beta((hi_j - q_j) / r_j) ]
     subject to p(q) = x,
 
-with r_j = hi_j - lo_j the joint range, mu = IK_BARRIER_WEIGHT, m =
-IK_BARRIER_MARGIN and the barrier beta(d) = (m - d)^4 / (m^3 d) for d < m,
+with r_j = hi_j - lo_j the joint range, mu = barrier_weight, m =
+barrier_margin (fields of :class:`IKSettings`) and the barrier beta(d) = (m - d)^4 / (m^3 d) for d < m,
 0 otherwise: C3, convex, zero with three zero derivatives at d = m (so the
 optimum at the home pose is home itself) and infinite at a limit (so every
 joint stays strictly inside its limits).
@@ -19,14 +19,14 @@ Each point is solved by Newton's method on the KKT system
     [ H_f + sum_k lam_k d2p_k/dq2   J^T ] [ dq      ]     [ grad f ]
     [ J                             0   ] [ lam_new ] = - [ p - x  ]
 
-to position residual <= IK_NEWTON_POSITION_TARGET and optimality residual
-(max_j r_j |grad f + J^T lam|_j) <= IK_NEWTON_OPTIMALITY_TARGET, with the
+to position residual <= newton_position_target and optimality residual
+(max_j r_j |grad f + J^T lam|_j) <= newton_optimality_target, with the
 exact second derivatives of the chain (d2p/dq_a dq_b = z_a x J_b for a <= b,
 a revolute), so the joint path is the optimum itself and not iteration noise.
 
 The solution is followed along the path by continuation from home: a
 straight approach from the home pose to the first point, then a skeleton of
-the path (every IK_SKELETON_STEP) tracked step by step with a secant
+the path (every skeleton_step) tracked step by step with a secant
 predictor. To vectorize the sweep the skeleton is cut into lanes swept side
 by side; every lane starts from a continuation from home, and lanes are
 chained by a consistency check (a lane whose start disagrees with its
@@ -62,18 +62,20 @@ points), :mod:`~nurbscli.robot.ik.continuation` (from home, along lanes),
 from nurbscli.robot.ik.criterion import Criterion
 from nurbscli.robot.ik.feed import feed_limit_from_joints, singular_check
 from nurbscli.robot.ik.jointpath import JointPath
-
-# _hessian and _jac_array: the chain curvature, checked by tests/test_robot.py
-from nurbscli.robot.ik.kkt import _hessian, _jac_array, sigma_min  # noqa: F401
+from nurbscli.robot.ik.kkt import chain_hessian, jacobian_array, sigma_min
 from nurbscli.robot.ik.path import solve_path
 from nurbscli.robot.ik.setpoint_joints import joints_at
+from nurbscli.robot.ik.settings import IKSettings
 from nurbscli.robot.ik.splines import hermite, spline_second, spline_slopes
 
 __all__ = [
     "Criterion",
+    "IKSettings",
     "JointPath",
+    "chain_hessian",
     "feed_limit_from_joints",
     "hermite",
+    "jacobian_array",
     "joints_at",
     "sigma_min",
     "singular_check",

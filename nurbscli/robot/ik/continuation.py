@@ -6,26 +6,26 @@ import math
 
 import numpy as np
 
-from nurbscli.constants import IK_HOMOTOPY_STEP, IK_MAX_STEP_FRACTION, IK_NEWTON_MAX_ITER
 from nurbscli.errors import InfeasibleError
-from nurbscli.robot.ik.criterion import Criterion
-from nurbscli.robot.ik.newton import _newton
+from nurbscli.robot.ik.newton import newton_solve
+from nurbscli.robot.ik.problem import Problem
 from nurbscli.robot.kinematics import tool_positions
 
-# Sub-step levels (2, 4, ..., 64 sub-steps) for a failed continuation step.
-_SUBSTEP_LEVELS = 6
 
-# Newton iterations per sub-step of a failed continuation step: near a
-# singularity Newton's quadratic basin shrinks and it needs more.
-_SUBSTEP_NEWTON_ITER = 4 * IK_NEWTON_MAX_ITER
-
-
-def _step_ok(crit: Criterion, q_new: np.ndarray, q_old: np.ndarray) -> np.ndarray:
-    return np.max(np.abs(q_new - q_old) / crit.r[:, None], axis=0) <= IK_MAX_STEP_FRACTION
+def _step_ok(pb: Problem, q_new: np.ndarray, q_old: np.ndarray) -> np.ndarray:
+    """(C,) the move from q_old is no branch jump (within max_step_fraction)."""
+    frac = np.max(np.abs(q_new - q_old) / pb.crit.r[:, None], axis=0)
+    return frac <= pb.settings.max_step_fraction
 
 
-def _substeps(robot, crit, q0, l0, x0, x1):
-    """Move lanes from (q0, l0) at x0 to x1 in 2, 4, ... 64 straight sub-steps.
+def _inside(pb: Problem) -> tuple[np.ndarray, np.ndarray]:
+    """(n, 1) bounds ``guess_margin`` inside the limits for predictors."""
+    crit, margin = pb.crit, pb.settings.guess_margin
+    return crit.lo[:, None] + margin * crit.r[:, None], crit.hi[:, None] - margin * crit.r[:, None]
+
+
+def _substeps(pb: Problem, q0, l0, x0, x1):
+    """Move lanes from (q0, l0) at x0 to x1 in 2, 4, ... 2^levels straight sub-steps.
 
     All (n|3, C). Returns q, lam, ok (C,), iterations (C,).
     """
@@ -37,37 +37,10 @@ def _substeps(robot, crit, q0, l0, x0, x1):
     # Lanes that failed at the very end of the last level: failing at the end
     # twice in a row means the endpoint itself cannot be reached; stop there.
     end_fail = np.zeros(nl, dtype=bool)
-    for level in range(1, _SUBSTEP_LEVELS + 1):
+    for level in range(1, pb.settings.substep_levels + 1):
         if todo.size == 0:
             break
-        k = 2**level
-        qc, lc = q0[:, todo], l0[:, todo]
-        alive = np.ones(todo.size, dtype=bool)
-        at_end = np.zeros(todo.size, dtype=bool)
-        it_max = np.zeros(todo.size, dtype=np.int64)
-        q_prev = None
-        for m in range(1, k + 1):
-            sel = np.nonzero(alive)[0]
-            if sel.size == 0:
-                break
-            xt = x0[:, todo[sel]] + (m / k) * (x1[:, todo[sel]] - x0[:, todo[sel]])
-            guess = (
-                qc[:, sel]
-                if q_prev is None
-                else np.clip(
-                    2.0 * qc[:, sel] - q_prev[:, sel],
-                    crit.lo[:, None] + 1e-3 * crit.r[:, None],
-                    crit.hi[:, None] - 1e-3 * crit.r[:, None],
-                )
-            )
-            nw = _newton(robot, crit, guess, lc[:, sel], xt, max_iter=_SUBSTEP_NEWTON_ITER)
-            good = nw.ok & _step_ok(crit, nw.q, qc[:, sel])
-            q_prev = qc.copy()
-            qc[:, sel], lc[:, sel] = nw.q, nw.lam
-            it_max[sel] = np.maximum(it_max[sel], nw.iters)
-            alive[sel[~good]] = False
-            if m == k:
-                at_end[sel[~good]] = True
+        qc, lc, alive, at_end, it_max = _substep_level(pb, q0, l0, x0, x1, todo, 2**level)
         done = alive
         ids = todo[done]
         q_out[:, ids], l_out[:, ids] = qc[:, done], lc[:, done]
@@ -79,11 +52,97 @@ def _substeps(robot, crit, q0, l0, x0, x1):
     return q_out, l_out, ok, iters
 
 
-def _track(robot, crit, q0, l0, x0, targets):
+def _substep_level(pb: Problem, q0, l0, x0, x1, todo, k: int):
+    """The lanes ``todo`` in k straight sub-steps, with a linear predictor.
+
+    Returns q, lam (of the lanes todo), alive (every sub-step succeeded),
+    at_end (the last sub-step failed) and the most iterations per lane."""
+    lo_in, hi_in = _inside(pb)
+    qc, lc = q0[:, todo], l0[:, todo]
+    alive = np.ones(todo.size, dtype=bool)
+    at_end = np.zeros(todo.size, dtype=bool)
+    it_max = np.zeros(todo.size, dtype=np.int64)
+    q_prev = None
+    for m in range(1, k + 1):
+        sel = np.nonzero(alive)[0]
+        if sel.size == 0:
+            break
+        xt = x0[:, todo[sel]] + (m / k) * (x1[:, todo[sel]] - x0[:, todo[sel]])
+        guess = (
+            qc[:, sel]
+            if q_prev is None
+            else np.clip(2.0 * qc[:, sel] - q_prev[:, sel], lo_in, hi_in)
+        )
+        nw = newton_solve(pb, guess, lc[:, sel], xt, max_iter=pb.settings.substep_newton_iter)
+        good = nw.ok & _step_ok(pb, nw.q, qc[:, sel])
+        q_prev = qc.copy()
+        qc[:, sel], lc[:, sel] = nw.q, nw.lam
+        it_max[sel] = np.maximum(it_max[sel], nw.iters)
+        alive[sel[~good]] = False
+        if m == k:
+            at_end[sel[~good]] = True
+    return qc, lc, alive, at_end, it_max
+
+
+class _History:
+    """The last three states of each lane and the path lengths between them,
+    for the predictor (all (n, C) or (C,); None before they exist)."""
+
+    def __init__(self, q0, l0, x0):
+        self.q_cur, self.l_cur, self.x_cur = q0.copy(), l0.copy(), x0.copy()
+        self.q_old = self.q_old2 = None  # the state before q_cur, and before that
+        self.dx_old = self.dx_old2 = None  # path length into q_cur, and the one before
+
+    def predict(self, pb: Problem, alive, xt) -> tuple[np.ndarray, np.ndarray]:
+        """Predicted joints at targets xt (3, A) of the lanes ``alive``:
+        extrapolation in path length through the last two (or three) states,
+        linear where the steps are uneven. Returns (guess, dx)."""
+        qa, xa = self.q_cur[:, alive], self.x_cur[:, alive]
+        dx = np.sqrt(np.sum((xt - xa) ** 2, axis=0))
+        if self.q_old is None:
+            return qa, dx
+        h1 = self.dx_old[alive]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            if self.q_old2 is not None:
+                h2 = self.dx_old2[alive]
+                # Lagrange through (-h1-h2, q2), (-h1, q1), (0, q0) at +dx.
+                w0 = (dx + h1) * (dx + h1 + h2) / (h1 * (h1 + h2))
+                w1 = -dx * (dx + h1 + h2) / (h1 * h2)
+                w2 = dx * (dx + h1) / (h2 * (h1 + h2))
+                guess = w0 * qa + w1 * self.q_old[:, alive] + w2 * self.q_old2[:, alive]
+                lin = (h2 <= 0) | (h1 <= 0) | (dx > 2 * h1)
+            else:
+                lin = np.ones(alive.size, dtype=bool)
+                guess = qa
+            ratio = np.clip(np.where(h1 > 0, dx / h1, 0.0), 0.0, 2.0)
+            guess = np.where(lin, qa + ratio * (qa - self.q_old[:, alive]), guess)
+        lo_in, hi_in = _inside(pb)
+        guess = np.clip(guess, lo_in, hi_in)
+        return np.where(np.isfinite(guess), guess, qa), dx
+
+    def push(self, alive, good, qn, ln, xt, dx) -> None:
+        """The lanes ``alive[good]`` moved to (qn, ln) at xt."""
+        nl = self.q_cur.shape[1]
+        q_prev = self.q_cur.copy()
+        q_prev2, dx_prev2 = self.q_old, self.dx_old
+        dx_prev = np.zeros(nl) if self.dx_old is None else self.dx_old.copy()
+        ids = alive[good]
+        self.q_cur[:, ids], self.l_cur[:, ids], self.x_cur[:, ids] = (
+            qn[:, good],
+            ln[:, good],
+            xt[:, good],
+        )
+        dx_prev[ids] = dx[good]
+        self.q_old, self.dx_old = q_prev, dx_prev
+        self.q_old2, self.dx_old2 = q_prev2, dx_prev2
+
+
+def track_path(pb: Problem, q0, l0, x0, targets):
     """Continuation of lanes through ``targets``.
 
     Parameters
     ----------
+    pb : Problem
     q0 (n, C), l0 (3, C) : the optimum at x0 (3, C) for each lane
     targets : (T, 3, C) successive points of each lane
 
@@ -99,70 +158,38 @@ def _track(robot, crit, q0, l0, x0, targets):
     ls = np.full((n_steps, 3, nl), np.nan)
     fail = np.full(nl, n_steps, dtype=np.int64)
     iters = np.zeros(nl, dtype=np.int64)
-    q_cur, l_cur, x_cur = q0.copy(), l0.copy(), x0.copy()
-    q_old = None  # the state before q_cur, and the one before that (q_old2)
-    q_old2 = None
-    dx_old = None  # path length of the step into q_cur, and of the one before
-    dx_old2 = None
+    hist = _History(q0, l0, x0)
     alive = np.arange(nl)
-    lo_in = crit.lo[:, None] + 1e-3 * crit.r[:, None]
-    hi_in = crit.hi[:, None] - 1e-3 * crit.r[:, None]
     for t in range(n_steps):
         if alive.size == 0:
             break
         xt = targets[t][:, alive]
-        qa, la, xa = q_cur[:, alive], l_cur[:, alive], x_cur[:, alive]
-        dx = np.sqrt(np.sum((xt - xa) ** 2, axis=0))
-        if q_old is not None:
-            # Extrapolate in path length through the last two (or three) states.
-            h1 = dx_old[alive]
-            with np.errstate(divide="ignore", invalid="ignore"):
-                if q_old2 is not None:
-                    h2 = dx_old2[alive]
-                    # Lagrange through (-h1-h2, q2), (-h1, q1), (0, q0) at +dx.
-                    w0 = (dx + h1) * (dx + h1 + h2) / (h1 * (h1 + h2))
-                    w1 = -dx * (dx + h1 + h2) / (h1 * h2)
-                    w2 = dx * (dx + h1) / (h2 * (h1 + h2))
-                    guess = w0 * qa + w1 * q_old[:, alive] + w2 * q_old2[:, alive]
-                    lin = (h2 <= 0) | (h1 <= 0) | (dx > 2 * h1)
-                else:
-                    lin = np.ones(alive.size, dtype=bool)
-                    guess = qa
-                ratio = np.clip(np.where(h1 > 0, dx / h1, 0.0), 0.0, 2.0)
-                guess = np.where(lin, qa + ratio * (qa - q_old[:, alive]), guess)
-            guess = np.clip(guess, lo_in, hi_in)
-            guess = np.where(np.isfinite(guess), guess, qa)
-        else:
-            guess = qa
-        nw = _newton(robot, crit, guess, la, xt)
-        good = nw.ok & _step_ok(crit, nw.q, qa)
+        guess, dx = hist.predict(pb, alive, xt)
+        qa, la, xa = hist.q_cur[:, alive], hist.l_cur[:, alive], hist.x_cur[:, alive]
+        nw = newton_solve(pb, guess, la, xt)
+        good = nw.ok & _step_ok(pb, nw.q, qa)
         qn, ln, itn = nw.q, nw.lam, nw.iters
         if not good.all():
             b = np.nonzero(~good)[0]
-            qb, lb, okb, itb = _substeps(robot, crit, qa[:, b], la[:, b], xa[:, b], xt[:, b])
+            qb, lb, okb, itb = _substeps(pb, qa[:, b], la[:, b], xa[:, b], xt[:, b])
             qn[:, b], ln[:, b], itn[b] = qb, lb, itb
             good[b] = okb
-        q_prev_full = q_cur.copy()
-        q_prev2_full = q_old
-        dx_prev2_full = dx_old
-        dx_prev_full = np.zeros(nl) if dx_old is None else dx_old.copy()
+        hist.push(alive, good, qn, ln, xt, dx)
         ids = alive[good]
-        q_cur[:, ids], l_cur[:, ids], x_cur[:, ids] = qn[:, good], ln[:, good], xt[:, good]
         qs[t][:, ids], ls[t][:, ids] = qn[:, good], ln[:, good]
         iters[ids] = np.maximum(iters[ids], itn[good])
-        dx_prev_full[ids] = dx[good]
         fail[alive[~good]] = t
         alive = ids
-        q_old, dx_old = q_prev_full, dx_prev_full
-        q_old2, dx_old2 = q_prev2_full, dx_prev2_full
     return qs, ls, fail, iters
 
 
-def _home_optimum(robot, crit):
-    """The criterion's optimum at the home pose, from home (usually home)."""
+def home_optimum(pb: Problem):
+    """The criterion's optimum at the home pose, from home (usually home):
+    joints (n,), multipliers (3,) and the home pose's tool point (3,)."""
+    crit = pb.crit
     h = crit.home[:, None].copy()
-    x_h = tool_positions(robot, crit.home[None, :])[0]
-    nw = _newton(robot, crit, h, None, x_h[:, None])
+    x_h = tool_positions(pb.robot, crit.home[None, :])[0]
+    nw = newton_solve(pb, h, None, x_h[:, None])
     if not nw.ok[0]:
         raise InfeasibleError(
             f"the criterion has no regular optimum at the home pose (position residual {nw.pos[0]:.3g} m)",
@@ -171,16 +198,19 @@ def _home_optimum(robot, crit):
     return nw.q[:, 0], nw.lam[:, 0], x_h
 
 
-def _from_home(robot, crit, qh, lh, xh, goals):
-    """Straight-line continuation from the home pose to each goal (3, C)."""
+def from_home(pb: Problem, qh, lh, xh, goals):
+    """Straight-line continuation from the home pose to each goal (3, C).
+
+    Returns the tracked q (T, n, C), lam (T, 3, C), ok (C,), the failed step
+    (C,), the step targets (T, 3, C) and the most iterations (C,)."""
     nl = goals.shape[1]
     dist = np.sqrt(np.sum((goals - xh[:, None]) ** 2, axis=0))
-    n_steps = max(1, math.ceil(float(np.max(dist, initial=0.0)) / IK_HOMOTOPY_STEP))
+    n_steps = max(1, math.ceil(float(np.max(dist, initial=0.0)) / pb.settings.homotopy_step))
     frac = np.arange(1, n_steps + 1) / n_steps
     targets = xh[None, :, None] + frac[:, None, None] * (goals - xh[:, None])[None, :, :]
     q0 = np.repeat(qh[:, None], nl, axis=1)
     l0 = np.repeat(lh[:, None], nl, axis=1)
     x0 = np.repeat(xh[:, None], nl, axis=1)
-    qs, ls, fail, iters = _track(robot, crit, q0, l0, x0, targets)
+    qs, ls, fail, iters = track_path(pb, q0, l0, x0, targets)
     ok = fail == n_steps
     return qs, ls, ok, fail, targets, iters

@@ -3,7 +3,7 @@
     f(q) = 1/2 sum_j ((q_j - home_j) / r_j)^2
            + mu sum_j [ beta((q_j - lo_j) / r_j) + beta((hi_j - q_j) / r_j) ]
 
-with r_j = hi_j - lo_j, mu = IK_BARRIER_WEIGHT, m = IK_BARRIER_MARGIN and
+with r_j = hi_j - lo_j, mu = IKSettings.barrier_weight, m = IKSettings.barrier_margin and
 beta(d) = (m - d)^4 / (m^3 d) for d < m, 0 otherwise (see :mod:`nurbscli.robot.ik`).
 """
 
@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nurbscli.constants import IK_BARRIER_MARGIN, IK_BARRIER_WEIGHT
+from nurbscli.robot.ik.settings import IKSettings
 from nurbscli.robot.model import Robot
 
 
@@ -38,16 +38,17 @@ class Criterion:
     reach: float
 
     @classmethod
-    def of(cls, robot: Robot) -> Criterion:
-        """The criterion of ``robot``."""
+    def of(cls, robot: Robot, settings: IKSettings | None = None) -> Criterion:
+        """The criterion of ``robot`` (barrier margin and weight from ``settings``)."""
+        settings = IKSettings() if settings is None else settings
         lo, hi = robot.lower, robot.upper
         return cls(
             home=np.asarray(robot.home, dtype=float),
             lo=lo,
             hi=hi,
             r=hi - lo,
-            mu=IK_BARRIER_WEIGHT,
-            margin=IK_BARRIER_MARGIN,
+            mu=settings.barrier_weight,
+            margin=settings.barrier_margin,
             reach=robot.reach_bound,
         )
 

@@ -4,25 +4,23 @@ from __future__ import annotations
 
 import numpy as np
 
-from nurbscli.constants import IK_MAX_STEP_FRACTION, IK_POSITION_TOL
 from nurbscli.errors import InfeasibleError
-from nurbscli.robot.ik.continuation import _track
-from nurbscli.robot.ik.kkt import _jac_array, sigma_min
+from nurbscli.robot.ik.continuation import track_path
+from nurbscli.robot.ik.kkt import jacobian_array, sigma_min
+from nurbscli.robot.ik.problem import Problem
 from nurbscli.robot.kinematics import chain
 
-# Iterations of the Levenberg-Marquardt that measures how far a failing point
-# is missed (one point, only on the error path).
-_LM_ITERATIONS = 500
 
-
-def _fmt_mm(x) -> str:
+def fmt_mm(x) -> str:
+    """A position [m] as '(x, y, z) mm' with three decimals."""
     return "(" + ", ".join(f"{1e3 * v:.3f}" for v in x) + ") mm"
 
 
-def _closest_reach(robot, crit, q0: np.ndarray, x: np.ndarray) -> tuple[float, np.ndarray]:
+def _closest_reach(pb: Problem, q0: np.ndarray, x: np.ndarray) -> tuple[float, np.ndarray]:
     """Least distance [m] from x to the tool point reachable from q0 within the
     limits, and its joints: projected Levenberg-Marquardt with adaptive
     damping (a local minimum; used only to diagnose a failure)."""
+    robot, crit = pb.robot, pb.crit
     lo = crit.lo + 1e-9 * crit.r
     hi = crit.hi - 1e-9 * crit.r
     q = np.clip(np.array(q0, dtype=float), lo, hi)
@@ -30,12 +28,12 @@ def _closest_reach(robot, crit, q0: np.ndarray, x: np.ndarray) -> tuple[float, n
     def err(qv):
         ch = chain(robot, qv[:, None], full=False)
         tip = np.array([float(np.asarray(c).reshape(-1)[0]) for c in ch.tip])
-        return x - tip, _jac_array(robot, ch, 1)[:, :, 0].T  # (3,), (3, n)
+        return x - tip, jacobian_array(robot, ch, 1)[:, :, 0].T  # (3,), (3, n)
 
     e, jac = err(q)
     d = float(np.linalg.norm(e))
     nu = 1e-3 * float(np.max(np.sum(jac * jac, axis=0)))
-    for _ in range(_LM_ITERATIONS):
+    for _ in range(pb.settings.lm_iterations):
         a = jac.T @ jac + nu * np.eye(robot.n)
         q_try = np.clip(q + np.linalg.solve(a, jac.T @ e), lo, hi)
         e_try, jac_try = err(q_try)
@@ -53,23 +51,22 @@ def _closest_reach(robot, crit, q0: np.ndarray, x: np.ndarray) -> tuple[float, n
     return d, q
 
 
-def _unreachable(
-    robot, crit, s, x, i: int, q_good: np.ndarray, sigma_tol: float
-) -> InfeasibleError:
+def unreachable_error(pb: Problem, s, x, i: int, q_good: np.ndarray) -> InfeasibleError:
     """The error for grid point i, diagnosed from the last good joints."""
-    miss, qm = _closest_reach(robot, crit, q_good, x[i])
-    where = f"path point {i} (s = {s[i]:.6g} m, at {_fmt_mm(x[i])})"
+    robot, crit, sigma_tol = pb.robot, pb.crit, pb.sigma_tol
+    miss, qm = _closest_reach(pb, q_good, x[i])
+    where = f"path point {i} (s = {s[i]:.6g} m, at {fmt_mm(x[i])})"
     at_limit = np.nonzero((qm - crit.lo < 1e-6 * crit.r) | (crit.hi - qm < 1e-6 * crit.r))[0]
     limit_note = ""
     if at_limit.size:
         limit_note = " (joint " + ", ".join(str(j + 1) for j in at_limit) + " at its limit)"
-    if miss > 1e3 * IK_POSITION_TOL or at_limit.size:
+    if miss > 1e3 * pb.settings.position_tol or at_limit.size:
         return InfeasibleError(
             f"{where} is out of reach: missed by {1e3 * miss:.3f} mm within the joint limits{limit_note}",
             expected="a path inside the workspace, reachable continuously from home within the joint limits",
         )
     ch = chain(robot, qm[:, None])
-    sig = float(sigma_min(_jac_array(robot, ch, 1))[0])
+    sig = float(sigma_min(jacobian_array(robot, ch, 1))[0])
     if sig < 1e3 * sigma_tol:
         return InfeasibleError(
             f"{where} is singular: the position Jacobian's smallest singular value there is {sig:.3g} m/rad, "
@@ -83,43 +80,40 @@ def _unreachable(
     )
 
 
-def _approach_error(
-    robot, crit, s, x, qh, xh, qs, targets, step: int, sigma_tol
-) -> InfeasibleError:
+def approach_error(pb: Problem, s, x, qh, xh, qs, targets, step: int) -> InfeasibleError:
     """The error when the straight approach from the home pose to point 0 fails
     at ``step`` (qs (T, n), targets (T, 3) of that approach)."""
     q_good = qh if step == 0 else qs[step - 1]
-    err = _unreachable(robot, crit, s, x, 0, q_good, sigma_tol)
+    err = unreachable_error(pb, s, x, 0, q_good)
     along = float(np.linalg.norm(targets[step] - xh))
     return InfeasibleError(
-        f"{err.what}; the straight approach from the home pose at {_fmt_mm(xh)} to it fails "
+        f"{err.what}; the straight approach from the home pose at {fmt_mm(xh)} to it fails "
         f"{1e3 * along:.3f} mm along its {1e3 * float(np.linalg.norm(x[0] - xh)):.3f} mm",
         expected=err.expected,
     )
 
 
-def _first_failure(
-    robot, crit, s, x, i_good: int, i_fail: int, q_good, l_good, sigma_tol
-) -> InfeasibleError:
+def first_failure(pb: Problem, s, x, i_good: int, i_fail: int, q_good, l_good) -> InfeasibleError:
     """Track the grid points from i_good to i_fail one by one to name the
     first failing point, and diagnose it."""
     idx = np.arange(i_good + 1, i_fail + 1)
     tg = x[idx][:, :, None]  # (T, 3, 1)
-    qs, _, fail, _ = _track(robot, crit, q_good[:, None], l_good[:, None], x[i_good][:, None], tg)
+    qs, _, fail, _ = track_path(pb, q_good[:, None], l_good[:, None], x[i_good][:, None], tg)
     t = int(fail[0])
     if t >= idx.size:  # fine steps succeeded where the skeleton step failed: step further
         t = idx.size - 1
     q_last = q_good if t == 0 else qs[t - 1, :, 0]
-    return _unreachable(robot, crit, s, x, int(idx[t]), q_last, sigma_tol)
+    return unreachable_error(pb, s, x, int(idx[t]), q_last)
 
 
-def _final_checks(robot, crit, s, x, q, sig, sigma_tol) -> None:
+def final_checks(pb: Problem, s, x, q, sig) -> None:
     """Singularity, continuity and limits of the assembled joint path, q (n, M)."""
+    crit, sigma_tol = pb.crit, pb.sigma_tol
     low = np.nonzero(sig < sigma_tol)[0]
     if low.size:
         i = int(low[0])
         raise InfeasibleError(
-            f"path point {i} (s = {s[i]:.6g} m, at {_fmt_mm(x[i])}) is singular: the position Jacobian's "
+            f"path point {i} (s = {s[i]:.6g} m, at {fmt_mm(x[i])}) is singular: the position Jacobian's "
             f"smallest singular value is {sig[i]:.3g} m/rad (below {sigma_tol:.3g})",
             expected="a path that keeps away from singular configurations",
         )
@@ -128,11 +122,11 @@ def _final_checks(robot, crit, s, x, q, sig, sigma_tol) -> None:
         np.abs(dq, out=dq)
         dq /= crit.r[:, None]
         jump = dq.max(axis=0)
-        k = np.nonzero(jump > IK_MAX_STEP_FRACTION)[0]
+        k = np.nonzero(jump > pb.settings.max_step_fraction)[0]
         if k.size:
             i = int(k[0]) + 1
             raise InfeasibleError(
-                f"path point {i} (s = {s[i]:.6g} m, at {_fmt_mm(x[i])}): the joint path jumps by "
+                f"path point {i} (s = {s[i]:.6g} m, at {fmt_mm(x[i])}): the joint path jumps by "
                 f"{100 * jump[i - 1]:.2f} % of a joint range between neighbouring grid points",
                 expected="a path the joints can follow continuously (away from singularities)",
             )

@@ -6,10 +6,10 @@ import math
 
 import numpy as np
 
-from nurbscli.constants import SINGULAR_FEED_FRACTION
 from nurbscli.errors import InfeasibleError, InputError
-from nurbscli.robot.ik.diagnose import _fmt_mm
+from nurbscli.robot.ik.diagnose import fmt_mm
 from nurbscli.robot.ik.jointpath import JointPath
+from nurbscli.robot.ik.settings import IKSettings
 from nurbscli.robot.kinematics import tool_positions
 from nurbscli.robot.model import Robot
 
@@ -40,7 +40,9 @@ def feed_limit_from_joints(path: JointPath, vmax_joint) -> np.ndarray:
     return np.min(ratio, axis=1)
 
 
-def singular_check(path: JointPath, robot: Robot, vmax_cart: float) -> np.ndarray:
+def singular_check(
+    path: JointPath, robot: Robot, vmax_cart: float, *, settings: IKSettings | None = None
+) -> np.ndarray:
     """Raise where the joint-limited feed collapses (a singularity).
 
     Parameters
@@ -48,31 +50,33 @@ def singular_check(path: JointPath, robot: Robot, vmax_cart: float) -> np.ndarra
     path : JointPath
     robot : Robot (its joint vmax; joints without one do not limit)
     vmax_cart : float [m/s] the job's Cartesian speed limit
+    settings : IKSettings, optional (default: those ``path`` was solved with)
 
     Returns
     -------
     (M,) [m/s] the joint-limited feed, when nowhere below
-    SINGULAR_FEED_FRACTION * vmax_cart.
+    singular_feed_fraction * vmax_cart.
 
     Raises
     ------
     InfeasibleError
         Naming the first grid point (index, s, position in mm) where the
-        feed the joints allow is below SINGULAR_FEED_FRACTION * vmax_cart.
+        feed the joints allow is below singular_feed_fraction * vmax_cart.
     """
     if not (isinstance(vmax_cart, int | float) and math.isfinite(vmax_cart) and vmax_cart > 0):
         raise InputError(f"vmax_cart = {vmax_cart!r}", expected="a finite speed > 0 [m/s]")
+    fraction = (path.settings if settings is None else settings).singular_feed_fraction
     feed = feed_limit_from_joints(path, robot.vmax)
-    floor = SINGULAR_FEED_FRACTION * vmax_cart
+    floor = fraction * vmax_cart
     low = np.nonzero(feed < floor)[0]
     if low.size:
         i = int(low[0])
         x = tool_positions(robot, path.q[i][None, :])[0]
         j = int(np.argmax(np.abs(path.q_s[i]) / robot.vmax))
         raise InfeasibleError(
-            f"path point {i} (s = {path.s[i]:.6g} m, at {_fmt_mm(x)}) is singular: joint {j + 1} needs "
+            f"path point {i} (s = {path.s[i]:.6g} m, at {fmt_mm(x)}) is singular: joint {j + 1} needs "
             f"{abs(path.q_s[i, j]):.4g} per m of path, so the joint speed limits allow only "
-            f"{1e3 * feed[i]:.4g} mm/s (< {SINGULAR_FEED_FRACTION:g} x {1e3 * vmax_cart:g} mm/s)",
+            f"{1e3 * feed[i]:.4g} mm/s (< {fraction:g} x {1e3 * vmax_cart:g} mm/s)",
             expected="a path away from singular configurations",
         )
     return feed

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from nurbscli.errors import InputError
+from nurbscli.robot.ik.settings import IKSettings
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -23,6 +24,8 @@ class JointPath:
     iterations : int, the most Newton iterations any point's final solve took
     start_distance : float [m] distance from the home pose to the first point
     optimality : float, max optimality residual (range-normalized units)
+    settings : IKSettings, those the path was solved with (and joints_at
+        polishes with)
     """
 
     s: np.ndarray
@@ -33,6 +36,7 @@ class JointPath:
     iterations: int
     start_distance: float
     optimality: float = 0.0
+    settings: IKSettings = field(default_factory=IKSettings)
 
     def __post_init__(self) -> None:
         m_pts = np.shape(self.s)[0] if np.ndim(self.s) == 1 else -1
@@ -52,7 +56,8 @@ class JointPath:
             object.__setattr__(self, name, arr)
 
 
-def _validate_path(s, positions) -> tuple[np.ndarray, np.ndarray]:
+def validate_path(s, positions) -> tuple[np.ndarray, np.ndarray]:
+    """s (M,) and positions (M, 3) as float arrays, checked (InputError)."""
     s = np.asarray(s, dtype=float)
     x = np.asarray(positions, dtype=float)
     if s.ndim != 1 or s.size < 1:

@@ -13,7 +13,7 @@ import numpy as np
 from nurbscli.robot.model import Robot
 
 
-def _jac_array(robot: Robot, ch, n_pts: int, n_cols: int | None = None) -> np.ndarray:
+def jacobian_array(robot: Robot, ch, n_pts: int, n_cols: int | None = None) -> np.ndarray:
     """(n_cols, 3, N) Jacobian columns of the tool point, component-major:
     ``z_j x (tip - o_j)`` (revolute) or ``z_j`` (prismatic), for the first
     ``n_cols`` joints (default all), as :func:`nurbscli.robot.kinematics.jacobian_columns`.
@@ -73,7 +73,7 @@ def _sym3_solve(s00, s01, s02, s11, s12, s22, b0, b1, b2):
     return x0, x1, x2, det
 
 
-def _lsq_multiplier(jac: np.ndarray, g: np.ndarray) -> np.ndarray:
+def lsq_multiplier(jac: np.ndarray, g: np.ndarray) -> np.ndarray:
     """lam minimising |g + J^T lam|: (J J^T) lam = -J g; jac (n, 3, N)."""
     j0, j1, j2 = jac[:, 0], jac[:, 1], jac[:, 2]
 
@@ -148,7 +148,7 @@ def sigma_min(jac: np.ndarray, floor: float = 0.0) -> np.ndarray:
     return np.sqrt(np.maximum(lam_min, 0.0))
 
 
-def _kkt_full(h, jac, g, r):
+def kkt_pinv_step(h, jac, g, r):
     """The KKT step by a pseudo-inverse of the full (n+3) system (fallback).
 
     h (n, n, N), jac (n, 3, N), g (n, N), r (3, N) -> dq (n, N), lam (3, N).
@@ -169,7 +169,21 @@ def _kkt_full(h, jac, g, r):
     return sol[:n], sol[n:]
 
 
-def _kkt_newton_step(
+# The augmentation weight: rho = RHO_FACTOR * (the block's scale) / |J|^2, so
+# rho J^T J outweighs the Lagrangian Hessian's indefinite part tenfold.
+_RHO_FACTOR = 10.0
+
+# A Cholesky pivot below this share of its diagonal entry means the augmented
+# block is not positive definite to working precision (a saddle of the
+# criterion, or a singular J): the point goes to the pseudo-inverse fallback.
+_PIVOT_REL = 1e-13
+
+# The Schur complement is singular when its determinant is below this share
+# of the product of its diagonal (a condition number ~1e12 in the multipliers).
+_SCHUR_DET_REL = 1e-24
+
+
+def kkt_step(
     robot: Robot,
     axes: list,
     jac: np.ndarray,
@@ -206,22 +220,53 @@ def _kkt_newton_step(
     -------
     dq (n, N) and lam_new (3, N) or None, bad (N,) bool: rows where the augmented block
     was not positive definite or the Schur complement singular (recomputed
-    by :func:`_kkt_full` by the caller); and q_s (n, N) or None.
+    by :func:`kkt_pinv_step` by the caller); and q_s (n, N) or None.
     """
-    n, npts = g.shape
-    k_rhs = int(step) + int(tangent is not None)  # right-hand sides besides J^T
-    m = 3 + k_rhs
-    c_sens = 3 + int(step)  # column of the sensitivity right-hand side
-    j0, j1, j2 = jac[:, 0], jac[:, 1], jac[:, 2]  # (n, N) views
-    jsq = j0 * j0
-    jsq += j1 * j1
-    jsq += j2 * j2
+    rho = _augmentation(jac, hd, lam)
+    hl = _augmented_block(robot, axes, jac, hd, lam, rho)
+    y = _right_hand_sides(jac, g, res, tangent, rho, step)
+    inv, bad = _cholesky(hl)
+    _forward(hl, inv, y)
+    m = jac.shape[1]
+    mu, det, s_diag = _schur_solve(y, m, res, tangent, step)
+    with np.errstate(invalid="ignore"):
+        thresh = _SCHUR_DET_REL * s_diag[0]
+        for d in s_diag[1:]:
+            thresh = thresh * d
+        bad |= ~(det > thresh)
+    u = _back(hl, inv, y, mu)
+    q_s = u[:, int(step)] if tangent is not None else None
+    if not step:
+        bad |= ~np.all(np.isfinite(q_s), axis=0)
+        return None, None, bad, q_s
+    dq = u[:, 0]
+    lam_new = np.stack([mu[k][0] for k in range(m)])
+    bad |= ~(np.all(np.isfinite(dq), axis=0) & np.all(np.isfinite(lam_new), axis=0))
+    return dq, lam_new, bad, q_s
+
+
+def _augmentation(jac: np.ndarray, hd: np.ndarray, lam: np.ndarray) -> np.ndarray:
+    """rho (N,): the weight of J^T J in the augmented block, from the larger
+    of the criterion's curvature and the constraint curvature's scale."""
+    m = jac.shape[1]
+    jsq = jac[:, 0] * jac[:, 0]
+    for k in range(1, m):
+        jsq += jac[:, k] * jac[:, k]
     jn = np.maximum(np.maximum.reduce(jsq), 1e-300)
+    lsq = lam[0] * lam[0]
+    for k in range(1, m):
+        lsq = lsq + lam[k] * lam[k]
+    scale = np.maximum.reduce(hd) + np.sqrt(lsq * jn)
+    return _RHO_FACTOR * scale / jn
+
+
+def _augmented_block(robot, axes, jac, hd, lam, rho) -> list:
+    """The lower triangle of ``diag(hd) + sum_k lam_k d2p_k/dq2 + rho J^T J``,
+    entry by entry: ``hl[b][a]`` (b >= a) is an (N,) row."""
+    n = hd.shape[0]
+    j0, j1, j2 = jac[:, 0], jac[:, 1], jac[:, 2]  # (n, N) views
     l0, l1, l2 = lam[0], lam[1], lam[2]
-    scale = np.maximum.reduce(hd) + np.sqrt((l0 * l0 + l1 * l1 + l2 * l2) * jn)
-    rho = 10.0 * scale / jn
-    # Columns of the lower triangle of the augmented block: col[a][b - a] = w_a . J_b.
-    cols = []
+    hl = [[None] * n for _ in range(n)]
     for a_, jt in zip(range(n), robot.joints, strict=False):
         ja = jac[a_]
         if jt.revolute:
@@ -235,38 +280,47 @@ def _kkt_newton_step(
         c += j1[a_:] * w1
         c += j2[a_:] * w2
         c[0] += hd[a_]
-        cols.append(c)
-    hl = [[None] * n for _ in range(n)]
-    for a_ in range(n):
         for b_ in range(a_, n):
-            hl[b_][a_] = cols[a_][b_ - a_]
-    h_diag = [hl[k][k] for k in range(n)]
-    # Right-hand sides per joint row: [J^T | -(g + rho J^T res) | rho J^T tangent].
-    rhs = np.empty((n, m, npts))
-    rhs[:, :3] = jac
-    r0, r1, r2 = res[0], res[1], res[2]
+            hl[b_][a_] = c[b_ - a_]
+    return hl
+
+
+def _right_hand_sides(jac, g, res, tangent, rho, step: bool) -> np.ndarray:
+    """Per joint row: [J^T | -(g + rho J^T res) | rho J^T tangent], (n, m + k, N)
+    (the step's column with ``step``, the sensitivity's with ``tangent``)."""
+    n, m, npts = jac.shape
+    k_rhs = int(step) + int(tangent is not None)
+    rhs = np.empty((n, m + k_rhs, npts))
+    rhs[:, :m] = jac
     if step:
-        jr = j0 * r0
-        jr += j1 * r1
-        jr += j2 * r2
+        jr = jac[:, 0] * res[0]
+        for k in range(1, m):
+            jr += jac[:, k] * res[k]
         jr *= rho
         jr += g
-        np.negative(jr, out=rhs[:, 3])
+        np.negative(jr, out=rhs[:, m])
     if tangent is not None:
-        t0, t1, t2 = tangent[0], tangent[1], tangent[2]
-        jt_ = rhs[:, c_sens]
-        np.multiply(j0, t0, out=jt_)
-        jt_ += j1 * t1
-        jt_ += j2 * t2
+        jt_ = rhs[:, m + int(step)]
+        np.multiply(jac[:, 0], tangent[0], out=jt_)
+        for k in range(1, m):
+            jt_ += jac[:, k] * tangent[k]
         jt_ *= rho
-    # Cholesky in place (lower).
-    bad = np.zeros(npts, dtype=bool)
+    return rhs
+
+
+def _cholesky(hl: list) -> tuple[list, np.ndarray]:
+    """Cholesky factor L of the block in place (lower, ``hl[i][j]``, i >= j,
+    the diagonal holding L_jj); returns 1 / L_jj per row and the points
+    where the block is not positive definite (their pivots are set to 1)."""
+    n = len(hl)
+    bad = np.zeros(hl[0][0].shape, dtype=bool)
+    h_diag = [hl[k][k] for k in range(n)]
     inv = [None] * n
     for j in range(n):
         sjj = hl[j][j]
         for k in range(j):
             sjj = sjj - hl[j][k] * hl[j][k]
-        badj = ~(sjj > 1e-13 * h_diag[j])
+        badj = ~(sjj > _PIVOT_REL * h_diag[j])
         bad |= badj
         d = np.sqrt(np.where(badj, 1.0, sjj))
         hl[j][j] = d
@@ -276,57 +330,60 @@ def _kkt_newton_step(
             for k in range(j):
                 sij = sij - hl[i][k] * hl[j][k]
             hl[i][j] = sij * inv[j]
-    # Forward substitution, one (m, N) row block per joint: Y = L^-1 rhs.
-    y = rhs
-    for i in range(n):
+    return inv, bad
+
+
+def _forward(hl: list, inv: list, y: np.ndarray) -> None:
+    """Y = L^-1 Y in place, one (m + k, N) row block per joint."""
+    for i in range(y.shape[0]):
         yi = y[i]
         for k in range(i):
             yi -= hl[i][k] * y[k]
         yi *= inv[i]
-    # Schur complement S = Y3^T Y3 and its right-hand sides.
-    p0 = y[0, 0] * y[0]
-    p1 = y[0, 1] * y[0, 1:]
-    p2 = y[0, 2] * y[0, 2:]
+
+
+def _schur_solve(y: np.ndarray, m: int, res, tangent, step: bool):
+    """The multipliers from the Schur complement S = Y_J^T Y_J (Y_J the
+    first m columns of L^-1 [J^T | ...]) and its right-hand sides: the step's
+    ``Y_J^T Y_step + res`` and the sensitivity's ``Y_J^T Y_sens - tangent``.
+
+    Returns mu (m rows of (k, N)), det S and S's diagonal (m rows)."""
+    n, width, _ = y.shape
+    p = [y[0, k] * y[0, k:] for k in range(m)]  # p[k][c - k] = S_kc, c >= k
     for i in range(1, n):
         yi = y[i]
-        p0 += yi[0] * yi
-        p1 += yi[1] * yi[1:]
-        p2 += yi[2] * yi[2:]
-    s00, s01, s02 = p0[0], p0[1], p0[2]
-    s11, s12, s22 = p1[0], p1[1], p2[0]
-    b = np.empty((3, k_rhs, npts))
+        for k in range(m):
+            p[k] += yi[k] * yi[k:]
+    b = np.empty((m, width - m) + y.shape[2:])
     if step:
-        np.add(p0[3], r0, out=b[0, 0])
-        np.add(p1[2], r1, out=b[1, 0])
-        np.add(p2[1], r2, out=b[2, 0])
+        for k in range(m):
+            np.add(p[k][m - k], res[k], out=b[k, 0])
     if tangent is not None:
-        c = c_sens
-        np.subtract(p0[c], t0, out=b[0, c - 3])
-        np.subtract(p1[c - 1], t1, out=b[1, c - 3])
-        np.subtract(p2[c - 2], t2, out=b[2, c - 3])
+        c = m + int(step)
+        for k in range(m):
+            np.subtract(p[k][c - k], tangent[k], out=b[k, c - m])
+    s00, s01, s02 = p[0][0], p[0][1], p[0][2]
+    s11, s12, s22 = p[1][0], p[1][1], p[2][0]
     mu0, mu1, mu2, det = _sym3_solve(s00, s01, s02, s11, s12, s22, b[0], b[1], b[2])
-    with np.errstate(invalid="ignore"):
-        bad |= ~(det > 1e-24 * s00 * s11 * s22)
-    # Back substitution, (k, N) blocks: L^T X = Y_rhs - Y3 mu.
-    u = y[:, 3:] - y[:, 0, None] * mu0
-    u -= y[:, 1, None] * mu1
-    u -= y[:, 2, None] * mu2
+    return [mu0, mu1, mu2], det, [s00, s11, s22]
+
+
+def _back(hl: list, inv: list, y: np.ndarray, mu: list) -> np.ndarray:
+    """X from L^T X = Y_rhs - Y_J mu, in (k, N) blocks per joint."""
+    m = len(mu)
+    u = y[:, m:] - y[:, 0, None] * mu[0]
+    for k in range(1, m):
+        u -= y[:, k, None] * mu[k]
+    n = y.shape[0]
     for kk in range(n - 1, -1, -1):
         xk = u[kk]
         for j in range(kk + 1, n):
             xk -= hl[j][kk] * u[j]
         xk *= inv[kk]
-    q_s = u[:, c_sens - 3] if tangent is not None else None
-    if not step:
-        bad |= ~np.all(np.isfinite(q_s), axis=0)
-        return None, None, bad, q_s
-    dq = u[:, 0]
-    lam_new = np.stack([mu0[0], mu1[0], mu2[0]])
-    bad |= ~(np.all(np.isfinite(dq), axis=0) & np.all(np.isfinite(lam_new), axis=0))
-    return dq, lam_new, bad, q_s
+    return u
 
 
-def _hessian(
+def chain_hessian(
     robot: Robot, axes: list, jac: np.ndarray, hd: np.ndarray, lam: np.ndarray
 ) -> np.ndarray:
     """Lagrangian Hessian H_f + sum_k lam_k d2p_k/dq2 as an (n, n, N) array

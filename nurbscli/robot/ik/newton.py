@@ -2,7 +2,7 @@
 
 Each iteration evaluates the chain once at the current joints (tip,
 Jacobian, criterion terms), decides which points are finished, and takes
-one Newton step (:func:`nurbscli.robot.ik.kkt._kkt_newton_step`) for the others;
+one Newton step (:func:`nurbscli.robot.ik.kkt.kkt_step`) for the others;
 finished points leave the active set, so the work shrinks with convergence.
 """
 
@@ -10,45 +10,30 @@ from __future__ import annotations
 
 import numpy as np
 
-from nurbscli.constants import (
-    IK_MAX_STEP_FRACTION,
-    IK_NEWTON_MAX_ITER,
-    IK_NEWTON_OPTIMALITY_TARGET,
-    IK_NEWTON_POSITION_TARGET,
-    IK_OPTIMALITY_TOL,
-    IK_POSITION_TOL,
-    IK_SINGULAR_SIGMA_REL,
-)
-from nurbscli.robot.ik.criterion import Criterion
 from nurbscli.robot.ik.kkt import (
-    _hessian,
-    _jac_array,
-    _kkt_full,
-    _kkt_newton_step,
-    _lsq_multiplier,
+    chain_hessian,
+    jacobian_array,
+    kkt_pinv_step,
+    kkt_step,
+    lsq_multiplier,
     sigma_min,
 )
+from nurbscli.robot.ik.problem import Problem
 from nurbscli.robot.kinematics import chain
-from nurbscli.robot.model import Robot
-
-# Points per vectorized Newton block: (N,) temporaries of 64 kB, so a step's
-# working set (a few hundred of them) stays in the caches and is reused from
-# block to block; larger blocks are slower, smaller ones pay numpy's per-call
-# overhead.
-_BLOCK = 1 << 13
-
-# The sensitivity dq/ds is taken from a Newton step's factors when the step
-# started this close to the solution (m and optimality units): the factors
-# then differ from those at the solution by ~1e-8 relative.
-_SENS_RESIDUAL = 1e-8
-
-# Largest Newton step [rad] for which cos/sin are advanced by the addition
-# formulas instead of recomputed (Taylor truncation d^6/720 < 2e-21).
-_TRIG_STEP = 1e-3
 
 
-class _Newton:
-    """Result of :func:`_newton` (component-major)."""
+class NewtonResult:
+    """Result of :func:`newton_solve` (component-major).
+
+    Attributes
+    ----------
+    q (n, N), lam (3, N) : joints and multipliers
+    pos, opt : (N,) position [m] and optimality residuals
+    iters : (N,) int, Newton iterations taken
+    ok : (N,) bool, the point met the targets or the acceptance tolerances
+    sigma : (N,) or None, sigma_min of the task Jacobian (with ``want_sigma``)
+    q_s : (n, N) or None, the sensitivity dq/ds (with ``tangent``)
+    """
 
     __slots__ = ("q", "lam", "pos", "opt", "iters", "ok", "sigma", "q_s")
 
@@ -80,13 +65,14 @@ class _Eval:
 
     __slots__ = ("axes", "trig", "nr", "jac", "res", "g", "hd", "p", "o")
 
-    def __init__(self, robot, crit, qa, la, xa, trig):
+    def __init__(self, pb: Problem, qa, la, xa, trig):
+        robot, crit = pb.robot, pb.crit
         ch = chain(robot, qa, full=False, trig=trig)
         self.axes, self.trig = ch.axes, ch.trig
         n = robot.n
         free = n > 1 and robot.joints[-1].revolute and ch.trig[-1] is None
         self.nr = n - 1 if free else n
-        self.jac = _jac_array(robot, ch, qa.shape[1], self.nr)
+        self.jac = jacobian_array(robot, ch, qa.shape[1], self.nr)
         self.res = res = np.empty((3, qa.shape[1]))
         for k in range(3):
             np.subtract(ch.tip[k], xa[k], out=res[k])
@@ -111,16 +97,16 @@ class _Eval:
 
     def multiplier(self) -> np.ndarray:
         """The least-squares multiplier at the evaluated joints."""
-        return _lsq_multiplier(self.jac, self.g[: self.nr])
+        return lsq_multiplier(self.jac, self.g[: self.nr])
 
     def kkt(self, robot, lam, tangent, step: bool = True):
         """The Newton step (and q_s with ``tangent``; only that without
-        ``step``), see :func:`~nurbscli.robot.ik.kkt._kkt_newton_step`, with the
+        ``step``), see :func:`~nurbscli.robot.ik.kkt.kkt_step`, with the
         free joint's rows."""
         nr, g, hd = self.nr, self.g, self.hd
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             # a singular KKT system gives inf/NaN rows here; they are caught as bad
-            dq, lnew, bad, qs = _kkt_newton_step(
+            dq, lnew, bad, qs = kkt_step(
                 robot, self.axes, self.jac, hd[:nr], g[:nr], lam, self.res, tangent, step
             )
         if bad.any():
@@ -129,11 +115,11 @@ class _Eval:
             b = np.nonzero(bad)[0]
             ab = [_take(z, b) for z in self.axes]
             jb, gb = self.jac[:, :, b], g[:nr, b]
-            hb = _hessian(robot, ab, jb, hd[:nr, b], lam[:, b])
+            hb = chain_hessian(robot, ab, jb, hd[:nr, b], lam[:, b])
             if step:
-                dq[:, b], lnew[:, b] = _kkt_full(hb, jb, gb, self.res[:, b])
+                dq[:, b], lnew[:, b] = kkt_pinv_step(hb, jb, gb, self.res[:, b])
             if qs is not None:
-                qs[:, b] = _kkt_full(hb, jb, np.zeros_like(gb), -tangent[:, b])[0]
+                qs[:, b] = kkt_pinv_step(hb, jb, np.zeros_like(gb), -tangent[:, b])[0]
         if nr < g.shape[0]:
             if step:
                 dq = np.concatenate([dq, -g[nr:] / hd[nr:]])
@@ -152,150 +138,206 @@ class _Eval:
         return out
 
 
-def _newton(
-    robot: Robot,
-    crit: Criterion,
+def newton_solve(
+    pb: Problem,
     q: np.ndarray,
     lam: np.ndarray | None,
     x: np.ndarray,
     *,
-    max_iter: int = IK_NEWTON_MAX_ITER,
+    max_iter: int | None = None,
     want_sigma: bool = False,
     tangent: np.ndarray | None = None,
-    targets: tuple[float, float] = (IK_NEWTON_POSITION_TARGET, IK_NEWTON_OPTIMALITY_TARGET),
+    targets: tuple[float, float] | None = None,
     min_steps: int = 0,
-) -> _Newton:
+) -> NewtonResult:
     """Newton on the KKT system for points q (n, N) -> targets x (3, N).
 
     ``lam`` (3, N) is the multiplier guess (None: least squares at q).
-    A point is ok when both residuals meet the targets, or after the last
-    iteration when they meet the acceptance tolerances. With ``tangent``
-    (3, N) = dx/ds the result also holds q_s, the sensitivity of the optimum,
-    solved with the factors of the last step taken within _SENS_RESIDUAL of
-    the solution, or else with the factors at the solution itself (from the
-    evaluation that found the point converged). With ``min_steps`` every
-    point takes at least that many steps: from a guess already within the
-    targets a step still lands on the optimum to round-off, not merely
-    within the targets.
+    A point is ok when both residuals meet the targets (default the
+    settings' Newton targets), or after the last iteration (default the
+    settings' ``newton_max_iter``) when they meet the acceptance tolerances.
+    With ``tangent`` (3, N) = dx/ds the result also holds q_s, the
+    sensitivity of the optimum, solved with the factors of the last step
+    taken within ``sens_residual`` of the solution, or else with the factors
+    at the solution itself (from the evaluation that found the point
+    converged). With ``min_steps`` every point takes at least that many
+    steps: from a guess already within the targets a step still lands on the
+    optimum to round-off, not merely within the targets.
     """
-    n, npts = q.shape
-    out_q = np.array(q, dtype=float, copy=True)
-    out_l = np.zeros((3, npts)) if lam is None else np.array(lam, dtype=float, copy=True)
-    pos = np.full(npts, np.inf)
-    opt = np.full(npts, np.inf)
-    iters = np.zeros(npts, dtype=np.int64)
-    ok = np.zeros(npts, dtype=bool)
-    sigma = np.full(npts, np.nan) if want_sigma else None
-    q_s = None if tangent is None else np.full((n, npts), np.nan)
-    has_qs = None if tangent is None else np.zeros(npts, dtype=bool)  # in active order
-    sigma_floor = IK_SINGULAR_SIGMA_REL * crit.reach
-    act = None  # indices of the active points (None: all, in order)
-    qa, la, xa, ta = out_q, (None if lam is None else out_l), x, tangent
-    trig = None
-    dead = None  # active points whose KKT step was not finite
+    st = pb.settings
+    max_iter = st.newton_max_iter if max_iter is None else max_iter
+    if targets is None:
+        targets = (st.newton_position_target, st.newton_optimality_target)
+    run = _Run(pb, q, lam, x, tangent, want_sigma)
     for it in range(max_iter + 1):
-        na = qa.shape[1]
-        ev = _Eval(robot, crit, qa, la, xa, trig)
-        if la is None:
-            la = ev.multiplier()
-            ev.o = ev.optimality(crit, la)
-        p, o = ev.p, ev.o
+        ev = _Eval(pb, run.qa, run.la, run.xa, run.trig)
+        if run.la is None:
+            run.la = ev.multiplier()
+            ev.o = ev.optimality(pb.crit, run.la)
+        fin, good = run.status(ev, it, it == max_iter, it < min_steps, targets)
+        n_fin = int(np.count_nonzero(fin))
+        if n_fin:
+            run.record(ev, fin, good, it)
+        whole = n_fin == fin.size
+        stepped = run.solve_kkt(ev, fin, whole)
+        if stepped is None or whole:
+            break
+        run.advance(ev, fin, n_fin, *stepped)
+    return run.result()
+
+
+class _Run:
+    """The state of one :func:`newton_solve`: the results by point, and the
+    active (unfinished) points' joints, multipliers, targets and trig."""
+
+    def __init__(self, pb: Problem, q, lam, x, tangent, want_sigma: bool):
+        n, npts = q.shape
+        self.pb = pb
+        self.out_q = np.array(q, dtype=float, copy=True)
+        self.out_l = np.zeros((3, npts)) if lam is None else np.array(lam, dtype=float, copy=True)
+        self.pos = np.full(npts, np.inf)
+        self.opt = np.full(npts, np.inf)
+        self.iters = np.zeros(npts, dtype=np.int64)
+        self.ok = np.zeros(npts, dtype=bool)
+        self.sigma = np.full(npts, np.nan) if want_sigma else None
+        self.q_s = None if tangent is None else np.full((n, npts), np.nan)
+        # has_qs: the active points that have their q_s (in active order)
+        self.has_qs = None if tangent is None else np.zeros(npts, dtype=bool)
+        self.sigma_floor = pb.sigma_tol
+        self.act = None  # indices of the active points (None: all, in order)
+        self.qa, self.la, self.xa, self.ta = (
+            self.out_q,
+            (None if lam is None else self.out_l),
+            x,
+            tangent,
+        )
+        self.trig = None
+        self.dead = None  # active points whose KKT step was not finite
+        self.p = self.o = None
+
+    def status(self, ev, it: int, last: bool, forced: bool, targets) -> tuple:
+        """Which active points are finished (converged, broken, or at the
+        last iteration) and which of them are good; keeps the residuals."""
+        st = self.pb.settings
+        self.p, self.o = p, o = ev.p, ev.o
         with np.errstate(invalid="ignore"):
             conv = (p <= targets[0]) & (o <= targets[1])
             broken = ~(np.isfinite(p) & np.isfinite(o))
-            if dead is not None:
-                broken |= dead
+            if self.dead is not None:
+                broken |= self.dead
             conv &= ~broken
-            if it < min_steps:
+            if forced:
                 conv[:] = False
-            fin = np.ones(na, dtype=bool) if it == max_iter else (conv | broken)
-            good = conv | ((p <= IK_POSITION_TOL) & (o <= IK_OPTIMALITY_TOL))
+            fin = np.ones(p.size, dtype=bool) if last else (conv | broken)
+            good = conv | ((p <= st.position_tol) & (o <= st.optimality_tol))
         good &= ~broken
+        return fin, good
+
+    def record(self, ev, fin, good, it: int) -> None:
+        """Store the finished points. Contiguous writes of every active point
+        are cheaper than gathers: the unfinished ones are overwritten when
+        they finish."""
+        act, na = self.act, fin.size
         n_fin = int(np.count_nonzero(fin))
-        whole = n_fin == na
-        if n_fin:
-            # Record the finished points. Contiguous writes of every active
-            # point are cheaper than gathers: the unfinished ones are
-            # overwritten when they finish.
-            most = 2 * n_fin >= na
-            fi = None if (act is None or most) else np.flatnonzero(fin)
-            ids = (slice(None) if act is None else act) if fi is None else act[fi]
+        most = 2 * n_fin >= na
+        fi = None if (act is None or most) else np.flatnonzero(fin)
+        ids = (slice(None) if act is None else act) if fi is None else act[fi]
 
-            def sel(v, fi=fi):
-                return v if fi is None else v.take(fi, axis=-1)
+        def sel(v, fi=fi):
+            return v if fi is None else v.take(fi, axis=-1)
 
-            out_q[:, ids], out_l[:, ids] = sel(qa), sel(la)
-            pos[ids], opt[ids], iters[ids], ok[ids] = sel(p), sel(o), it, sel(good)
-            if want_sigma:
-                if most:
-                    sigma[ids] = sigma_min(ev.jac, sigma_floor)
-                else:
-                    fs = np.flatnonzero(fin)
-                    sigma[fs if act is None else act[fs]] = sigma_min(
-                        ev.jac.take(fs, axis=2), sigma_floor
-                    )
-        # KKT systems to solve: every unfinished point, and the finished ones
-        # still without q_s (their sensitivity, from the factors at the solution)
-        lack = None if has_qs is None else fin & ~has_qs
+        self.out_q[:, ids], self.out_l[:, ids] = sel(self.qa), sel(self.la)
+        self.pos[ids], self.opt[ids], self.iters[ids], self.ok[ids] = (
+            sel(self.p),
+            sel(self.o),
+            it,
+            sel(good),
+        )
+        if self.sigma is None:
+            return
+        if most:
+            self.sigma[ids] = sigma_min(ev.jac, self.sigma_floor)
+        else:
+            fs = np.flatnonzero(fin)
+            self.sigma[fs if act is None else act[fs]] = sigma_min(
+                ev.jac.take(fs, axis=2), self.sigma_floor
+            )
+
+    def solve_kkt(self, ev, fin, whole: bool):
+        """The KKT systems of every unfinished point, and of the finished
+        ones still without q_s (their sensitivity, from the factors at the
+        solution). Returns (dq, lam_new, si) of the solved set (si: its
+        active indices, None for all), or None when nothing is left."""
+        lack = None if self.has_qs is None else fin & ~self.has_qs
         solve = ~fin if lack is None else ~fin | lack
         if not solve.any():
-            break
+            return None
         near = None
-        if has_qs is not None:
+        if self.has_qs is not None:
+            sens = self.pb.settings.sens_residual
             with np.errstate(invalid="ignore"):
-                near = lack | (~fin & (p <= _SENS_RESIDUAL) & (o <= _SENS_RESIDUAL))
+                near = lack | (~fin & (self.p <= sens) & (self.o <= sens))
         si = None if solve.all() else np.flatnonzero(solve)
-        es, ls_, ts = ev, la, ta
+        es, ls_, ts = ev, self.la, self.ta
         if si is not None:
-            es, ls_ = ev.take(si), la.take(si, axis=1)
-            ts = None if ta is None else ta.take(si, axis=1)
+            es, ls_ = ev.take(si), self.la.take(si, axis=1)
+            ts = None if self.ta is None else self.ta.take(si, axis=1)
         want_qs = near is not None and bool(near.any())
-        tg = ts if want_qs else None
-        dq, lnew, qs_step = es.kkt(robot, ls_, tg, step=not whole)
+        dq, lnew, qs_step = es.kkt(self.pb.robot, ls_, ts if want_qs else None, step=not whole)
         if want_qs:
-            if si is None and act is None:  # in place, no gathers
-                np.copyto(q_s, qs_step, where=near)
-                has_qs |= near
-            else:
-                nsel = near if si is None else near[si]
-                pts = np.flatnonzero(nsel)
-                loc = pts if si is None else si[pts]
-                q_s[:, loc if act is None else act[loc]] = qs_step[:, pts]
-                has_qs[loc] = True
-        if whole:
-            break
-        # The unfinished points step on.
+            self._store_qs(near, si, qs_step)
+        return dq, lnew, si
+
+    def _store_qs(self, near, si, qs_step) -> None:
+        act = self.act
+        if si is None and act is None:  # in place, no gathers
+            np.copyto(self.q_s, qs_step, where=near)
+            self.has_qs |= near
+            return
+        nsel = near if si is None else near[si]
+        pts = np.flatnonzero(nsel)
+        loc = pts if si is None else si[pts]
+        self.q_s[:, loc if act is None else act[loc]] = qs_step[:, pts]
+        self.has_qs[loc] = True
+
+    def advance(self, ev, fin, n_fin: int, dq, lnew, si) -> None:
+        """Drop the finished points from the active set and step the others."""
         if n_fin:
             keep = np.flatnonzero(~fin)
-            if si is not None:  # positions of the unfinished points in the solved set
-                step_pos = np.searchsorted(si, keep)
-            else:
-                step_pos = keep
+            # positions of the unfinished points in the solved set
+            step_pos = np.searchsorted(si, keep) if si is not None else keep
             dq, lnew = dq.take(step_pos, axis=1), lnew.take(step_pos, axis=1)
-            act = keep if act is None else act[keep]
-            qa, la, xa = qa.take(keep, axis=1), la.take(keep, axis=1), xa.take(keep, axis=1)
-            ta = None if ta is None else ta.take(keep, axis=1)
-            has_qs = None if has_qs is None else has_qs[keep]
-            dead = None if dead is None else dead[keep]
+            self.act = keep if self.act is None else self.act[keep]
+            self.qa, self.la = self.qa.take(keep, axis=1), self.la.take(keep, axis=1)
+            self.xa = self.xa.take(keep, axis=1)
+            self.ta = None if self.ta is None else self.ta.take(keep, axis=1)
+            self.has_qs = None if self.has_qs is None else self.has_qs[keep]
+            self.dead = None if self.dead is None else self.dead[keep]
             trig = _take(ev.trig, keep)
         else:
             trig = ev.trig
         finite = np.all(np.isfinite(dq), axis=0) & np.all(np.isfinite(lnew), axis=0)
         if not finite.all():
             # No usable step (a singular KKT system): the point fails.
-            if dead is None:
-                dead = np.zeros(qa.shape[1], dtype=bool)
-            dead |= ~finite
+            if self.dead is None:
+                self.dead = np.zeros(self.qa.shape[1], dtype=bool)
+            self.dead |= ~finite
             dq[:, ~finite] = 0.0
-            lnew[:, ~finite] = la[:, ~finite]
-        qa, la = _step(crit, qa, la, dq, lnew)
-        trig = _advance_trig(trig, dq)
-    return _Newton(out_q, out_l, pos, opt, iters, ok, sigma, q_s)
+            lnew[:, ~finite] = self.la[:, ~finite]
+        self.qa, self.la = _step(self.pb, self.qa, self.la, dq, lnew)
+        self.trig = _advance_trig(trig, dq, self.pb.settings.trig_step)
+
+    def result(self) -> NewtonResult:
+        return NewtonResult(
+            self.out_q, self.out_l, self.pos, self.opt, self.iters, self.ok, self.sigma, self.q_s
+        )
 
 
-def _step(crit: Criterion, qa, la, dq, lnew):
-    """Step control: a bounded move per iteration, and never more than 90 %
-    of the way to a limit (fraction to the boundary). Returns q, lam."""
+def _step(pb: Problem, qa, la, dq, lnew):
+    """Step control: a bounded move per iteration (twice the continuation's
+    max_step_fraction), and never more than fraction_to_boundary of the way
+    to a limit. Returns q, lam."""
+    crit, st = pb.crit, pb.settings
     with np.errstate(divide="ignore", invalid="ignore"):
         frac = np.max(np.abs(dq) * (1.0 / crit.r)[:, None], axis=0)
         toward = np.maximum(-dq / (qa - crit.lo[:, None]), dq / (crit.hi[:, None] - qa))
@@ -303,8 +345,8 @@ def _step(crit: Criterion, qa, la, dq, lnew):
     alpha = np.minimum(
         1.0,
         np.minimum(
-            2.0 * IK_MAX_STEP_FRACTION / np.maximum(frac, 1e-300),
-            0.9 / np.maximum(ratio, 1e-300),
+            2.0 * st.max_step_fraction / np.maximum(frac, 1e-300),
+            st.fraction_to_boundary / np.maximum(ratio, 1e-300),
         ),
     )
     if np.all(alpha == 1.0):
@@ -313,18 +355,18 @@ def _step(crit: Criterion, qa, la, dq, lnew):
     return qa + dq, la + alpha * (lnew - la)
 
 
-def _advance_trig(trig: list, step: np.ndarray) -> list:
+def _advance_trig(trig: list, step: np.ndarray, trig_step: float) -> list:
     """(cos, sin) of theta + step from those of theta, by the addition
     formulas with Taylor series of the step: exact to round-off for
-    |step| <= _TRIG_STEP (truncation < 1e-20); joints with a larger step
-    anywhere are left to be recomputed (None)."""
+    |step| <= trig_step (truncation < 1e-20 at 1e-3); joints with a larger
+    step anywhere are left to be recomputed (None)."""
     out = []
     for j, cs in enumerate(trig):
         if cs is None:
             out.append(None)
             continue
         d = step[j]
-        if np.max(np.abs(d), initial=0.0) > _TRIG_STEP:
+        if np.max(np.abs(d), initial=0.0) > trig_step:
             out.append(None)
             continue
         d2 = d * d
@@ -335,36 +377,33 @@ def _advance_trig(trig: list, step: np.ndarray) -> list:
     return out
 
 
-def _block_slices(npts: int) -> list[slice]:
-    """Equal slices of at most _BLOCK points covering range(npts)."""
-    n_blocks = max(1, -(-npts // _BLOCK))
+def block_slices(npts: int, block: int) -> list[slice]:
+    """Equal slices of at most ``block`` points covering range(npts)."""
+    n_blocks = max(1, -(-npts // block))
     size = max(1, -(-npts // n_blocks))
     return [slice(a, min(a + size, npts)) for a in range(0, npts, size)]
 
 
-def _newton_blocks(robot, crit, q, lam, x, **kw) -> _Newton:
-    """:func:`_newton` over blocks of at most _BLOCK points."""
+def newton_blocks(pb: Problem, q, lam, x, **kw) -> NewtonResult:
+    """:func:`newton_solve` over blocks of at most ``newton_block`` points."""
     npts = q.shape[1]
-    if npts <= _BLOCK:
-        return _newton(robot, crit, q, lam, x, **kw)
+    block = pb.settings.newton_block
+    if npts <= block:
+        return newton_solve(pb, q, lam, x, **kw)
     tangent = kw.pop("tangent", None)
     parts = []
-    for sl in _block_slices(npts):
+    for sl in block_slices(npts, block):
         tg = None if tangent is None else tangent[:, sl]
-        parts.append(
-            _newton(
-                robot,
-                crit,
-                q[:, sl],
-                None if lam is None else lam[:, sl],
-                x[:, sl],
-                tangent=tg,
-                **kw,
-            )
-        )
+        lm = None if lam is None else lam[:, sl]
+        parts.append(newton_solve(pb, q[:, sl], lm, x[:, sl], tangent=tg, **kw))
+    return concat_results(parts)
+
+
+def concat_results(parts: list[NewtonResult]) -> NewtonResult:
+    """The results of consecutive blocks as one."""
     sig = None if parts[0].sigma is None else np.concatenate([p.sigma for p in parts])
     qs = None if parts[0].q_s is None else np.concatenate([p.q_s for p in parts], axis=1)
-    return _Newton(
+    return NewtonResult(
         np.concatenate([p.q for p in parts], axis=1),
         np.concatenate([p.lam for p in parts], axis=1),
         np.concatenate([p.pos for p in parts]),

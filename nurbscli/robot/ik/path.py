@@ -3,41 +3,27 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
-from nurbscli.constants import (
-    IK_CONSISTENCY_TOL,
-    IK_LANE_STEPS,
-    IK_SINGLE_LANE_STEPS,
-    IK_SINGULAR_SIGMA_REL,
-    IK_SKELETON_STEP,
+from nurbscli.robot.ik.continuation import from_home, home_optimum, track_path
+from nurbscli.robot.ik.diagnose import (
+    approach_error,
+    final_checks,
+    first_failure,
+    unreachable_error,
 )
-from nurbscli.robot.ik.continuation import _from_home, _home_optimum, _track
-from nurbscli.robot.ik.criterion import Criterion
-from nurbscli.robot.ik.diagnose import _approach_error, _final_checks, _first_failure, _unreachable
-from nurbscli.robot.ik.jointpath import JointPath, _validate_path
-from nurbscli.robot.ik.newton import _newton_blocks
-from nurbscli.robot.ik.polish import _Grid, _polish_fine, _refine_segments
+from nurbscli.robot.ik.jointpath import JointPath, validate_path
+from nurbscli.robot.ik.newton import newton_blocks
+from nurbscli.robot.ik.polish import Grid, polish_fine, refine_segments
+from nurbscli.robot.ik.problem import Problem
+from nurbscli.robot.ik.settings import IKSettings
 from nurbscli.robot.ik.splines import slopes_cm
 from nurbscli.robot.model import Robot
 
 
-def _pick_skeleton(s: np.ndarray) -> np.ndarray:
-    """Grid indices of the skeleton: every IK_SKELETON_STEP (in median grid
-    steps) and the last point."""
-    m_pts = s.size
-    if m_pts <= 2:
-        return np.arange(m_pts)
-    ds = float(np.median(np.diff(s)))
-    stride = max(1, int(round(IK_SKELETON_STEP / ds))) if ds > 0 else 1
-    idx = np.arange(0, m_pts, stride)
-    if idx[-1] != m_pts - 1:
-        idx = np.append(idx, m_pts - 1)
-    return idx
-
-
-def solve_path(robot: Robot, s, positions) -> JointPath:
+def solve_path(robot: Robot, s, positions, *, settings: IKSettings | None = None) -> JointPath:
     """Joints along a path by continuation of the IK criterion's optimum from home.
 
     Parameters
@@ -45,12 +31,14 @@ def solve_path(robot: Robot, s, positions) -> JointPath:
     robot : Robot
     s : (M,) [m] strictly increasing arc length of the grid (spacing ~1 mm)
     positions : (M, 3) [m] tool-point positions at s
+    settings : IKSettings, optional (default ``IKSettings()``)
 
     Returns
     -------
     JointPath
-        q (M, n) with q_s, q_ss; every point meets IK_POSITION_TOL and
-        IK_OPTIMALITY_TOL, every joint stays strictly inside its limits.
+        q (M, n) with q_s, q_ss; every point meets the settings'
+        position_tol and optimality_tol, every joint stays strictly inside
+        its limits.
 
     Raises
     ------
@@ -61,126 +49,203 @@ def solve_path(robot: Robot, s, positions) -> JointPath:
     InputError
         Malformed s or positions.
     """
-    s, x = _validate_path(s, positions)
-    crit = Criterion.of(robot)
-    n = robot.n
-    m_pts = s.size
-    sigma_tol = IK_SINGULAR_SIGMA_REL * crit.reach
-    qh, lh, xh = _home_optimum(robot, crit)
+    s, x = validate_path(s, positions)
+    pb = Problem.of(robot, settings)
+    qh, lh, xh = home_optimum(pb)
     start_distance = float(np.linalg.norm(x[0] - xh))
-
-    skel = _pick_skeleton(s)
-    k_pts = skel.size
-    xs = x[skel].T  # (3, K)
-    steps = k_pts - 1
-    if steps <= IK_SINGLE_LANE_STEPS:
-        lane_len, n_lanes = max(steps, 0), 1
-    else:
-        lane_len = IK_LANE_STEPS
-        n_lanes = math.ceil(steps / lane_len)
-    starts = np.arange(n_lanes) * lane_len  # skeleton index of each lane start
-    # Step targets per lane, padded with the last point.
-    tgt_idx = np.minimum(starts[None, :] + np.arange(1, lane_len + 1)[:, None], k_pts - 1)  # (L, C)
-    targets = xs[:, tgt_idx].transpose(1, 0, 2)  # (L, 3, C)
-
-    # Lane starts: continuation from home along straight lines.
-    qs_h, ls_h, ok_st, fail_st, tg_h, it_h = _from_home(robot, crit, qh, lh, xh, xs[:, starts])
-    if not ok_st[0]:
-        raise _approach_error(
-            robot, crit, s, x, qh, xh, qs_h[:, :, 0], tg_h[:, :, 0], int(fail_st[0]), sigma_tol
-        )
-    q_st, l_st = qs_h[-1], ls_h[-1]
-
-    def sweep(lanes: np.ndarray):
-        return _track(
-            robot, crit, q_st[:, lanes], l_st[:, lanes], xs[:, starts[lanes]], targets[:, :, lanes]
-        )
-
-    have = ok_st.copy()  # lanes with a start
-    qs_l = np.full((lane_len, n, n_lanes), np.nan)
-    ls_l = np.full((lane_len, 3, n_lanes), np.nan)
-    fail_l = np.zeros(n_lanes, dtype=np.int64)
-    iters_l = np.zeros(n_lanes, dtype=np.int64)
-    todo = np.nonzero(have)[0] if lane_len else np.zeros(0, dtype=np.int64)
-    while lane_len:
-        if todo.size:
-            qq, ll, ff, ii = sweep(todo)
-            qs_l[:, :, todo], ls_l[:, :, todo], fail_l[todo], iters_l[todo] = qq, ll, ff, ii
-        good = have & (fail_l == lane_len)  # tracked to its end from its start
-        end_q = qs_l[-1]  # (n, C)
-        cons = np.zeros(n_lanes, dtype=bool)  # start agrees with the predecessor's end
-        if n_lanes > 1:
-            with np.errstate(invalid="ignore"):
-                diff = np.max(np.abs(end_q[:, :-1] - q_st[:, 1:]) / crit.r[:, None], axis=0)
-            cons[1:] = good[:-1] & have[1:] & (diff <= IK_CONSISTENCY_TOL)
-        # cert[c]: lane c starts on the continuation from home along the path.
-        cert = np.concatenate([[True], np.logical_and.accumulate(good[:-1] & cons[1:])])
-        done = cert & good
-        if done.all():
-            break
-        c0 = int(np.argmin(done))
-        if cert[c0]:
-            # A lane with a certified start failed: the path fails in it.
-            t = int(fail_l[c0])
-            k_fail = int(tgt_idx[t, c0])
-            k_good = int(starts[c0]) if t == 0 else int(tgt_idx[t - 1, c0])
-            q_good = q_st[:, c0] if t == 0 else qs_l[t - 1, :, c0]
-            l_good = l_st[:, c0] if t == 0 else ls_l[t - 1, :, c0]
-            raise _first_failure(
-                robot, crit, s, x, skel[k_good], skel[k_fail], q_good, l_good, sigma_tol
-            )
-        # Re-sweep every lane from c0 on whose predecessor is good but whose
-        # start disagrees (or is missing): it starts at the predecessor's end.
-        redo = np.nonzero(np.concatenate([[False], good[:-1] & ~cons[1:]]))[0]
-        redo = redo[redo >= c0]
-        q_st[:, redo] = end_q[:, redo - 1]
-        l_st[:, redo] = ls_l[-1][:, redo - 1]
-        have[redo] = True
-        todo = redo
-    # Skeleton joints in order.
-    q_sk = np.empty((n, k_pts))
-    l_sk = np.empty((3, k_pts))
-    q_sk[:, 0], l_sk[:, 0] = q_st[:, 0], l_st[:, 0]
-    if lane_len:
-        valid = tgt_idx <= k_pts - 1
-        q_sk[:, tgt_idx[valid]] = qs_l.transpose(1, 0, 2)[:, valid]
-        l_sk[:, tgt_idx[valid]] = ls_l.transpose(1, 0, 2)[:, valid]
-    iterations = int(max(np.max(iters_l, initial=0), np.max(it_h, initial=0)))
-
-    # Fine grid: interpolate between skeleton points, polish by Newton.
-    xc = np.ascontiguousarray(x.T)  # (3, M)
-    tangent = slopes_cm(s, xc) if m_pts > 1 else np.zeros((3, 1))  # (3, M) dx/ds
-    grid = _Grid(n, m_pts)
-    grid.q[:, skel], grid.lam[:, skel] = q_sk, l_sk
-    # Skeleton points: residuals, sigma and the exact q_s (converged already).
-    nw = _newton_blocks(
-        robot, crit, q_sk, l_sk, xs, want_sigma=True, max_iter=2, tangent=tangent[:, skel]
-    )
-    if not nw.ok.all():  # pragma: no cover - skeleton points were converged
-        i = int(skel[np.argmin(nw.ok)])
-        raise _unreachable(robot, crit, s, x, i, grid.q[:, max(i - 1, 0)], sigma_tol)
-    grid.put(skel, nw)
-    fine = np.ones(m_pts, dtype=bool)
-    fine[skel] = False
-    fine_idx = np.nonzero(fine)[0]
-    if fine_idx.size:
-        bad, it_fine = _polish_fine(robot, crit, s, xc, tangent, skel, fine_idx, grid)
-        iterations = max(iterations, it_fine)
-        if bad.size:
-            _refine_segments(robot, crit, s, x, skel, tangent, grid, bad, sigma_tol)
-
-    _final_checks(robot, crit, s, x, grid.q, grid.sig, sigma_tol)
+    skel = _pick_skeleton(s, pb.settings.skeleton_step)
+    q_sk, l_sk, iterations = _solve_skeleton(pb, s, x, skel, (qh, lh, xh))
+    grid, it_fine = _solve_grid(pb, s, x, skel, q_sk, l_sk)
+    final_checks(pb, s, x, grid.q, grid.sig)
     q = np.ascontiguousarray(grid.q.T)
     q_s = np.ascontiguousarray(grid.q_s.T)
-    q_ss = slopes_cm(s, grid.q_s).T if m_pts > 1 else np.zeros_like(q)
-    pos_all, opt_all = grid.pos, grid.opt
+    q_ss = slopes_cm(s, grid.q_s).T if s.size > 1 else np.zeros_like(q)
     return JointPath(
         s=s,
         q=q,
         q_s=q_s,
         q_ss=q_ss,
-        residual=float(np.max(pos_all)),
-        iterations=iterations,
+        residual=float(np.max(grid.pos)),
+        iterations=max(iterations, it_fine),
         start_distance=start_distance,
-        optimality=float(np.max(opt_all)),
+        optimality=float(np.max(grid.opt)),
+        settings=pb.settings,
     )
+
+
+def _pick_skeleton(s: np.ndarray, step: float) -> np.ndarray:
+    """Grid indices of the skeleton: every ``step`` [m] (in median grid
+    steps) and the last point."""
+    m_pts = s.size
+    if m_pts <= 2:
+        return np.arange(m_pts)
+    ds = float(np.median(np.diff(s)))
+    stride = max(1, int(round(step / ds))) if ds > 0 else 1
+    idx = np.arange(0, m_pts, stride)
+    if idx[-1] != m_pts - 1:
+        idx = np.append(idx, m_pts - 1)
+    return idx
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class _Lanes:
+    """The skeleton cut into lanes of ``length`` steps.
+
+    Attributes
+    ----------
+    length, count : int, steps per lane and lanes
+    starts : (C,) skeleton index of each lane's start
+    tgt_idx : (L, C) skeleton index of each step's target (padded with the last)
+    """
+
+    length: int
+    count: int
+    starts: np.ndarray
+    tgt_idx: np.ndarray
+
+    @classmethod
+    def of(cls, k_pts: int, st: IKSettings) -> _Lanes:
+        steps = k_pts - 1
+        if steps <= st.single_lane_steps:
+            length, count = max(steps, 0), 1
+        else:
+            length = st.lane_steps
+            count = math.ceil(steps / length)
+        starts = np.arange(count) * length
+        tgt_idx = np.minimum(starts[None, :] + np.arange(1, length + 1)[:, None], k_pts - 1)
+        return cls(length=length, count=count, starts=starts, tgt_idx=tgt_idx)
+
+
+def _solve_skeleton(pb: Problem, s, x, skel, home) -> tuple:
+    """The criterion's optimum at the skeleton points by continuation from
+    home, in lanes. Returns q (n, K), lam (3, K) and the most iterations."""
+    qh, lh, xh = home
+    xs = x[skel].T  # (3, K)
+    lanes = _Lanes.of(skel.size, pb.settings)
+    # Lane starts: continuation from home along straight lines.
+    qs_h, ls_h, ok_st, fail_st, tg_h, it_h = from_home(pb, qh, lh, xh, xs[:, lanes.starts])
+    if not ok_st[0]:
+        raise approach_error(pb, s, x, qh, xh, qs_h[:, :, 0], tg_h[:, :, 0], int(fail_st[0]))
+    sweep = _Sweep(pb, lanes, xs, qs_h[-1], ls_h[-1], ok_st)
+    sweep.run(s, x, skel)
+    n, k_pts = pb.robot.n, skel.size
+    q_sk = np.empty((n, k_pts))
+    l_sk = np.empty((3, k_pts))
+    q_sk[:, 0], l_sk[:, 0] = sweep.q_st[:, 0], sweep.l_st[:, 0]
+    if lanes.length:
+        valid = lanes.tgt_idx <= k_pts - 1
+        q_sk[:, lanes.tgt_idx[valid]] = sweep.qs.transpose(1, 0, 2)[:, valid]
+        l_sk[:, lanes.tgt_idx[valid]] = sweep.ls.transpose(1, 0, 2)[:, valid]
+    iterations = int(max(np.max(sweep.iters, initial=0), np.max(it_h, initial=0)))
+    return q_sk, l_sk, iterations
+
+
+class _Sweep:
+    """The lanes swept side by side and chained: a lane whose start
+    disagrees with its predecessor's end (or has none) is re-swept from that
+    end, so the result is the continuation from home along the path."""
+
+    def __init__(self, pb: Problem, lanes: _Lanes, xs, q_st, l_st, have):
+        n, c = pb.robot.n, lanes.count
+        self.pb, self.lanes, self.xs = pb, lanes, xs
+        self.q_st, self.l_st = q_st, l_st  # (n | 3, C) lane starts
+        self.have = have.copy()  # lanes with a start
+        # Step targets per lane, padded with the last point.
+        self.targets = xs[:, lanes.tgt_idx].transpose(1, 0, 2)  # (L, 3, C)
+        self.qs = np.full((lanes.length, n, c), np.nan)
+        self.ls = np.full((lanes.length, 3, c), np.nan)
+        self.fail = np.zeros(c, dtype=np.int64)
+        self.iters = np.zeros(c, dtype=np.int64)
+
+    def run(self, s, x, skel) -> None:
+        """Sweep until every lane is certified and tracked to its end."""
+        lanes = self.lanes
+        todo = np.nonzero(self.have)[0] if lanes.length else np.zeros(0, dtype=np.int64)
+        while lanes.length:
+            if todo.size:
+                self._sweep(todo)
+            good, cons, cert = self._chain()
+            done = cert & good
+            if done.all():
+                return
+            c0 = int(np.argmin(done))
+            if cert[c0]:
+                raise self._failure(s, x, skel, c0)
+            # Re-sweep every lane from c0 on whose predecessor is good but whose
+            # start disagrees (or is missing): it starts at the predecessor's end.
+            redo = np.nonzero(np.concatenate([[False], good[:-1] & ~cons[1:]]))[0]
+            redo = redo[redo >= c0]
+            self.q_st[:, redo] = self.qs[-1][:, redo - 1]
+            self.l_st[:, redo] = self.ls[-1][:, redo - 1]
+            self.have[redo] = True
+            todo = redo
+
+    def _sweep(self, lanes: np.ndarray) -> None:
+        starts = self.lanes.starts[lanes]
+        qq, ll, ff, ii = track_path(
+            self.pb,
+            self.q_st[:, lanes],
+            self.l_st[:, lanes],
+            self.xs[:, starts],
+            self.targets[:, :, lanes],
+        )
+        self.qs[:, :, lanes], self.ls[:, :, lanes], self.fail[lanes], self.iters[lanes] = (
+            qq,
+            ll,
+            ff,
+            ii,
+        )
+
+    def _chain(self) -> tuple:
+        """good: tracked to its end from its start; cons: the start agrees
+        with the predecessor's end; cert: the lane starts on the
+        continuation from home along the path."""
+        n_lanes = self.lanes.count
+        good = self.have & (self.fail == self.lanes.length)
+        end_q = self.qs[-1]  # (n, C)
+        cons = np.zeros(n_lanes, dtype=bool)
+        if n_lanes > 1:
+            with np.errstate(invalid="ignore"):
+                diff = np.max(
+                    np.abs(end_q[:, :-1] - self.q_st[:, 1:]) / self.pb.crit.r[:, None], axis=0
+                )
+            cons[1:] = good[:-1] & self.have[1:] & (diff <= self.pb.settings.consistency_tol)
+        cert = np.concatenate([[True], np.logical_and.accumulate(good[:-1] & cons[1:])])
+        return good, cons, cert
+
+    def _failure(self, s, x, skel, c0: int):
+        """A lane with a certified start failed: the path fails in it."""
+        t = int(self.fail[c0])
+        tgt_idx, starts = self.lanes.tgt_idx, self.lanes.starts
+        k_fail = int(tgt_idx[t, c0])
+        k_good = int(starts[c0]) if t == 0 else int(tgt_idx[t - 1, c0])
+        q_good = self.q_st[:, c0] if t == 0 else self.qs[t - 1, :, c0]
+        l_good = self.l_st[:, c0] if t == 0 else self.ls[t - 1, :, c0]
+        return first_failure(self.pb, s, x, skel[k_good], skel[k_fail], q_good, l_good)
+
+
+def _solve_grid(pb: Problem, s, x, skel, q_sk, l_sk) -> tuple[Grid, int]:
+    """Every grid point: the skeleton's sensitivities, the points between
+    interpolated and polished by Newton, bad segments re-solved."""
+    m_pts = s.size
+    xc = np.ascontiguousarray(x.T)  # (3, M)
+    tangent = slopes_cm(s, xc) if m_pts > 1 else np.zeros((3, 1))  # (3, M) dx/ds
+    grid = Grid(pb.robot.n, m_pts)
+    grid.q[:, skel], grid.lam[:, skel] = q_sk, l_sk
+    # Skeleton points: residuals, sigma and the exact q_s (converged already).
+    nw = newton_blocks(
+        pb, q_sk, l_sk, x[skel].T, want_sigma=True, max_iter=2, tangent=tangent[:, skel]
+    )
+    if not nw.ok.all():  # pragma: no cover - skeleton points were converged
+        i = int(skel[np.argmin(nw.ok)])
+        raise unreachable_error(pb, s, x, i, grid.q[:, max(i - 1, 0)])
+    grid.put(skel, nw)
+    fine = np.ones(m_pts, dtype=bool)
+    fine[skel] = False
+    fine_idx = np.nonzero(fine)[0]
+    iterations = 0
+    if fine_idx.size:
+        bad, iterations = polish_fine(pb, s, xc, tangent, skel, fine_idx, grid)
+        if bad.size:
+            refine_segments(pb, s, x, skel, tangent, grid, bad)
+    return grid, iterations

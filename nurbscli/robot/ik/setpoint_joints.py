@@ -4,21 +4,24 @@ from __future__ import annotations
 
 import numpy as np
 
-from nurbscli.constants import (
-    IK_POLISH_JUMP_TOL,
-    IK_POLISH_OPTIMALITY_TARGET,
-    IK_POLISH_POSITION_TARGET,
-)
 from nurbscli.errors import InfeasibleError, InputError
-from nurbscli.robot.ik.criterion import Criterion
-from nurbscli.robot.ik.diagnose import _fmt_mm
+from nurbscli.robot.ik.diagnose import fmt_mm
 from nurbscli.robot.ik.jointpath import JointPath
-from nurbscli.robot.ik.newton import _block_slices, _newton, _newton_blocks
+from nurbscli.robot.ik.newton import block_slices, newton_blocks, newton_solve
+from nurbscli.robot.ik.problem import Problem
+from nurbscli.robot.ik.settings import IKSettings
 from nurbscli.robot.ik.splines import hermite_cm
 from nurbscli.robot.model import Robot
 
+# Interpolated setpoint joints are clipped this far inside the limits (a share
+# of the range): they are within ~1e-10 of the grid's optimum, which the
+# barrier keeps farther in.
+_GUESS_MARGIN = 1e-9
 
-def joints_at(robot: Robot, path: JointPath, s_k, x_k) -> tuple[np.ndarray, float]:
+
+def joints_at(
+    robot: Robot, path: JointPath, s_k, x_k, *, settings: IKSettings | None = None
+) -> tuple[np.ndarray, float]:
     """Joints at setpoints: Hermite interpolation on the grid, Newton polish.
 
     Parameters
@@ -27,11 +30,12 @@ def joints_at(robot: Robot, path: JointPath, s_k, x_k) -> tuple[np.ndarray, floa
     path : JointPath
     s_k : (N,) [m] arc length of each setpoint, within [s[0], s[-1]]
     x_k : (N, 3) [m] tool-point position of each setpoint (on the path)
+    settings : IKSettings, optional (default: those ``path`` was solved with)
 
     Returns
     -------
     q_k : (N, n) [rad or m] the criterion's optimum at each x_k
-    residual : float [m] max |p(q_k) - x_k| (<= IK_POSITION_TOL)
+    residual : float [m] max |p(q_k) - x_k| (<= the settings' position_tol)
 
     Raises
     ------
@@ -41,6 +45,24 @@ def joints_at(robot: Robot, path: JointPath, s_k, x_k) -> tuple[np.ndarray, floa
         A setpoint the polish cannot bring onto the criterion's optimum near
         the path's joints (a setpoint off the path, or singular).
     """
+    sk, xk = _check_setpoints(robot, path, s_k, x_k)
+    n = path.q.shape[1]
+    if sk.size == 0:
+        return np.zeros((0, n)), 0.0
+    pb = Problem.of(robot, path.settings if settings is None else settings)
+    q_out = np.empty((sk.size, n))
+    xc = np.ascontiguousarray(xk.T)
+    residual, redo, redo_guess = _interpolate(pb, path, sk, xc, q_out)
+    if redo:
+        idx = np.concatenate(redo)
+        guess = np.concatenate(redo_guess, axis=1)
+        q_out[idx], res = _polish(pb, sk, xk, idx, guess)
+        residual = max(residual, res)
+    return q_out, residual
+
+
+def _check_setpoints(robot: Robot, path: JointPath, s_k, x_k) -> tuple[np.ndarray, np.ndarray]:
+    """s_k (N,) and x_k (N, 3) as float arrays, checked against the path."""
     s = path.s
     n = path.q.shape[1]
     if n != robot.n:
@@ -55,7 +77,7 @@ def joints_at(robot: Robot, path: JointPath, s_k, x_k) -> tuple[np.ndarray, floa
     if not (np.all(np.isfinite(sk)) and np.all(np.isfinite(xk))):
         raise InputError("setpoints have non-finite values", expected="finite s and positions")
     if sk.size == 0:
-        return np.zeros((0, n)), 0.0
+        return sk, xk
     span = max(float(s[-1] - s[0]), 1.0)
     slack = 1e-9 * span
     if sk.min() < s[0] - slack or sk.max() > s[-1] + slack:
@@ -64,26 +86,32 @@ def joints_at(robot: Robot, path: JointPath, s_k, x_k) -> tuple[np.ndarray, floa
             f"setpoint {i} has s = {sk[i]:.9g} m outside the path [{s[0]:.9g}, {s[-1]:.9g}] m",
             expected="setpoints on the solved path",
         )
-    crit = Criterion.of(robot)
+    return sk, xk
+
+
+def _interpolate(pb: Problem, path: JointPath, sk, xc, q_out) -> tuple:
+    """Interpolated joints into q_out, block by block, so the guess is still
+    in the caches when it is checked.
+
+    On a grid of ~1 mm the quintic Hermite spline in q, q_s, q_ss meets the
+    polish targets nearly everywhere: one evaluation confirms it; the few
+    setpoints it does not satisfy are returned (indices and guesses) to be
+    polished by Newton afterwards, all together, from the same guess (as if
+    polished one by one). Returns (residual of the confirmed, redo, guesses).
+    """
+    crit, st, s = pb.crit, pb.settings, path.s
     qc, mc = np.ascontiguousarray(path.q.T), np.ascontiguousarray(path.q_s.T)
     cc = np.ascontiguousarray(path.q_ss.T)
-    lo = crit.lo[:, None] + 1e-9 * crit.r[:, None]
-    hi = crit.hi[:, None] - 1e-9 * crit.r[:, None]
+    lo = crit.lo[:, None] + _GUESS_MARGIN * crit.r[:, None]
+    hi = crit.hi[:, None] - _GUESS_MARGIN * crit.r[:, None]
     t = np.clip(sk, s[0], s[-1])
-    xc = np.ascontiguousarray(xk.T)
-    targets = (IK_POLISH_POSITION_TARGET, IK_POLISH_OPTIMALITY_TARGET)
-    q_out = np.empty((sk.size, n))
+    targets = (st.polish_position_target, st.polish_optimality_target)
     residual = 0.0
     redo, redo_guess = [], []
-    # Block by block, so the guess is still in the caches when it is checked.
-    # On a grid of ~1 mm the quintic Hermite spline in q, q_s, q_ss meets the
-    # polish targets nearly everywhere: one evaluation confirms it; the few
-    # setpoints it does not satisfy are polished by Newton afterwards, all
-    # together, from the same guess (as if polished one by one).
-    for sl in _block_slices(sk.size):
+    for sl in block_slices(sk.size, st.newton_block):
         guess = hermite_cm(s, qc, mc, t[sl], cc=cc) if s.size > 1 else hermite_cm(s, qc, mc, t[sl])
         np.clip(guess, lo, hi, out=guess)
-        check = _newton(robot, crit, guess, None, xc[:, sl], max_iter=0, targets=targets)
+        check = newton_solve(pb, guess, None, xc[:, sl], max_iter=0, targets=targets)
         with np.errstate(invalid="ignore"):
             done = (check.pos <= targets[0]) & (check.opt <= targets[1])
         q_out[sl] = guess.T
@@ -93,21 +121,25 @@ def joints_at(robot: Robot, path: JointPath, s_k, x_k) -> tuple[np.ndarray, floa
             miss = np.flatnonzero(~done)
             redo.append(sl.start + miss)
             redo_guess.append(guess[:, miss])
-    if redo:
-        idx = np.concatenate(redo)
-        guess = np.concatenate(redo_guess, axis=1)
-        nw = _newton_blocks(robot, crit, guess, None, xc[:, idx], targets=targets)
-        jump = np.max(np.abs(nw.q - guess) / crit.r[:, None], axis=0)
-        bad = ~nw.ok | (jump > IK_POLISH_JUMP_TOL)
-        if bad.any():
-            b = int(np.argmax(bad))
-            i = int(idx[b])
-            raise InfeasibleError(
-                f"setpoint {i} (s = {sk[i]:.6g} m, at {_fmt_mm(xk[i])}) cannot be polished onto the "
-                f"criterion's optimum: position residual {1e3 * nw.pos[b]:.3g} mm, joint move "
-                f"{100 * jump[b]:.3g} % of a range from the interpolated joints",
-                expected="setpoints on the solved path, away from singularities",
-            )
-        q_out[idx] = nw.q.T
-        residual = max(residual, float(np.max(nw.pos)))
-    return q_out, residual
+    return residual, redo, redo_guess
+
+
+def _polish(pb: Problem, sk, xk, idx, guess) -> tuple[np.ndarray, float]:
+    """Newton from the interpolated guesses (n, B) of setpoints ``idx``:
+    their joints (B, n) and largest residual, or the error of the first
+    that does not land on the optimum near its guess."""
+    st, crit = pb.settings, pb.crit
+    targets = (st.polish_position_target, st.polish_optimality_target)
+    nw = newton_blocks(pb, guess, None, np.ascontiguousarray(xk[idx].T), targets=targets)
+    jump = np.max(np.abs(nw.q - guess) / crit.r[:, None], axis=0)
+    bad = ~nw.ok | (jump > st.polish_jump_tol)
+    if bad.any():
+        b = int(np.argmax(bad))
+        i = int(idx[b])
+        raise InfeasibleError(
+            f"setpoint {i} (s = {sk[i]:.6g} m, at {fmt_mm(xk[i])}) cannot be polished onto the "
+            f"criterion's optimum: position residual {1e3 * nw.pos[b]:.3g} mm, joint move "
+            f"{100 * jump[b]:.3g} % of a range from the interpolated joints",
+            expected="setpoints on the solved path, away from singularities",
+        )
+    return nw.q.T, float(np.max(nw.pos))
