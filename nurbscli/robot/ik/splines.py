@@ -9,6 +9,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import solveh_banded
 
+from nurbscli.curve.hermite import horner5, quintic_coefficients
+
 
 def _end_slope(s: np.ndarray, y: np.ndarray) -> np.ndarray:
     """Derivative at s[0] of the polynomial through the first <= 4 points."""
@@ -149,34 +151,34 @@ def hermite_cm(
             o += h01 * yc[r].take(i1)
             o += h11 * mc[r].take(i1)
         return out
-    p5, q0, q1, c0, c1 = _quintic_basis(u, h)
-    for r in range(k):
-        o = out[r]
-        y0 = yc[r].take(i)
-        np.subtract(yc[r].take(i1), y0, out=o)
-        o *= p5
-        o += y0
-        o += q0 * mc[r].take(i)
-        o += q1 * mc[r].take(i1)
-        o += c0 * cc[r].take(i)
-        o += c1 * cc[r].take(i1)
+    return _quintic_rows(s, yc, mc, cc, i, u, out)
+
+
+def _quintic_rows(s, yc, mc, cc, i, u, out) -> np.ndarray:
+    """The quintic Hermite pieces of intervals i at their variables u (N,)
+    into out (k, N), in power form (:mod:`nurbscli.curve.hermite`): the
+    pieces' coefficients are formed once per interval touched when the
+    intervals are a compact range (sorted setpoints), else once per point."""
+    lo, hi = int(i.min()), int(i.max()) + 1
+    if hi - lo <= 2 * i.size:
+        j = i - lo  # intervals lo..hi-1, contiguous node slices
+        h = s[lo + 1 : hi + 1] - s[lo:hi]
+        for r in range(yc.shape[0]):
+            coef = quintic_coefficients(
+                yc[r, lo:hi], yc[r, lo + 1 : hi + 1], mc[r, lo:hi], mc[r, lo + 1 : hi + 1],
+                cc[r, lo:hi], cc[r, lo + 1 : hi + 1], h,
+            )  # fmt: skip
+            out[r] = horner5(tuple(c.take(j) for c in coef), u)
+        return out
+    i1 = i + 1
+    h = s.take(i1) - s.take(i)
+    for r in range(yc.shape[0]):
+        coef = quintic_coefficients(
+            yc[r].take(i), yc[r].take(i1), mc[r].take(i), mc[r].take(i1),
+            cc[r].take(i), cc[r].take(i1), h,
+        )  # fmt: skip
+        out[r] = horner5(coef, u)
     return out
-
-
-def _quintic_basis(u: np.ndarray, h) -> tuple:
-    """Quintic Hermite weights at u in [0, 1] on intervals of length h: of
-    y1 - y0, of the slopes m0, m1 and of the second derivatives c0, c1."""
-    u2 = u * u
-    u3 = u2 * u
-    u4 = u3 * u
-    u5 = u4 * u
-    p5 = 10 * u3 - 15 * u4 + 6 * u5  # weight of y1 (1 - p5 of y0)
-    q0 = (u - 6 * u3 + 8 * u4 - 3 * u5) * h
-    q1 = (-4 * u3 + 7 * u4 - 3 * u5) * h
-    hh = 0.5 * h * h
-    c0 = (u2 - 3 * u3 + 3 * u4 - u5) * hh
-    c1 = (u3 - 2 * u4 + u5) * hh
-    return p5, q0, q1, c0, c1
 
 
 def quintic_intervals(s, yc, mc, cc, k0: int, t: np.ndarray) -> np.ndarray:
@@ -190,15 +192,11 @@ def quintic_intervals(s, yc, mc, cc, k0: int, t: np.ndarray) -> np.ndarray:
     sl0, sl1 = slice(k0, k0 + nk), slice(k0 + 1, k0 + nk + 1)
     s0 = s[sl0]
     h = s[sl1] - s0
-    p5, q0, q1, c0, c1 = _quintic_basis((t - s0) / h, h)
+    u = (t - s0) / h
     out = np.empty((yc.shape[0],) + t.shape)
     for r in range(yc.shape[0]):
-        o = out[r]
-        y0 = yc[r, sl0]
-        np.multiply(p5, yc[r, sl1] - y0, out=o)
-        o += y0
-        o += q0 * mc[r, sl0]
-        o += q1 * mc[r, sl1]
-        o += c0 * cc[r, sl0]
-        o += c1 * cc[r, sl1]
+        coef = quintic_coefficients(
+            yc[r, sl0], yc[r, sl1], mc[r, sl0], mc[r, sl1], cc[r, sl0], cc[r, sl1], h
+        )
+        out[r] = horner5(coef, u)
     return out
