@@ -13,8 +13,13 @@ MAX_FUNCTION_LINES = 80
 MAX_MODULE_LINES = 400
 # The packages whose __init__ is their contract: tests import from these only.
 CONTRACTS = {"curve", "plan", "robot", "robot.ik", "job", "io", "plotting", "cli"}
-# Work in progress on another branch (the IK package's refactor); emptied when it lands.
-PENDING = {"robot/ik", "robot/kinematics.py", "io/robot_file.py"}
+# Work in progress on another branch; emptied when it lands.
+PENDING = {"io/robot_file.py"}
+# The pose IK is being added to these (another branch): split when it lands.
+PENDING_SIZE = {"robot/ik/kkt.py", "robot/ik/newton.py"}
+# Modules (not packages) whose public names tests may import directly: the
+# kinematics' chain is the reference the IK's derivatives are tested against.
+PUBLIC_MODULES = {"nurbscli.robot.kinematics"}
 
 
 def _modules():
@@ -43,7 +48,9 @@ def test_no_module_is_a_book():
     big = [
         f"{p.relative_to(ROOT)} ({n})"
         for p in _modules()
-        if (n := len(p.read_text().splitlines())) > MAX_MODULE_LINES and not _pending(p)
+        if (n := len(p.read_text().splitlines())) > MAX_MODULE_LINES
+        and not _pending(p)
+        and p.relative_to(PACKAGE).as_posix() not in PENDING_SIZE
     ]
     assert not big, big
 
@@ -69,12 +76,12 @@ def test_no_underscore_name_crosses_a_module_boundary():
 
 @pytest.mark.parametrize("path", sorted((ROOT / "tests").glob("test_*.py")), ids=lambda p: p.name)
 def test_tests_use_the_packages_public_names(path):
-    if path.name in ("test_ik.py", "test_robot.py"):  # PENDING: the IK branch rewrites them
-        pytest.skip("the IK package's tests move to its public names with its refactor")
     inner = []
     for module, names in _imports(path):
         parts = module.split(".")
-        if parts[0] != "nurbscli" or len(parts) < 3:
+        if parts[0] != "nurbscli" or len(parts) < 3 or module in PUBLIC_MODULES:
+            continue
+        if ".".join(parts[1:]) in CONTRACTS:  # the package itself (robot.ik)
             continue
         package = ".".join(parts[1:-1])
         if package in CONTRACTS or ".".join(parts[1:3]) == "robot.ik":

@@ -10,15 +10,18 @@ import numpy as np
 import pytest
 
 from nurbscli.errors import InputError
-from nurbscli.io.robot_file import load_robot, parse_robot
-from nurbscli.robot.kinematics import fk, jacobian, position_jacobian, tool_positions
-from nurbscli.robot.model import (
+from nurbscli.io import load_robot, parse_robot
+from nurbscli.robot import (
     Joint,
     Robot,
+    fk,
+    jacobian,
+    position_jacobian,
     rot_x,
     rot_y,
     rot_z,
     rpy_from_rotation,
+    tool_positions,
     transform_from_xyz_rpy,
 )
 
@@ -240,7 +243,7 @@ def test_jacobian_matches_finite_differences(name):
 
 def test_chain_hessian_matches_finite_differences():
     """The exact curvature the IK's Newton uses: d2p/dqa dqb = z_a x J_b (a <= b)."""
-    from nurbscli.robot.ik import Criterion, _hessian, _jac_array
+    from nurbscli.robot.ik import Criterion, chain_hessian, jacobian_array
     from nurbscli.robot.kinematics import chain
 
     for name in SHIPPED:
@@ -250,9 +253,9 @@ def test_chain_hessian_matches_finite_differences():
         lam = rng.standard_normal((3, 3))
         qc = q.T.copy()
         ch = chain(robot, qc, full=False)
-        jac = _jac_array(robot, ch, 3)
+        jac = jacobian_array(robot, ch, 3)
         zero = np.zeros((robot.n, 3))
-        h = _hessian(robot, ch.axes, jac, zero, lam)
+        h = chain_hessian(robot, ch.axes, jac, zero, lam)
         eps = 1e-6
         for a in range(robot.n):
             dq = np.zeros(robot.n)
@@ -440,17 +443,12 @@ def test_parse_robot_units_and_defaults():
     np.testing.assert_allclose(robot.base, np.eye(4))
 
 
-def test_robot_show_prints_table_limits_home_and_reach():
-    from typer.testing import CliRunner
-
-    from nurbscli.cli.robot_command import robot_app
-
-    result = CliRunner().invoke(robot_app, ["show", str(ROBOTS / "scara.yaml")])
-    assert result.exit_code == 0, result.output
-    out = result.output
+def test_robot_show_prints_table_limits_home_and_reach(run_nurbs):
+    code, out, err = run_nurbs(["robot", "show", ROBOTS / "scara.yaml"])
+    assert code == 0, err
     assert "prismatic" in out and "[0, 300] mm" in out and "[-150, 150] deg" in out
     assert "1000 mm/s" in out and "300 deg/s" in out
     assert "pose at home" in out and "reach: ~" in out
     assert "xyz [30.000, 0.000, 80.000] mm" in out  # the tool
-    bad = CliRunner().invoke(robot_app, ["show", str(BAD / "unknown_type.yaml")])
-    assert bad.exit_code != 0 and isinstance(bad.exception, InputError)
+    code, out, err = run_nurbs(["robot", "show", BAD / "unknown_type.yaml"])
+    assert code == 2 and out == "" and err.startswith("error: ") and len(err.splitlines()) == 1
