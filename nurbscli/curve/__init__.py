@@ -24,6 +24,8 @@ from nurbscli.curve.chord import (
 )
 from nurbscli.curve.fitting import (
     Fit,
+    SegmentFeed,
+    Stop,
     bessel_end_tangents,
     clamped_knots,
     fit_waypoints,
@@ -42,6 +44,8 @@ from nurbscli.curve.nurbs import (
 __all__ = [
     "Fit",
     "NurbsCurve",
+    "SegmentFeed",
+    "Stop",
     "bessel_end_tangents",
     "chord_errors",
     "clamped_knots",

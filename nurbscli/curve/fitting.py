@@ -1,4 +1,4 @@
-"""Cubic NURBS interpolation of waypoints (paper section 2.2).
+"""Cubic NURBS interpolation of waypoints (paper section 2.2), and the Fit value.
 
 Parameters by cumulative chord length (eq. 6), a clamped knot vector with the
 waypoints' parameters as interior knots (eq. 5), and the collocation system
@@ -18,6 +18,39 @@ from nurbscli.errors import InputError
 from nurbscli.modes import EndCondition, Parametrization
 
 
+@dataclass(frozen=True, kw_only=True)
+class Stop:
+    """An exact stop of the path: the feed is 0 at the parameter u, where the tool rests.
+
+    Attributes
+    ----------
+    u : float, the curve parameter (a knot of multiplicity ``degree`` inside the path)
+    dwell : float [s], how long the tool rests there (0: it leaves at once)
+    waypoint : int or None, the taught waypoint (1-based, file order) it is at
+    """
+
+    u: float
+    dwell: float = 0.0
+    waypoint: int | None = None
+
+
+@dataclass(frozen=True, kw_only=True)
+class SegmentFeed:
+    """A speed limit on the stretch [u0, u1] of the path (a taught segment's ``feed``).
+
+    Attributes
+    ----------
+    u0, u1 : float, the parameters of the segment's ends (u0 < u1)
+    vmax : float [m/s]
+    waypoint : int or None, the taught waypoint (1-based) whose ``feed`` it is
+    """
+
+    u0: float
+    u1: float
+    vmax: float
+    waypoint: int | None = None
+
+
 @dataclass(frozen=True, kw_only=True, eq=False)
 class Fit:
     """A fitted curve with what it was fitted from.
@@ -29,6 +62,14 @@ class Fit:
     params : (m,) array, the waypoints' parameters on [0, 1]
     parametrization : Parametrization
     end : EndCondition
+    name : the job's name, carried through pipes (plots' titles)
+    stops : the path's stops in increasing u, its two ends included when they
+        carry a dwell (the ends always end a piece: the planner adds them)
+    feeds : segment speed limits
+    source : the waypoint file, for messages that name a waypoint
+    waypoint_lines : each waypoint's line in ``source`` (None where unknown)
+    waypoint_numbers : each waypoint's number in the taught file (1-based;
+        merged points are missing), default 1..m
     """
 
     curve: NurbsCurve
@@ -36,7 +77,18 @@ class Fit:
     params: np.ndarray
     parametrization: Parametrization
     end: EndCondition
-    name: str | None = None  # the job's name, carried through pipes (plots' titles)
+    name: str | None = None
+    stops: tuple[Stop, ...] = ()
+    feeds: tuple[SegmentFeed, ...] = ()
+    source: str | None = None
+    waypoint_lines: tuple[int | None, ...] = ()
+    waypoint_numbers: tuple[int, ...] = ()
+
+    @property
+    def interior_stops(self) -> tuple[Stop, ...]:
+        """The stops strictly inside the path's domain."""
+        lo, hi = self.curve.domain
+        return tuple(s for s in self.stops if lo < s.u < hi)
 
 
 def waypoint_params(
