@@ -38,15 +38,19 @@ def chord_errors(
 ) -> np.ndarray:
     """TRUE chord error of each segment [u_{k-1}, u_k], (N,) [m]; 0 for the first row.
 
-    The largest distance between the arc and its chord's line, maximized on
-    the curve itself, not estimated from curvature.
+    The largest distance from the arc to the chord *segment* between the two
+    setpoints (a point of the arc beyond an end of the segment counts by its
+    distance to that end): what the straight servo move misses of the curve,
+    maximized on the curve itself, not estimated from curvature.
 
     On a polynomial curve a segment inside one knot span IS the cubic
     Hermite of its end points and end derivatives, so its normal offset is
     n(t) = t(1-t)[(1-t)A - tB] with A, B the end derivatives' components
     normal to the chord, maximized in closed-form arithmetic
     (:func:`hermite_offset_max`). Rational curves and segments that cross a
-    knot are maximized by Newton's method on the curve.
+    knot are maximized by Newton's method on the curve. Segments whose arc
+    runs past an end of the chord (only next to a cusp or a turn-back) are
+    maximized on the curve against the segment (:func:`_segment_distance_max`).
     """
     u = np.asarray(u, dtype=float)
     if points is None or d1 is None:
@@ -56,10 +60,12 @@ def chord_errors(
     length = row_norms(chord)
     e = chord / np.where(length > 0, length, 1.0)[:, None]
     ua, ub = u[:-1], u[1:]
+    d1_end = _left_derivatives(curve, u, d1)
     # the offset is linear in the end derivatives, so du scales it afterwards
-    best = hermite_offset_max(_perp(d1[:-1], e), _perp(d1[1:], e)) * (ub - ua)
+    best = hermite_offset_max(_perp(d1[:-1], e), _perp(d1_end, e)) * (ub - ua)
     if curve.is_rational or curve.degree > 3:
         general = np.arange(len(ua))
+        past = np.arange(len(ua))
     else:
         # segment k lies in one span when u_{k-1}'s span (closed on the left)
         # is u_k's span (closed on the right)
@@ -67,9 +73,99 @@ def chord_errors(
         span = interval_index(bp, u)
         on_knot = bp[np.minimum(span, len(bp)) - 1] == u
         general = np.flatnonzero(span[:-1] != span[1:] - on_knot[1:])
+        along0 = np.einsum("ij,ij->i", d1[:-1], e) * (ub - ua)
+        along1 = np.einsum("ij,ij->i", d1_end, e) * (ub - ua)
+        past = np.union1d(general, np.flatnonzero(_hermite_overshoots(along0, along1, length)))
     if general.size:
         best[general] = _curve_newton_max(curve, ua[general], ub[general], p0[general], e[general])
+    if past.size:
+        ends = (p0[past], points[1:][past])
+        best[past] = np.maximum(best[past], _segment_distance_max(curve, ua[past], ub[past], *ends))
     return np.concatenate([[0.0], best])
+
+
+def _left_derivatives(curve: NurbsCurve, u: np.ndarray, d1: np.ndarray) -> np.ndarray:
+    """C'(u_k) from the left for the segments' ends, (N-1, 3): at a knot where
+    the curve is only C0 (a stop, a blend's end) the segment ending there
+    follows the span on its left."""
+    out = d1[1:]
+    inner = curve.breakpoints[1:-1]
+    if inner.size == 0:
+        return out
+    at = np.flatnonzero(np.isin(u[1:], inner))
+    if at.size == 0:
+        return out
+    out = out.copy()
+    out[at] = curve.derivatives(np.nextafter(u[1:][at], -np.inf), 1)[1]
+    return out
+
+
+def _hermite_overshoots(a0: np.ndarray, a1: np.ndarray, length: np.ndarray) -> np.ndarray:
+    """Whether the along-chord coordinate of the Hermite segment leaves [0, L], (K,) bool.
+
+    a(t) = t L + t(1-t)^2 (a0 - L) - t^2 (1-t) (a1 - L), with a0, a1 the end
+    derivatives' components along the chord (per unit t). Its extremes on
+    (0, 1) are the roots of a'(t), a quadratic.
+    """
+    p, q = a0 - length, a1 - length
+    # a'(t) = L + p (1 - 4t + 3t^2) - q (2t - 3t^2) = c0 + c1 t + c2 t^2
+    c0, c1, c2 = length + p, -4.0 * p - 2.0 * q, 3.0 * (p + q)
+    disc = c1 * c1 - 4.0 * c2 * c0
+    root = np.sqrt(np.maximum(disc, 0.0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lin = np.where(c2 == 0, -c0 / np.where(c1 == 0, 1.0, c1), np.nan)
+        t1 = np.where(c2 == 0, lin, (-c1 - root) / (2.0 * c2))
+        t2 = np.where(c2 == 0, lin, (-c1 + root) / (2.0 * c2))
+    out = np.zeros(len(length), dtype=bool)
+    tol = 1e-12 * np.maximum(length, 1e-300)
+    for t in (t1, t2):
+        inside = (disc >= 0) & np.isfinite(t) & (t > 0) & (t < 1)
+        tt = np.where(inside, t, 0.5)
+        a = tt * length + tt * (1 - tt) ** 2 * p - tt * tt * (1 - tt) * q
+        out |= inside & ((a < -tol) | (a > length + tol))
+    return out
+
+
+# Probes of the arc of a segment that runs past its chord's end, and golden
+# steps refining the best: the distance function is smooth there, and 40
+# steps shrink the bracket by 0.618^40 ~ 4e-9 of the segment's parameter span.
+SEGMENT_PROBES = 65
+SEGMENT_GOLDEN_STEPS = 40
+
+
+def _segment_distance_max(curve, ua, ub, p0, p1) -> np.ndarray:
+    """max over the arc [ua, ub] of its distance to the segment p0-p1, (K,) [m]."""
+
+    def dist(uu):  # uu (K, P)
+        pts = curve(uu.ravel()).reshape(uu.shape + (3,))
+        return _distance_to_segment(pts, p0[:, None, :], p1[:, None, :])
+
+    t = np.linspace(0.0, 1.0, SEGMENT_PROBES)
+    du = (ub - ua)[:, None]
+    values = dist(ua[:, None] + du * t)
+    k = np.argmax(values, axis=1)
+    lo = t[np.maximum(k - 1, 0)][:, None]
+    hi = t[np.minimum(k + 1, SEGMENT_PROBES - 1)][:, None]
+    best = values.max(axis=1)
+    g = 0.5 * (np.sqrt(5.0) - 1.0)
+    for _ in range(SEGMENT_GOLDEN_STEPS):
+        m1, m2 = hi - g * (hi - lo), lo + g * (hi - lo)
+        f = dist(ua[:, None] + du * np.hstack([m1, m2]))
+        left = f[:, 0] >= f[:, 1]
+        hi = np.where(left[:, None], m2, hi)
+        lo = np.where(left[:, None], lo, m1)
+        best = np.maximum(best, f.max(axis=1))
+    return best
+
+
+def _distance_to_segment(pts, p0, p1) -> np.ndarray:
+    """Distance of points (..., 3) to the segments p0-p1 (broadcast), (...)."""
+    d = p1 - p0
+    dd = np.einsum("...i,...i->...", d, d)
+    t = np.einsum("...i,...i->...", pts - p0, d) / np.where(dd > 0, dd, 1.0)
+    foot = p0 + np.clip(t, 0.0, 1.0)[..., None] * d
+    r = pts - foot
+    return np.sqrt(np.einsum("...i,...i->...", r, r))
 
 
 def _perp(v: np.ndarray, e: np.ndarray) -> np.ndarray:
@@ -219,12 +315,53 @@ def segment_arc_lengths(curve: NurbsCurve, u: np.ndarray) -> np.ndarray:
     u = np.asarray(u, dtype=float)
     inner = curve.breakpoints[1:-1]
     if inner.size == 0 or np.any(np.diff(u) < 0):
-        return gauss_arc_lengths(curve, u[:-1], u[1:], nodes=SEGMENT_GAUSS_NODES)
-    # merge the knots into the sorted parameters; each segment is then the
-    # sum of its own pieces (no running sum: its rounding would grow with s)
-    place = np.searchsorted(u, inner, side="left")
-    cuts = np.insert(u, place, inner)
-    index = np.arange(len(u))
-    at = index + np.searchsorted(place, index, side="right")
-    pieces = gauss_arc_lengths(curve, cuts[:-1], cuts[1:], nodes=SEGMENT_GAUSS_NODES)
-    return np.add.reduceat(pieces, at[:-1])
+        arcs = gauss_arc_lengths(curve, u[:-1], u[1:], nodes=SEGMENT_GAUSS_NODES)
+    else:
+        # merge the knots into the sorted parameters; each segment is then the
+        # sum of its own pieces (no running sum: its rounding would grow with s)
+        place = np.searchsorted(u, inner, side="left")
+        cuts = np.insert(u, place, inner)
+        index = np.arange(len(u))
+        at = index + np.searchsorted(place, index, side="right")
+        pieces = gauss_arc_lengths(curve, cuts[:-1], cuts[1:], nodes=SEGMENT_GAUSS_NODES)
+        arcs = np.add.reduceat(pieces, at[:-1])
+    return _refine_near_cusps(curve, u, arcs)
+
+
+# |C'| may vary by this factor across a servo step before its arc is
+# integrated on sub-steps: next to a cusp it falls by orders of magnitude
+# within one step, where 4 Gauss nodes are no longer exact.
+SPEED_RATIO_REFINE = 1.5
+REFINE_SUBSTEPS = 64
+
+
+def _refine_near_cusps(curve: NurbsCurve, u: np.ndarray, arcs: np.ndarray) -> np.ndarray:
+    """The arcs of the few steps over which |C'| changes by more than SPEED_RATIO_REFINE,
+    integrated on REFINE_SUBSTEPS sub-steps (split at knots: each is smooth on them)."""
+    speed = row_norms(curve.derivatives(u, 1)[1])
+    lo, hi = np.minimum(speed[:-1], speed[1:]), np.maximum(speed[:-1], speed[1:])
+    bad = np.flatnonzero((hi > SPEED_RATIO_REFINE * lo) & (np.diff(u) > 0))
+    if bad.size == 0:
+        return arcs
+    frac = np.linspace(0.0, 1.0, REFINE_SUBSTEPS + 1)
+    sub = u[bad, None] + (u[bad + 1] - u[bad])[:, None] * frac
+    out = arcs.copy()
+    out[bad] = segment_arc_lengths_exact(curve, sub)
+    return out
+
+
+def segment_arc_lengths_exact(curve: NurbsCurve, sub: np.ndarray) -> np.ndarray:
+    """Arcs over rows of sorted parameters (K, P+1), each row's pieces split at knots."""
+    inner = curve.breakpoints[1:-1]
+    a, b = sub[:, :-1].ravel(), sub[:, 1:].ravel()
+    pieces = gauss_arc_lengths(curve, a, b, nodes=SEGMENT_GAUSS_NODES)
+    if inner.size:
+        # a sub-step that straddles a knot is integrated on its two sides
+        k = np.searchsorted(inner, a, side="right")
+        knot = inner[np.minimum(k, len(inner) - 1)]
+        across = (k < len(inner)) & (knot > a) & (knot < b)
+        if across.any():
+            pieces[across] = gauss_arc_lengths(
+                curve, a[across], knot[across], nodes=SEGMENT_GAUSS_NODES
+            ) + gauss_arc_lengths(curve, knot[across], b[across], nodes=SEGMENT_GAUSS_NODES)
+    return pieces.reshape(sub.shape[0], -1).sum(axis=1)

@@ -12,17 +12,14 @@ import numpy as np
 from nurbscli.curve.fitting import Fit
 from nurbscli.errors import InputError
 from nurbscli.job.summary import (
-    JointExtreme,
-    JointSummary,
     Summary,
     binding_masks,
-    binding_shares,
     feed_fluctuation,
     summarize,
 )
 from nurbscli.modes import JointLimitPolicy, Scheduler
 from nurbscli.plan.limits import Limits
-from nurbscli.plan.lookahead import Plan
+from nurbscli.plan.path_plan import PathPlan
 from nurbscli.plan.setpoints import SetpointMeta, Setpoints
 from nurbscli.plan.settings import DEFAULT_PLANNER, PlannerSettings
 
@@ -43,7 +40,7 @@ class Interpolation:
     setpoints: Setpoints
     summary: Summary
     meta: SetpointMeta
-    plan: Plan | None = None
+    plan: PathPlan | None = None
 
 
 def check_scheduler_options(options: SchedulerOptions, limits: Limits) -> None:
@@ -86,19 +83,23 @@ def interpolate(
 ) -> Interpolation:
     """Run the interpolation stage, and IK when a robot is given."""
     check_scheduler_options(options, limits)
-    joint_path, sources = _joint_path(fit, limits, robot, joint_limits, options, settings)
     if options.scheduler is Scheduler.PAPER:
-        sp, fluct, masks, label, plan = _paper(fit, limits, options)
+        _paper_allowed(fit)
+        result = _paper(fit, limits, options, robot, bound, settings)
     else:
-        sp, fluct, masks, label, plan = _lookahead(fit, limits, sources, joint_path, settings)
-    lower = None
-    if bound:
-        from nurbscli.plan.bound import time_optimal_bound
-
-        lower = time_optimal_bound(fit.curve, limits, sources=sources, settings=settings)
-    joint_masks = joints = None
+        result = _lookahead(fit, limits, robot, joint_limits, bound, settings)
+    sp, fluct, masks, label, path_plan, lower, joints = result
+    joint_summary = joint_masks = None
     if robot is not None:
-        sp, joints, joint_masks = _attach_joints(sp, robot, joint_path, plan, limits, joint_limits)
+        from nurbscli.job.joint_stage import joint_summary as summarize_joints
+
+        paths, residual = joints
+        joint_summary, joint_masks = summarize_joints(robot, sp, paths, residual, limits.period)
+        if options.scheduler is Scheduler.PAPER:
+            from nurbscli.job.joint_stage import warn_paper_joint_limits
+
+            warn_paper_joint_limits(robot, sp)
+    stops = () if path_plan is None else path_plan.stops
     summary = summarize(
         sp,
         limits,
@@ -107,38 +108,26 @@ def interpolate(
         lower_bound=lower,
         masks=masks,
         joint_masks=joint_masks,
-        joints=joints,
+        joints=joint_summary,
+        stops=len(stops),
+        dwell_rows=0 if path_plan is None else int(np.count_nonzero(path_plan.dwell)),
     )
-    meta = setpoint_meta(fit, limits, label, source, name, robot)
-    return Interpolation(setpoints=sp, summary=summary, meta=meta, plan=plan)
+    if limits.amax is None and stops:
+        _warn_steps(sp, path_plan, limits.period)
+    meta = setpoint_meta(fit, limits, label, source, name, robot, stops)
+    return Interpolation(setpoints=sp, summary=summary, meta=meta, plan=path_plan)
 
 
-def _joint_path(fit, limits, robot, policy, options, settings):
-    """The joint path on the planning grid and the joint limits as planner sources."""
-    if robot is None:
-        return None, ()
-    from nurbscli.plan.grid import build_grid
-    from nurbscli.plan.lookahead import grid_spacing
-    from nurbscli.robot.ik import singular_check, solve_path
-    from nurbscli.robot.joint_limits import JointLimits
-
-    curve = fit.curve
-    if options.scheduler is Scheduler.PAPER:
-        spacing = max(limits.vmax * limits.period, curve.length / 2000)
-    else:
-        spacing = grid_spacing(curve.length, limits, settings)
-    grid = build_grid(curve, spacing, settings)
-    path = solve_path(robot, grid.s, grid.point)
-    if policy is not JointLimitPolicy.SLOW or options.scheduler is Scheduler.PAPER:
-        return (grid, path), ()
-    singular_check(path, robot, limits.vmax)
-    source = JointLimits(
-        robot=robot, path=path, period=limits.period, margin=settings.joint_check_margin
-    )
-    return (grid, path), (source,)
+def _paper_allowed(fit: Fit) -> None:
+    if fit.interior_stops or fit.feeds:
+        raise InputError(
+            "{scheduler} paper on a curve with interior stops or segment feeds",
+            expected="the look-ahead scheduler: the paper's method has neither",
+            fields="scheduler",
+        )
 
 
-def _paper(fit, limits, options):
+def _paper(fit, limits, options, robot, bound, settings):
     from nurbscli.curve.chord import segment_arc_lengths
     from nurbscli.plan.paper import interpolate_paper
 
@@ -148,74 +137,161 @@ def _paper(fit, limits, options):
     # the final step is cut short to land on the end; it has no schedule
     fluct = feed_fluctuation(arc[:-1], scheduled[:-1], limits.vmax * limits.period)
     label = "paper" if options.adapt else "paper (no adaptation)"
-    return sp, fluct, binding_masks(sp, limits), label, None
+    lower = None
+    if bound:
+        from nurbscli.plan.bound import time_optimal_bound
+
+        lower = time_optimal_bound(fit.curve, limits, settings=settings)
+    joints = None
+    if robot is not None:
+        sp, joints = _paper_joints(fit, limits, robot, sp, settings)
+    return sp, fluct, binding_masks(sp, limits), label, None, lower, joints
 
 
-def _lookahead(fit, limits, sources, joint_path, settings):
+def _paper_joints(fit, limits, robot, sp, settings):
+    from nurbscli.job.joint_stage import joint_columns, piece_joints
+    from nurbscli.plan.grid import build_grid
+    from nurbscli.robot.ik import solve_path
+
+    curve = fit.curve
+    grid = build_grid(curve, max(limits.vmax * limits.period, curve.length / 2000), settings)
+    path = solve_path(robot, grid.s, grid.point)
+    q, residual = piece_joints(robot, path, None, sp)
+    q_all, dq_all, ddq_all = joint_columns(robot, [path], [sp], [(q, residual)])
+    sp = _with_joint_columns(sp, robot, q_all[0], dq_all[0], ddq_all[0])
+    return sp, ([path], residual)
+
+
+def _lookahead(fit, limits, robot, policy, bound, settings):
     from nurbscli.curve.chord import segment_arc_lengths
-    from nurbscli.plan.lookahead import interpolate_lookahead
 
-    grid = None if joint_path is None else joint_path[0]
-    plan = interpolate_lookahead(fit.curve, limits, sources=sources, grid=grid, settings=settings)
-    sp = plan.setpoints
+    path_plan, paths, sources = _plan_pieces(fit, limits, robot, policy, settings)
+    sp = path_plan.setpoints
     arc = segment_arc_lengths(fit.curve, sp.u)
     fluct = feed_fluctuation(arc, np.diff(sp.s), limits.vmax * limits.period)
-    masks = binding_masks(sp, limits, plan.speeds, plan.grid.s)
-    return sp, fluct, masks, "lookahead", plan
+    masks = _piece_masks(path_plan, limits)
+    lower = _bound(fit, limits, path_plan, sources, settings) if bound else None
+    joints = None
+    if robot is not None:
+        sp, joints = _attach_joints(robot, path_plan, paths, limits, policy)
+    return sp, fluct, masks, "lookahead", path_plan, lower, joints
 
 
-def _attach_joints(sp, robot, joint_path, plan, limits, policy):
-    """Joint columns, the joint summary and the joints' binding masks."""
-    from nurbscli.robot.ik import joints_at
-    from nurbscli.robot.joint_limits import (
-        JointSamples,
-        first_violation,
-        joint_masks,
-        joint_units,
-        with_joints,
-    )
+def _plan_pieces(fit, limits, robot, policy, settings):
+    """Plan the path piece by piece between its stops (the IK continued across them)."""
+    from nurbscli.plan.grid import build_grid
+    from nurbscli.plan.lookahead import grid_spacing, interpolate_lookahead
+    from nurbscli.plan.path_plan import join_pieces
+    from nurbscli.plan.stops import corner_knots, path_pieces, turn_backs
 
-    _, path = joint_path
-    samples = (
-        next((c.data for c in plan.checks if isinstance(c.data, JointSamples)), None)
-        if plan
-        else None
-    )
-    if samples is None:
-        q, residual = joints_at(robot, path, sp.s, sp.xyz)
-    else:
-        q, residual = samples.q, samples.residual
-    if policy is JointLimitPolicy.ERROR:
-        first_violation(robot, sp, q, limits.amax is not None)
-    out = with_joints(sp, robot, path, q)
-    T = limits.period
-    fd_dq = np.abs(np.diff(q, axis=0)) / T
-    fd_ddq = np.abs(np.diff(q, 2, axis=0)) / T**2
-    units = joint_units(robot)
-    masks = joint_masks(robot, q, T)
-    extremes = {
-        name: JointExtreme(
-            min=float(q[:, j].min()),
-            max=float(q[:, j].max()),
-            max_abs_speed=float(fd_dq[:, j].max()),
-            max_abs_accel=float(fd_ddq[:, j].max()) if len(fd_ddq) else 0.0,
-            unit=units[j],
+    curve = fit.curve
+    spacing = grid_spacing(curve.length, limits, settings)
+    detected = np.union1d(corner_knots(curve), turn_backs(curve, spacing))
+    pieces, start_dwell = path_pieces(curve, fit.stops, detected)
+    plans, paths, all_sources, start = [], [], [], None
+    for piece in pieces:
+        grid = build_grid(curve, spacing, settings, (piece.u0, piece.u1))
+        sources = ()
+        if robot is not None:
+            from nurbscli.job.joint_stage import solve_piece
+
+            path, sources = solve_piece(robot, grid, limits, policy, start, settings)
+            paths.append(path)
+            start = path.q[-1]
+        all_sources.append(sources)
+        plans.append(
+            interpolate_lookahead(
+                curve,
+                limits,
+                sources=sources,
+                grid=grid,
+                piece=piece,
+                feeds=fit.feeds,
+                settings=settings,
+            )
         )
-        for j, name in enumerate(out.joint_names)
+    return join_pieces(plans, pieces, start_dwell, limits.period), paths, all_sources
+
+
+def _piece_masks(path_plan, limits) -> dict[str, np.ndarray]:
+    per_piece = [binding_masks(p.setpoints, limits, p.speeds, p.grid.s) for p in path_plan.plans]
+    names = list(dict.fromkeys(k for m in per_piece for k in m))
+    return {
+        k: path_plan.gather(
+            [
+                m.get(k, np.zeros(len(p.setpoints.t), dtype=bool))
+                for m, p in zip(per_piece, path_plan.plans, strict=True)
+            ],
+            rest=False,
+        )
+        for k in names
     }
-    joints = JointSummary(
-        robot=robot.name,
-        ik_max_residual=float(max(residual, path.residual)),
-        ik_iterations=int(path.iterations),
-        ik_optimality=float(getattr(path, "optimality", 0.0)),
-        start_distance=float(path.start_distance),
-        joint_extremes=extremes,
-        joint_binding_share=binding_shares(masks),
+
+
+def _bound(fit, limits, path_plan, sources, settings) -> float:
+    """The lower bound: each piece's (with its joint limits), plus the dwells."""
+    from nurbscli.plan.bound import time_optimal_bound
+
+    total = float(np.count_nonzero(path_plan.dwell)) * limits.period
+    for piece, piece_sources in zip(path_plan.pieces, sources, strict=True):
+        total += time_optimal_bound(
+            fit.curve,
+            limits,
+            sources=piece_sources,
+            piece=piece,
+            feeds=fit.feeds,
+            settings=settings,
+        )
+    return total
+
+
+def _attach_joints(robot, path_plan, paths, limits, policy):
+    """Joint columns on the joined setpoints, and (paths, residual) for the summary."""
+    from nurbscli.job.joint_stage import joint_columns, piece_joints
+    from nurbscli.robot.joint_limits import first_violation
+
+    runs = [p.setpoints for p in path_plan.plans]
+    joints = [
+        piece_joints(robot, path, plan, sp)
+        for path, plan, sp in zip(paths, path_plan.plans, runs, strict=True)
+    ]
+    q_all, dq_all, ddq_all = joint_columns(robot, paths, runs, joints)
+    sp = _with_joint_columns(
+        path_plan.setpoints,
+        robot,
+        path_plan.gather(q_all),
+        path_plan.gather(dq_all, rest=0.0),
+        path_plan.gather(ddq_all, rest=0.0),
     )
-    return out, joints, masks
+    if policy is JointLimitPolicy.ERROR:
+        first_violation(robot, sp, sp.q, limits.amax is not None)
+    return sp, (paths, max(r for _, r in joints))
 
 
-def setpoint_meta(fit: Fit, limits: Limits, label: str, source, name, robot) -> SetpointMeta:
+def _with_joint_columns(sp, robot, q, dq, ddq):
+    from nurbscli.robot.joint_limits import joint_names, joint_units
+
+    return sp.with_joints(q, dq, ddq, joint_names(robot), joint_units(robot))
+
+
+def _warn_steps(sp, path_plan, period: float) -> None:
+    """Without an acceleration bound the feed steps to 0 at the stops: say how hard."""
+    from nurbscli.curve.nurbs import row_norms
+    from nurbscli.errors import warn
+
+    acc = row_norms(np.diff(sp.xyz, 2, axis=0)) / period**2
+    rows = np.array([round(t / period) for t, _ in path_plan.stops])
+    near = np.unique(np.clip(np.concatenate([rows - 1, rows, rows + 1]) - 1, 0, len(acc) - 1))
+    peak = float(acc[near].max()) if len(acc) else 0.0
+    warn(
+        f"no --amax: the feed steps to 0 at {len(path_plan.stops)} stops "
+        f"(finite-difference |a| up to {peak:.3g} m/s^2)"
+    )
+
+
+def setpoint_meta(
+    fit: Fit, limits: Limits, label: str, source, name, robot, stops=()
+) -> SetpointMeta:
     """The metadata that travels with the setpoints."""
     robot_keys = {}
     if robot is not None:
@@ -237,5 +313,6 @@ def setpoint_meta(fit: Fit, limits: Limits, label: str, source, name, robot) -> 
         curve=source,
         waypoints=fit.waypoints.tolist(),
         control_points=fit.curve.control_points.tolist(),
+        stops=[[t, u] for t, u in stops] if stops else None,
         **robot_keys,
     )

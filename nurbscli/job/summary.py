@@ -89,6 +89,11 @@ class Summary:
     fd_accel_max: float
     fd_jerk_max: float
     binding_spans: dict[str, list[list[float]]]
+    scheduled_max_feed: float = 0.0
+    scheduled_max_accel: float = 0.0
+    scheduled_max_jerk: float = 0.0
+    interior_stops: int = 0
+    dwell_total: float = 0.0
     joints: JointSummary | None = None
     name: str | None = None
     constant_feed: ConstantFeedSummary | None = field(default=None)
@@ -182,8 +187,16 @@ def summarize(
     masks: dict[str, np.ndarray],
     joint_masks: dict[str, np.ndarray] | None = None,
     joints: JointSummary | None = None,
+    stops: int = 0,
+    dwell_rows: int = 0,
 ) -> Summary:
-    """The summary of one interpolation (SI units)."""
+    """The summary of one interpolation (SI units).
+
+    Every extreme (feed, |a|, jerk) is the larger of the scheduled value and
+    what the servo sees (the finite differences of the samples); both are
+    kept (``scheduled_max_*`` and ``fd_*``), so the summary never claims less
+    than the samples show.
+    """
     amag = np.hypot(sp.accel, sp.accel_normal)
     duration = float(sp.t[-1])
     shares = binding_shares(masks)
@@ -206,9 +219,9 @@ def summarize(
         jmax=limits.jmax,
         max_chord_error=float(sp.chord_error.max()),
         chord_error_over_tol=int(np.count_nonzero(sp.chord_error > limits.tol)),
-        max_feed=float(sp.feed.max()),
-        max_accel=float(amag.max()),
-        max_jerk=float(np.abs(sp.jerk).max()),
+        max_feed=max(float(sp.feed.max()), fd_speed),
+        max_accel=max(float(amag.max()), fd_accel),
+        max_jerk=max(float(np.abs(sp.jerk).max()), fd_jerk),
         binding_share=shares,
         time_optimal_bound=lower_bound,
         ratio_to_optimum=(duration / lower_bound) if lower_bound else None,
@@ -217,6 +230,11 @@ def summarize(
         fd_accel_max=fd_accel,
         fd_jerk_max=fd_jerk,
         binding_spans=spans,
+        scheduled_max_feed=float(sp.feed.max()),
+        scheduled_max_accel=float(amag.max()),
+        scheduled_max_jerk=float(np.abs(sp.jerk).max()),
+        interior_stops=stops,
+        dwell_total=dwell_rows * limits.period,
         joints=joints,
     )
 

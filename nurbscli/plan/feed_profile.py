@@ -26,12 +26,18 @@ def plan_profile(
     limits: Limits,
     extra_bounds: tuple[AccelConstraint, ...],
     settings: PlannerSettings,
+    stops: tuple[bool, bool] = (False, False),
 ) -> Profile:
-    """The time profile on the grid under the speed limit (M,) [m/s] and the bounds."""
+    """The time profile on the grid under the speed limit (M,) [m/s] and the bounds.
+
+    With an acceleration bound (Cartesian or a joint's) the profile starts
+    and ends at rest: a standing robot cannot jump to speed. Without one it
+    runs at its limit to the very end, and a stop is a step of the feed to
+    0 there (the sampler writes it; ``stops`` is kept for the callers' record).
+    """
     s = grid.s
-    # any acceleration bound (Cartesian or a joint's) means starting and
-    # stopping at rest: a standing robot cannot jump to speed
-    rest = limits.amax is not None or bool(extra_bounds)
+    bounded = limits.amax is not None or bool(extra_bounds)
+    rest = bounded
     if limits.jmax is None:
         bounds = (
             (CirclePolygon(kappa=grid.kappa, amax=limits.amax, edges=settings.accel_polygon_edges),)
@@ -69,8 +75,13 @@ def _raw_plan(grid, speed, extra_bounds, settings, tj: float, speed_cap: float, 
     s = grid.s
     capped = np.minimum(speed, speed_cap)
     eroded = variable_min_filter(capped, s, capped * tj)
+    # the window at a node covers the arc its filtered speed travels in tj,
+    # and that speed is at most the centripetal limit there: a node next to
+    # a cusp (huge curvature, tiny speed) spreads its curvature over microns
+    with np.errstate(divide="ignore"):
+        reach = np.minimum(capped, np.sqrt(amax / grid.kappa)) * tj
     dilated = CirclePolygon(
-        kappa=window_max(grid.kappa, s, capped * tj), amax=amax, edges=settings.accel_polygon_edges
+        kappa=window_max(grid.kappa, s, reach), amax=amax, edges=settings.accel_polygon_edges
     )
     b = plan_speed(s, eroded, (dilated, *extra_bounds), rest_ends=True, settings=settings)
     return profile_from_speed(s, b)

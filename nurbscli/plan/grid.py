@@ -1,13 +1,16 @@
-"""The geometric grid in arc length on which feed profiles are planned.
+"""The geometric grid in arc length on which feed profiles are planned, and the s -> u map.
 
 The grid depends only on the curve (not on the schedule): nodes are uniform
-in u within each knot span, dense enough in arc length and relative to the
-local radius of curvature, with their arc lengths integrated exactly.
+in u within each knot span of the planned stretch, dense enough in arc
+length and relative to the local radius of curvature, with their arc
+lengths integrated exactly. Next to a cusp (a piece ending where C'(u)
+vanishes) u(s) is not smooth; the intervals there are inverted on the
+curve's exact arc length instead of the Hermite map.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 
 import numpy as np
@@ -18,24 +21,37 @@ from nurbscli.curve.nurbs import NurbsCurve, curvature_from_derivatives, gauss_a
 from nurbscli.errors import InfeasibleError
 from nurbscli.plan.settings import DEFAULT_PLANNER, PlannerSettings
 
+# An interval is singular (inverted exactly) when |C'| at one of its nodes is
+# below this share of its mean parametric speed: the quintic Hermite of u(s)
+# needs du/ds to vary little across it, and next to a cusp it grows without bound.
+SINGULAR_SPEED_SHARE = 1e-3
+
+# Bisection steps of the exact inversion: 2^-60 of an interval's parameter span.
+INVERSION_STEPS = 60
+
 
 def param_derivatives(d1: np.ndarray, d2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """du/ds = 1/|C'| and d2u/ds2 = -(C'.C'')/|C'|^4 from (M, 3) derivatives, (M,) each."""
     speed = np.linalg.norm(d1, axis=1)
-    return 1.0 / speed, -np.einsum("ij,ij->i", d1, d2) / speed**4
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return 1.0 / speed, -np.einsum("ij,ij->i", d1, d2) / speed**4
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
 class PathGrid:
-    """Nodes along the curve.
+    """Nodes along the curve (or one piece of it).
 
     Attributes
     ----------
-    s : (M,) [m]        arc length of each node, s[0] = 0, s[-1] = length
+    s : (M,) [m]        arc length of each node from the piece's start, s[0] = 0
     u : (M,)            curve parameter
     point : (M, 3) [m]  C(u)
     d1, d2 : (M, 3)     C'(u), C''(u) per unit parameter
-    kappa : (M,) [1/m]  curvature
+    kappa : (M,) [1/m]  curvature (at a node where C' vanishes, its neighbour's)
+    u_s_left, u_ss_left : (M,) the left-hand limits of du/ds, d2u/ds2 (they
+        differ at knots of reduced continuity)
+    singular : (M-1,) bool, intervals inverted on the curve's arc length
+    curve : the curve (for the singular intervals)
     """
 
     s: np.ndarray
@@ -46,6 +62,8 @@ class PathGrid:
     kappa: np.ndarray
     u_s_left: np.ndarray | None = None
     u_ss_left: np.ndarray | None = None
+    singular: np.ndarray | None = None
+    curve: NurbsCurve | None = None
 
     @property
     def length(self) -> float:
@@ -77,10 +95,11 @@ class PathGrid:
         The quintic Hermite of (u, du/ds, d2u/ds2) at both ends, in the
         interval's own variable t = (s - s_j)/h; its right end takes the
         left-hand limits (they differ at knots of reduced continuity).
+        Singular intervals get the linear piece (they are inverted exactly).
         """
         us_end = self.u_s_left if self.u_s_left is not None else self.u_s
         uss_end = self.u_ss_left if self.u_ss_left is not None else self.u_ss
-        return quintic_coefficients(
+        coeffs = quintic_coefficients(
             self.u[:-1],
             self.u[1:],
             self.u_s[:-1],
@@ -89,6 +108,11 @@ class PathGrid:
             uss_end[1:],
             np.diff(self.s),
         )
+        if self.singular is None or not self.singular.any():
+            return coeffs
+        bad = self.singular
+        linear = (self.u[:-1], np.diff(self.u), 0.0, 0.0, 0.0, 0.0)
+        return tuple(np.where(bad, lin, c) for c, lin in zip(coeffs, linear, strict=True))
 
     def param_at(self, s) -> np.ndarray:
         """u(s) by quintic Hermite interpolation of (u, du/ds, d2u/ds2) on the grid, (N,).
@@ -96,14 +120,29 @@ class PathGrid:
         The grid is dense relative to the radius of curvature, so the map is
         accurate to round-off: no Taylor truncation, hence no feed fluctuation.
         Each interval's quintic is evaluated from its power-form coefficients
-        (:attr:`hermite_coefficients`) by Horner's rule.
+        (:attr:`hermite_coefficients`) by Horner's rule; the singular
+        intervals next to a cusp by bisection on the exact arc length.
         """
         s = np.asarray(s, dtype=float)
         gs = self.s
         j = np.clip(interval_index(gs, s) - 1, 0, len(gs) - 2)
         t = (s - gs[j]) / (gs[j + 1] - gs[j])
         out = horner5(tuple(c[j] for c in self.hermite_coefficients), t)
+        if self.singular is not None and self.singular.any():
+            at = np.flatnonzero(self.singular[j])
+            if at.size:
+                out[at] = self._invert(j[at], s[at] - gs[j[at]])
         return np.clip(out, self.u[0], self.u[-1])
+
+    def _invert(self, j: np.ndarray, ds: np.ndarray) -> np.ndarray:
+        """u in [u_j, u_{j+1}] whose arc from u_j is ds, by bisection (K,)."""
+        lo, hi = self.u[j].copy(), self.u[j + 1].copy()
+        for _ in range(INVERSION_STEPS):
+            mid = 0.5 * (lo + hi)
+            short = gauss_arc_lengths(self.curve, self.u[j], mid) < ds
+            lo = np.where(short, mid, lo)
+            hi = np.where(short, hi, mid)
+        return 0.5 * (lo + hi)
 
     @property
     def tangent(self) -> np.ndarray:
@@ -118,7 +157,10 @@ class PathGrid:
 
 
 def build_grid(
-    curve: NurbsCurve, spacing: float, settings: PlannerSettings = DEFAULT_PLANNER
+    curve: NurbsCurve,
+    spacing: float,
+    settings: PlannerSettings = DEFAULT_PLANNER,
+    u_range: tuple[float, float] | None = None,
 ) -> PathGrid:
     """Build the planning grid.
 
@@ -129,54 +171,136 @@ def build_grid(
         Largest node spacing in arc length; it is also kept below
         1/(grid_per_radius*kappa) so that u(s) interpolates to round-off.
     settings : PlannerSettings (grid density and size guard)
+    u_range : (u0, u1), the stretch of the curve (default its whole domain)
     """
-    bp = curve.breakpoints
-    pieces = _nodes_per_span(curve, spacing, settings)
-    total = int(pieces.sum()) + 1
-    if total > settings.grid_max_nodes:
+    bp = _stretch_breakpoints(curve, u_range)
+    u = _node_parameters(curve, bp, spacing, settings)
+    if len(u) > settings.grid_max_nodes:
         raise InfeasibleError(
-            f"the path needs {total} planning nodes",
+            f"the path needs {len(u)} planning nodes",
             expected=f"at most {settings.grid_max_nodes}: a shorter path, a larger period or fewer sharp corners",
         )
-    span_of = np.repeat(np.arange(len(pieces)), pieces)
-    first = np.concatenate([[0], np.cumsum(pieces)[:-1]])
-    local = np.arange(total - 1) - np.repeat(first, pieces)
-    u = bp[span_of] + np.diff(bp)[span_of] * (local / pieces[span_of])
-    u = np.append(u, bp[-1])
     ds = gauss_arc_lengths(curve, u[:-1], u[1:], nodes=settings.grid_gauss_nodes)
     s = np.concatenate([[0.0], np.cumsum(ds)])
     point, d1, d2 = curve.derivatives(u, 2)
+    # the piece's last node takes the left-hand derivatives (at a stop the
+    # curve goes on along another span)
+    if u[-1] < curve.domain[1]:
+        _, d1[-1], d2[-1] = (a[0] for a in curve.derivatives(np.nextafter(u[-1:], -np.inf), 2))
     u_s, u_ss = param_derivatives(d1, d2)
     left_u_s, left_u_ss = _left_limits(curve, u, u_s, u_ss)
-    return PathGrid(
+    singular = _singular_intervals(curve, bp, u, d1)
+    kappa = curvature_from_derivatives(d1, d2)
+    if singular.any():
+        kappa = _one_sided(kappa, singular)
+    grid = PathGrid(
         s=s,
         u=u,
         point=point,
         d1=d1,
         d2=d2,
-        kappa=curvature_from_derivatives(d1, d2),
+        kappa=kappa,
         u_s_left=left_u_s,
         u_ss_left=left_u_ss,
+        singular=singular if singular.any() else None,
+        curve=curve,
     )
+    inexact = _inexact_intervals(grid)
+    if not inexact.any():
+        return grid
+    return replace(grid, singular=singular | inexact)
 
 
-def _nodes_per_span(curve: NurbsCurve, spacing: float, settings: PlannerSettings) -> np.ndarray:
-    """Grid intervals in each knot span, (spans,) int: by length, curvature and parameter speed."""
+# An interval's quintic map is trusted when it misses the exact arc length at
+# its midpoint by less than this share of the interval (the feed fluctuation
+# it would cause is below 1e-7 even on an interval of 8 servo steps).
+MAP_CHECK = 1e-8
+
+
+def _inexact_intervals(grid: PathGrid) -> np.ndarray:
+    """Intervals whose Hermite map misses the exact arc at its midpoint, (M-1,) bool.
+
+    Next to a narrow curvature peak (a tight turn at a stop) the equidistributed
+    nodes may still be too sparse for the quintic; those few intervals are
+    inverted on the exact arc length instead.
+    """
+    h = np.diff(grid.s)
+    mid = grid.s[:-1] + 0.5 * h
+    u_mid = horner5(grid.hermite_coefficients, np.full(len(h), 0.5))
+    arc = gauss_arc_lengths(grid.curve, grid.u[:-1], np.clip(u_mid, grid.u[:-1], grid.u[1:]))
+    return np.abs(grid.s[:-1] + arc - mid) > MAP_CHECK * h
+
+
+def _stretch_breakpoints(curve: NurbsCurve, u_range) -> np.ndarray:
     bp = curve.breakpoints
-    probe = np.linspace(0.0, 1.0, 33)
-    u_probe = (bp[:-1, None] + np.diff(bp)[:, None] * probe).ravel()
+    if u_range is None:
+        return bp
+    u0, u1 = u_range
+    return np.concatenate([[u0], bp[(bp > u0) & (bp < u1)], [u1]])
+
+
+# Probes per knot span of the grid's node density.
+DENSITY_PROBES = 33
+
+
+def _node_parameters(curve, bp: np.ndarray, spacing: float, settings: PlannerSettings):
+    """The nodes' parameters, (M,): the spans' ends, and between them nodes
+    that equidistribute the density of :func:`_node_density` (each interval
+    holds one unit of it), at least ``grid_per_span`` intervals a span."""
+    frac = np.linspace(0.0, 1.0, DENSITY_PROBES)
+    u_probe = (bp[:-1, None] + np.diff(bp)[:, None] * frac).reshape(-1)
+    density = _node_density(curve, bp, u_probe, spacing, settings)
+    du = np.diff(u_probe.reshape(len(bp) - 1, -1), axis=1)
+    cells = 0.5 * (density[:, 1:] + density[:, :-1]) * du  # trapezoids, (spans, probes-1)
+    per_span = np.maximum(np.ceil(cells.sum(axis=1)), settings.grid_per_span).astype(np.int64)
+    # cumulative density on each span's probes, scaled so the span holds per_span units
+    cum = np.concatenate([np.zeros((len(bp) - 1, 1)), np.cumsum(cells, axis=1)], axis=1)
+    total = np.maximum(cum[:, -1:], 1e-300)
+    # the levels of each span's nodes in [0, 1) of its cumulative density
+    span_of = np.repeat(np.arange(len(per_span)), per_span)
+    first = np.concatenate([[0], np.cumsum(per_span)[:-1]])
+    level = (np.arange(int(per_span.sum())) - np.repeat(first, per_span)) / per_span[span_of]
+    share = cum / total  # (spans, probes), 0..1 in each span
+    # a span of no density (a straight stretch at its minimum count) is uniform in u
+    share = np.where(total > 1e-300, share, frac[None, :])
+    offset = np.arange(len(per_span))[:, None] * 2.0
+    u = np.interp(level + offset[span_of, 0], (share + offset).ravel(), u_probe)
+    return np.append(u, bp[-1])
+
+
+def _node_density(curve, bp, u_probe, spacing: float, settings: PlannerSettings) -> np.ndarray:
+    """Nodes per unit parameter at the probes, (spans, probes): one per ``spacing``
+    of arc, grid_per_radius per radian of turning, grid_per_speed_fold per
+    e-fold of |C'| (next to a near-cusp the map s -> u bends sharply even
+    where the curvature alone would not say so).
+
+    Probes where |C'| is below SINGULAR_SPEED_SHARE of the span's mean speed
+    (next to a cusp that ends a piece) count with that floor: those
+    intervals are inverted exactly, and the curvature there (which grows
+    without bound at a cusp) is the stop's business, not the grid's.
+    """
+    shape = (len(bp) - 1, DENSITY_PROBES)
     _, p1, p2 = curve.derivatives(u_probe, 2)
-    kappa_probe = curvature_from_derivatives(p1, p2).reshape(len(bp) - 1, -1).max(axis=1)
-    # how many e-folds |C'| changes by across the span: near a cusp the map
-    # s -> u bends sharply even where the curvature alone would not say so
-    log_speed = np.log(np.maximum(np.linalg.norm(p1, axis=1), 1e-300)).reshape(len(bp) - 1, -1)
-    speed_folds = np.abs(np.diff(log_speed, axis=1)).sum(axis=1)
     span_len = gauss_arc_lengths(curve, bp[:-1], bp[1:])
-    pieces = np.maximum(
-        np.ceil(span_len / spacing), np.ceil(span_len * kappa_probe * settings.grid_per_radius)
+    speed = np.linalg.norm(p1, axis=1).reshape(shape)
+    floor = SINGULAR_SPEED_SHARE * (span_len / np.diff(bp))[:, None]
+    regular = speed >= floor
+    with np.errstate(over="ignore", invalid="ignore"):
+        kappa = curvature_from_derivatives(p1, p2).reshape(shape)
+    kappa = np.where(regular & np.isfinite(kappa), kappa, 0.0)
+    log_speed = np.log(np.maximum(speed, np.maximum(floor, 1e-300)))
+    du = np.diff(u_probe.reshape(shape), axis=1)
+    folds = np.abs(np.diff(log_speed, axis=1)) / du  # e-folds per unit u, per probe interval
+    fold_rate = np.concatenate(
+        [folds[:, :1], np.maximum(folds[:, 1:], folds[:, :-1]), folds[:, -1:]], axis=1
     )
-    pieces = np.maximum(pieces, np.ceil(speed_folds * settings.grid_per_speed_fold))
-    return np.maximum(pieces, settings.grid_per_span).astype(np.int64)
+    return np.maximum.reduce(
+        [
+            speed / spacing,
+            settings.grid_per_radius * kappa * speed,
+            settings.grid_per_speed_fold * fold_rate,
+        ]
+    )
 
 
 def _left_limits(curve: NurbsCurve, u: np.ndarray, u_s: np.ndarray, u_ss: np.ndarray):
@@ -192,3 +316,26 @@ def _left_limits(curve: NurbsCurve, u: np.ndarray, u_s: np.ndarray, u_ss: np.nda
         _, l1, l2 = curve.derivatives(np.nextafter(u[at_knot], -np.inf), 2)
         left_u_s[at_knot], left_u_ss[at_knot] = param_derivatives(l1, l2)
     return left_u_s, left_u_ss
+
+
+def _singular_intervals(curve, bp, u: np.ndarray, d1: np.ndarray) -> np.ndarray:
+    """Intervals with a node where |C'| is below SINGULAR_SPEED_SHARE of its
+    knot span's mean parametric speed, (M-1,): next to a cusp."""
+    speed = np.linalg.norm(d1, axis=1)
+    mean = gauss_arc_lengths(curve, bp[:-1], bp[1:]) / np.diff(bp)
+    span = np.clip(np.searchsorted(bp, u[:-1], side="right") - 1, 0, len(mean) - 1)
+    floor = SINGULAR_SPEED_SHARE * mean[span]
+    return (speed[:-1] < floor) | (speed[1:] < floor)
+
+
+def _one_sided(kappa: np.ndarray, singular: np.ndarray) -> np.ndarray:
+    """The curvature with the nodes where C' vanishes taking their inner neighbour's value."""
+    out = kappa.copy()
+    bad = np.flatnonzero(~np.isfinite(out))
+    if singular[0]:
+        bad = np.union1d(bad, [0])
+    if singular[-1]:
+        bad = np.union1d(bad, [len(out) - 1])
+    for k in bad:  # the two ends at most, and nodes where |C'| is exactly 0
+        out[k] = out[k + 1] if k == 0 else out[k - 1]
+    return np.where(np.isfinite(out), out, 0.0)

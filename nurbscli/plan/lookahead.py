@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from nurbscli.curve.fitting import SegmentFeed
 from nurbscli.curve.nurbs import NurbsCurve, row_norms
 from nurbscli.errors import InfeasibleError
 from nurbscli.plan.chord_limit import chord_limit_on_grid
@@ -23,6 +24,7 @@ from nurbscli.plan.profile import Profile
 from nurbscli.plan.sampler import sample_profile
 from nurbscli.plan.setpoints import Setpoints
 from nurbscli.plan.settings import DEFAULT_PLANNER, PlannerSettings
+from nurbscli.plan.stops import Piece
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -66,9 +68,11 @@ def interpolate_lookahead(
     *,
     sources: tuple[PathLimit, ...] = (),
     grid: PathGrid | None = None,
+    piece: Piece | None = None,
+    feeds: tuple[SegmentFeed, ...] = (),
     settings: PlannerSettings = DEFAULT_PLANNER,
 ) -> Plan:
-    """Servo setpoints along the curve, time-optimal under the limits.
+    """Servo setpoints along the curve (or one piece of it), time-optimal under the limits.
 
     Parameters
     ----------
@@ -76,7 +80,9 @@ def interpolate_lookahead(
     limits : Limits
     sources : PathLimits (joint limits) whose constraints join the Cartesian
         ones and whose checks of the samples are re-planned like the chord.
-    grid : the planning grid (built from the curve when not given)
+    grid : the planning grid (built from the curve, or the piece, when not given)
+    piece : the stretch between two stops to plan (default: the whole curve)
+    feeds : segment speed limits, on the nodes within their parameter range
     settings : PlannerSettings
 
     Returns
@@ -90,13 +96,16 @@ def interpolate_lookahead(
     InfeasibleError
         When a limit cannot be met after ``replan_rounds`` re-plans.
     """
+    stops = (False, False) if piece is None else (piece.rest_start, piece.rest_end)
     if grid is None:
-        grid = build_grid(curve, grid_spacing(curve.length, limits, settings), settings)
+        u_range = None if piece is None else (piece.u0, piece.u1)
+        grid = build_grid(curve, grid_spacing(curve.length, limits, settings), settings, u_range)
     v_chord = chord_limit_on_grid(grid, limits, settings)
     cons = PathConstraints(
         speeds=(
             SpeedLimit(name="vmax", limit=np.full(len(grid.s), limits.vmax)),
             SpeedLimit(name="chord", limit=v_chord),
+            *feed_limits(grid, feeds),
         )
     )
     for source in sources:
@@ -104,8 +113,8 @@ def interpolate_lookahead(
     speed = cons.speed_limit(len(grid.s))
     cap = np.full(len(grid.s), np.inf)  # re-planning caps on the speed limit [m/s]
     for rounds in range(1, settings.replan_rounds + 1):
-        profile = plan_profile(grid, np.minimum(speed, cap), limits, cons.bounds, settings)
-        sp, lam = sample_profile(curve, grid, profile, limits)
+        profile = plan_profile(grid, np.minimum(speed, cap), limits, cons.bounds, settings, stops)
+        sp, lam = sample_profile(curve, grid, profile, limits, stops)
         checks = tuple(source.check(sp) for source in sources)
         over, ratio = _violations(sp, limits, checks, rounds, settings)
         if over.size == 0:
@@ -122,6 +131,17 @@ def interpolate_lookahead(
             )
         cap_segments(cap, grid.s, sp, over, ratio)
     raise _still_over(sp, int(over[0]), limits, settings)
+
+
+def feed_limits(grid: PathGrid, feeds: tuple[SegmentFeed, ...]) -> tuple[SpeedLimit, ...]:
+    """The segment feeds as one speed limit on the grid's nodes (none without feeds)."""
+    if not feeds:
+        return ()
+    limit = np.full(len(grid.u), np.inf)
+    for feed in feeds:
+        inside = (grid.u >= feed.u0) & (grid.u <= feed.u1)
+        limit[inside] = np.minimum(limit[inside], feed.vmax)
+    return (SpeedLimit(name="feed", limit=limit),) if np.isfinite(limit).any() else ()
 
 
 def _violations(sp, limits, checks, rounds, settings) -> tuple[np.ndarray, np.ndarray]:

@@ -18,13 +18,26 @@ def difference_rate(values: np.ndarray, period: float) -> np.ndarray:
     return np.concatenate([[0.0], np.diff(values) / period])
 
 
+def _normal_acceleration(feed: np.ndarray, kappa: np.ndarray) -> np.ndarray:
+    """v^2 kappa, 0 at rest (where a cusp's curvature is not finite)."""
+    with np.errstate(invalid="ignore", over="ignore"):
+        return np.where(feed == 0.0, 0.0, feed**2 * kappa)
+
+
 def sample_profile(
-    curve: NurbsCurve, grid: PathGrid, profile: Profile, limits: Limits
+    curve: NurbsCurve,
+    grid: PathGrid,
+    profile: Profile,
+    limits: Limits,
+    stops: tuple[bool, bool] = (False, False),
 ) -> tuple[Setpoints, float]:
     """Period-locked samples: time is stretched by lam >= 1 so the end lands on k*T.
 
     Returns the setpoints (t = k*T; the first row at the curve's start, the
-    last exactly at its end) and lam.
+    last exactly at its end) and lam. At a stop end (``stops``) the feed is
+    0: without an acceleration bound the profile runs to the end at speed,
+    and the feed steps to 0 on the stop's row (its acceleration written 0,
+    a step not being one).
     """
     T = limits.period
     duration = profile.duration
@@ -43,15 +56,19 @@ def sample_profile(
     u[0], u[-1] = grid.u[0], grid.u[-1]
     xyz, d1, d2 = curve.derivatives(u, 2)
     feed = vel / lam
+    accel = acc / lam**2
+    for end, row in zip(stops, (0, -1), strict=True):
+        if end:
+            feed[row], accel[row] = 0.0, 0.0
     sp = Setpoints(
         t=t,
         u=u,
         s=pos,
         xyz=xyz,
         feed=feed,
-        accel=acc / lam**2,
-        accel_normal=feed**2 * curvature_from_derivatives(d1, d2),
-        jerk=jerk / lam**3 if profile.tj > 0 else difference_rate(acc / lam**2, T),
+        accel=accel,
+        accel_normal=_normal_acceleration(feed, curvature_from_derivatives(d1, d2)),
+        jerk=jerk / lam**3 if profile.tj > 0 else difference_rate(accel, T),
         chord_error=chord_errors(curve, u, xyz, d1),
     )
     return sp, lam

@@ -104,6 +104,7 @@ class SetpointMeta:
     name, scheduler, curve : the job's name, the scheduler's label, the curve file
     period, tol, vmax, amax, jmax : the limits [SI]
     waypoints, control_points : lists of [x, y, z] [m]
+    stops : [[t, u], ...] of the interior stops, or None (none)
     robot : the robot's name, or None; joint_vmax .. joint_upper its limits (None: unlimited)
     """
 
@@ -117,6 +118,7 @@ class SetpointMeta:
     curve: str | None
     waypoints: list
     control_points: list
+    stops: list | None = None
     robot: str | None = None
     joint_vmax: list | None = None
     joint_amax: list | None = None
@@ -126,6 +128,8 @@ class SetpointMeta:
     def to_dict(self) -> dict:
         """The metadata lines' keys and values, in the file's order (robot keys only with one)."""
         out = {k: getattr(self, k) for k in self.__dataclass_fields__}
+        if self.stops is None:
+            out.pop("stops")
         if self.robot is None:
             for key in ("robot", "joint_vmax", "joint_amax", "joint_lower", "joint_upper"):
                 out.pop(key)

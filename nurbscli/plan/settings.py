@@ -51,6 +51,10 @@ class PlannerSettings:
     # The scans stop once no node's squared speed moves by more than this share
     # of the largest: 1e-10 in b is 5e-11 in speed, far below any check.
     scan_converged: float = 1e-10
+    # Rounds of the exact interval check after the scans (each lowers the limit
+    # where an interval leaves its bounds and re-runs the scans); one or two
+    # suffice where the linearization oscillates, the rest is a guard.
+    repair_rounds: int = 24
     # Steps per block of the two-level affine-min prefix scan: log2 of it
     # whole-array steps, plus a short scan over the blocks' totals (32 measured
     # ~15 % faster than 256 on 1e5 nodes).

@@ -155,29 +155,83 @@ def plan_speed(
     speed_limit: np.ndarray,
     bounds=(),
     *,
-    rest_ends: bool,
+    rest_ends: bool | tuple[bool, bool],
     settings: PlannerSettings = DEFAULT_PLANNER,
 ) -> np.ndarray:
     """Time-optimal squared speed b = s'^2 at the nodes, (M,) [m^2/s^2].
+
+    The forward and backward scans are linearized where the bounds depend on
+    the speed; every interval of their result is then checked exactly
+    (:func:`interval_violations`) and, where the constant acceleration of an
+    interval leaves the bounds at either of its ends, the limit is lowered
+    there and the scans re-run. The limit only decreases, and the scans of a
+    lower limit give a lower (pointwise) profile, so the repairs descend
+    monotonically to a profile that meets every bound; each round lowers the
+    limit by the exact excess of the interval at the current speeds, and it
+    stops when no interval is over by more than round-off (a test runs it on
+    the cases where the linearization oscillates).
 
     Parameters
     ----------
     grid_s : (M,) [m]
     speed_limit : (M,) [m/s] upper bound on s' at each node
     bounds : sequence of AccelConstraint, the s'' bounds per node
-    rest_ends : bool
-        Start and end at rest (when accelerations are bounded).
+    rest_ends : bool, or (start, end)
+        Start and end at rest (when accelerations are bounded; at stops).
     settings : PlannerSettings (the scans' rounds, tolerance and block size)
     """
-    b_lim = np.square(speed_limit)
-    b_lim = max_velocity_curve(bounds, b_lim)
-    if rest_ends:
-        b_lim = b_lim.copy()
+    start_rest, end_rest = (rest_ends, rest_ends) if isinstance(rest_ends, bool) else rest_ends
+    b_lim = max_velocity_curve(bounds, np.square(speed_limit))
+    b_lim = b_lim.copy()
+    if start_rest:
         b_lim[0] = 0.0
+    if end_rest:
         b_lim[-1] = 0.0
     h = np.diff(grid_s)
+    b = _scans(b_lim, h, bounds, settings)
+    for _ in range(settings.repair_rounds if bounds else 0):
+        lowered = interval_violations(b, h, bounds)
+        if lowered is None:
+            break
+        idx, value = lowered
+        b_lim[idx] = np.minimum(b_lim[idx], np.maximum(value, 0.0))
+        b = _scans(b_lim, h, bounds, settings)
+    return b
+
+
+def _scans(b_lim, h, bounds, settings) -> np.ndarray:
     fwd = np.maximum(_pass(b_lim, h, bounds, True, settings), 0.0)
     return np.maximum(_pass(fwd, h, bounds, False, settings), 0.0)
+
+
+# An interval is over its bounds when its acceleration exceeds them by more
+# than this share of the bound's size (round-off of the scans' arithmetic).
+INTERVAL_TOLERANCE = 1e-9
+
+
+def interval_violations(b: np.ndarray, h: np.ndarray, bounds):
+    """Nodes where the constant acceleration of an interval leaves its bounds.
+
+    Interval j runs from node j to j+1 with a_j = (b_{j+1} - b_j)/(2 h_j); it
+    must lie in the s'' interval of both ends at their own speeds. Returns
+    None when every interval does, else (nodes, lowered squared speeds): an
+    interval accelerating too hard lowers its far end to what the bound
+    allows from its near end, one braking too hard its near end.
+    """
+    lo, hi = accel_interval(bounds, b)
+    a = np.diff(b) / (2.0 * h)
+    top = np.minimum(hi[:-1], hi[1:])
+    bottom = np.maximum(lo[:-1], lo[1:])
+    scale = INTERVAL_TOLERANCE * (np.abs(a) + np.where(np.isfinite(top), np.abs(top), 0.0))
+    with np.errstate(invalid="ignore"):
+        fast = np.flatnonzero(a > top + scale + 1e-300)
+        hard = np.flatnonzero(a < bottom - scale - 1e-300)
+    if fast.size == 0 and hard.size == 0:
+        return None
+    shrink = 1.0 - 4.0 * INTERVAL_TOLERANCE
+    up = (b[fast] + 2.0 * h[fast] * np.maximum(top[fast], 0.0)) * shrink
+    down = (b[hard + 1] - 2.0 * h[hard] * np.minimum(bottom[hard], 0.0)) * shrink
+    return np.concatenate([fast + 1, hard]), np.concatenate([up, down])
 
 
 def variable_min_filter(values: np.ndarray, s: np.ndarray, radius: np.ndarray) -> np.ndarray:

@@ -11,7 +11,7 @@ lowered where a joint would exceed its limit by more than the margin.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -20,7 +20,7 @@ from nurbscli.errors import InfeasibleError
 from nurbscli.plan.constraints import LinearBounds, PathConstraints, SpeedLimit, Violations
 from nurbscli.plan.grid import PathGrid
 from nurbscli.plan.setpoints import Setpoints
-from nurbscli.robot.ik import JointPath, feed_limit_from_joints, hermite, joints_at, solve_path
+from nurbscli.robot.ik import JointPath, feed_limit_from_joints, hermite, joints_at
 from nurbscli.robot.model import Robot
 
 
@@ -63,10 +63,15 @@ class JointLimits:
     margin: float
 
     def on_grid(self, grid: PathGrid) -> PathConstraints:
-        """Speed limits and (s'', s'^2) rows from the joints' vmax and amax on ``grid``."""
+        """Speed limits and (s'', s'^2) rows from the joints' vmax and amax on ``grid``.
+
+        On another grid of the same stretch (the lower bound's finer one) the
+        solved joint path is interpolated (q_s as the cubic Hermite with
+        slopes q_ss, q_ss linearly), not solved again.
+        """
         path = self.path
         if len(path.s) != len(grid.s) or not np.array_equal(path.s, grid.s):
-            path = solve_path(self.robot, grid.s, grid.point)
+            path = resampled(path, grid.s)
         speeds = (
             SpeedLimit(name="joint_vmax", limit=feed_limit_from_joints(path, self.robot.vmax)),
         )
@@ -96,6 +101,20 @@ class JointLimits:
         factor[2:] = np.minimum(factor[2:], acc_factor)
         bad = np.flatnonzero(factor < 1.0)
         return Violations(index=bad, factor=factor[bad], data=JointSamples(q=q, residual=residual))
+
+
+def joint_rates_at(path: JointPath, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """q_s and q_ss of the joint path at arc lengths s, (N, n) each: q_s the
+    cubic Hermite with slopes q_ss (error ~h^4), q_ss the linear interpolation."""
+    q_s = hermite(path.s, path.q_s, path.q_ss, s)
+    q_ss = np.column_stack([np.interp(s, path.s, path.q_ss[:, j]) for j in range(path.q.shape[1])])
+    return q_s, q_ss
+
+
+def resampled(path: JointPath, s: np.ndarray) -> JointPath:
+    """The joint path's rates on other nodes of the same stretch (q by Hermite too)."""
+    q_s, q_ss = joint_rates_at(path, s)
+    return replace(path, s=s, q=hermite(path.s, path.q, path.q_s, s), q_s=q_s, q_ss=q_ss)
 
 
 def joint_names(robot: Robot) -> list[str]:
@@ -149,9 +168,7 @@ def with_joints(sp: Setpoints, robot: Robot, path: JointPath, q: np.ndarray) -> 
     q_s between the grid's nodes is the cubic Hermite of q_s with slopes q_ss
     (error ~h^4), q_ss the linear interpolation.
     """
-    n = q.shape[1]
-    q_s = hermite(path.s, path.q_s, path.q_ss, sp.s)
-    q_ss = np.column_stack([np.interp(sp.s, path.s, path.q_ss[:, j]) for j in range(n)])
+    q_s, q_ss = joint_rates_at(path, sp.s)
     dq = q_s * sp.feed[:, None]
     ddq = q_s * sp.accel[:, None] + q_ss * np.square(sp.feed)[:, None]
     return sp.with_joints(q, dq, ddq, joint_names(robot), joint_units(robot))

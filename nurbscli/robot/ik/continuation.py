@@ -183,17 +183,19 @@ def track_path(pb: Problem, q0, l0, x0, targets):
     return qs, ls, fail, iters
 
 
-def home_optimum(pb: Problem):
-    """The criterion's optimum at the home pose, from home (usually home):
-    joints (n,), multipliers (3,) and the home pose's tool point (3,)."""
+def home_optimum(pb: Problem, start: np.ndarray | None = None):
+    """The criterion's optimum at the start pose, from the start joints (home
+    unless given; usually the start itself): joints (n,), multipliers (3,)
+    and the start pose's tool point (3,)."""
     crit = pb.crit
-    h = crit.home[:, None].copy()
-    x_h = tool_positions(pb.robot, crit.home[None, :])[0]
-    nw = newton_solve(pb, h, None, x_h[:, None])
+    q0 = crit.home if start is None else np.asarray(start, dtype=float)
+    x_h = tool_positions(pb.robot, q0[None, :])[0]
+    nw = newton_solve(pb, q0[:, None].copy(), None, x_h[:, None])
     if not nw.ok[0]:
+        where = "home pose" if start is None else "start configuration"
         raise InfeasibleError(
-            f"the criterion has no regular optimum at the home pose (position residual {nw.pos[0]:.3g} m)",
-            expected="a home configuration away from singularities",
+            f"the criterion has no regular optimum at the {where} (position residual {nw.pos[0]:.3g} m)",
+            expected=f"a {where} away from singularities",
         )
     return nw.q[:, 0], nw.lam[:, 0], x_h
 

@@ -23,8 +23,17 @@ from nurbscli.robot.ik.splines import slopes_cm
 from nurbscli.robot.model import Robot
 
 
-def solve_path(robot: Robot, s, positions, *, settings: IKSettings | None = None) -> JointPath:
-    """Joints along a path by continuation of the IK criterion's optimum from home.
+def solve_path(
+    robot: Robot,
+    s,
+    positions,
+    *,
+    settings: IKSettings | None = None,
+    start: np.ndarray | None = None,
+) -> JointPath:
+    """Joints along a path by continuation of the IK criterion's optimum from home
+    (or from ``start``, the joints (n,) the robot is in: the end of the
+    previous piece of a path, or the robot's state).
 
     Parameters
     ----------
@@ -51,7 +60,7 @@ def solve_path(robot: Robot, s, positions, *, settings: IKSettings | None = None
     """
     s, x = validate_path(s, positions)
     pb = Problem.of(robot, settings)
-    qh, lh, xh = home_optimum(pb)
+    qh, lh, xh = home_optimum(pb, start)
     start_distance = float(np.linalg.norm(x[0] - xh))
     skel = _pick_skeleton(s, pb.settings.skeleton_step)
     q_sk, l_sk, iterations = _solve_skeleton(pb, s, x, skel, (qh, lh, xh))
