@@ -344,12 +344,19 @@ def _lines_by_label(ax) -> dict:
     return {line.get_label(): line for line in ax.get_lines()}
 
 
+def suptitle(fig) -> str:
+    """The figure's title. Figure.get_suptitle() is matplotlib >= 3.8 and the floor
+    is older; there suptitle() places the title as the figure's one text, as it still does."""
+    (title,) = fig.texts
+    return title.get_text()
+
+
 def test_titles_name_the_job_and_units_are_human():
     figs = build_figures(
         columns_of(helix_setpoints(300)), joint_meta(), comparison=constant_feed_columns()
     )
     for name, fig in figs.items():
-        assert fig.get_suptitle().startswith("helix-demo:"), name
+        assert suptitle(fig).startswith("helix-demo:"), name
         for ax in fig.axes:  # the 3-D path has one figure legend beside it
             assert ax.get_legend() is not None or fig.legends, f"{name}: an axes without legend"
     labels = {name: [ax.get_ylabel() for ax in fig.axes] for name, fig in figs.items()}
@@ -366,7 +373,7 @@ def test_titles_name_the_job_and_units_are_human():
     ]
     # an explicit job name wins over the metadata's
     figs = build_figures(columns_of(helix_setpoints(300)), helix_meta(), job="other")
-    assert all(f.get_suptitle().startswith("other:") for f in figs.values())
+    assert all(suptitle(f).startswith("other:") for f in figs.values())
 
 
 def test_values_are_scaled_to_plot_units():
