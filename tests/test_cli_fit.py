@@ -263,3 +263,18 @@ def test_version():
     assert proc.returncode == 0
     assert proc.stdout.decode().strip() == f"nurbs {__version__}"
     assert proc.stderr == b""
+
+
+def test_unknown_option_through_the_console_script_is_one_line_exit_2():
+    """`nurbs fit --bogus`, the installed script as a user runs it: click's usage error
+    (reached without any private typer module) becomes one stderr line and exit 2."""
+    nurbs = Path(sys.executable).parent / "nurbs"
+    proc = subprocess.run(
+        [str(nurbs), "fit", "--bogus"], capture_output=True, text=True, timeout=60, check=False
+    )
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stdout == ""
+    lines = proc.stderr.splitlines()
+    assert len(lines) == 1, proc.stderr
+    assert lines[0].startswith("error: "), proc.stderr
+    assert "--bogus" in lines[0] and "nurbs fit" in lines[0], proc.stderr
