@@ -194,6 +194,7 @@ def test_start_tangent_needs_end_tangent(tmp_path, run_nurbs):
     assert not out.exists()
 
 
+@pytest.mark.floor
 @pytest.mark.parametrize(
     ("args", "needle"),
     [
@@ -236,6 +237,7 @@ def test_samples_fit(repo, tmp_path, run_nurbs):
 
 
 # -- startup -----------------------------------------------------------------------------
+@pytest.mark.floor
 def test_help_does_not_import_scipy_or_matplotlib():
     code = (
         "import sys\n"
@@ -258,6 +260,7 @@ def test_help_does_not_import_scipy_or_matplotlib():
     )
 
 
+@pytest.mark.floor
 def test_version():
     proc = nurbs_subprocess(["--version"])
     assert proc.returncode == 0
@@ -265,6 +268,7 @@ def test_version():
     assert proc.stderr == b""
 
 
+@pytest.mark.floor
 def test_unknown_option_through_the_console_script_is_one_line_exit_2():
     """`nurbs fit --bogus`, the installed script as a user runs it: click's usage error
     (reached without any private typer module) becomes one stderr line and exit 2."""

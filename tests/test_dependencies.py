@@ -1,15 +1,24 @@
-"""The project's hold on its dependencies: public API only."""
+"""The project's hold on its dependencies: public API only, and floors that are checked.
+
+The floors in pyproject.toml are tested by the floor environment of .ci/run
+(`make floor`), which installs exactly .ci/floor-requirements.txt and runs the
+tests marked ``floor``.
+"""
 
 from __future__ import annotations
 
 import ast
+import io
+import re
 import sys
+import tomllib
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "nurbscli"
+FLOOR_REQUIREMENTS = ROOT / ".ci" / "floor-requirements.txt"
 
 
 # -- no private imports ----------------------------------------------------------------
@@ -108,6 +117,7 @@ def test_the_check_allows_public_and_own_names(source):
     assert private_imports(source) == []
 
 
+@pytest.mark.floor
 def test_no_private_imports_from_dependencies():
     files = sorted(PACKAGE.rglob("*.py"))
     assert len(files) > 10
@@ -117,3 +127,69 @@ def test_no_private_imports_from_dependencies():
         for hit in private_imports(path.read_text(encoding="utf-8"), str(path.relative_to(ROOT)))
     ]
     assert found == [], "private parts of dependencies used:\n" + "\n".join(found)
+
+
+# -- the floors ----------------------------------------------------------------------
+def declared_floors() -> dict[str, str]:
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]
+    floors = {}
+    for requirement in project["dependencies"]:
+        match = re.fullmatch(r"([A-Za-z0-9_.-]+)\s*>=\s*([0-9][0-9A-Za-z.]*)", requirement.strip())
+        assert match, f"{requirement!r}: expected NAME>=FLOOR"
+        floors[match[1].lower()] = match[2]
+    return floors
+
+
+def floor_pins() -> dict[str, str]:
+    pins = {}
+    for line in FLOOR_REQUIREMENTS.read_text(encoding="utf-8").splitlines():
+        line = line.split("#", 1)[0].strip()
+        if line:
+            name, _, version = line.partition("==")
+            assert version, f"{line!r}: the floor environment pins exact versions"
+            pins[name.strip().lower()] = version.strip()
+    return pins
+
+
+def test_floor_environment_pins_exactly_the_declared_floors():
+    floors, pins = declared_floors(), floor_pins()
+    assert {"numpy", "scipy", "typer", "pyyaml", "matplotlib", "rich"} <= set(floors)
+    for name, version in floors.items():
+        assert pins.get(name) == version, (
+            f"{name}: pyproject says >={version}, the floor env pins {pins.get(name)}"
+        )
+
+
+@pytest.mark.floor
+def test_installed_versions_meet_the_floors():
+    from importlib.metadata import version
+
+    def key(v: str) -> tuple[int, ...]:
+        return tuple(int(p) for p in re.findall(r"\d+", v)[:3])
+
+    for name, floor in declared_floors().items():
+        assert key(version(name)) >= key(floor), (name, version(name), floor)
+
+
+@pytest.mark.floor
+def test_the_rich_api_the_project_uses():
+    """rich is declared for its progress bars and tables: these must work at its floor."""
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+    from rich.table import Table
+
+    buffer = io.StringIO()
+    console = Console(file=buffer, width=80, color_system=None, force_terminal=False)
+    table = Table(title="joints")
+    table.add_column("joint")
+    table.add_column("vmax", justify="right")
+    table.add_row("q1", "90 deg/s")
+    console.print(table)
+    assert "joints" in buffer.getvalue() and "90 deg/s" in buffer.getvalue()
+
+    columns = (TextColumn("{task.description}"), BarColumn(), TimeRemainingColumn())
+    with Progress(*columns, console=console, transient=True) as progress:
+        task = progress.add_task("interpolate", total=10)
+        for _ in range(10):
+            progress.advance(task)
+        assert progress.tasks[0].finished

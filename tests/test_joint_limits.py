@@ -42,6 +42,7 @@ def demo_curve(tmp_path_factory):
     return path
 
 
+@pytest.mark.floor
 def test_joint_limits_slow_the_feed_where_a_joint_needs_it(tmp_path, slow_robot, demo_curve):
     out, summ = tmp_path / "sp.csv", tmp_path / "s.json"
     proc = run(

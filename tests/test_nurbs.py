@@ -94,6 +94,7 @@ def test_quarter_circle_derivative_identities():
     np.testing.assert_allclose(np.linalg.norm(p1[[0, -1]], axis=1), np.sqrt(2) * r, rtol=1e-14)
 
 
+@pytest.mark.floor
 def test_straight_line_has_zero_curvature():
     rng = np.random.default_rng(7)
     a, b = rng.normal(size=3), rng.normal(size=3)

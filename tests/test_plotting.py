@@ -206,6 +206,7 @@ def rendered(tmp_path_factory) -> tuple[list[Path], Path]:
     return paths, out
 
 
+@pytest.mark.floor
 def test_render_writes_every_plot(rendered):
     paths, out = rendered
     names = ["path", "chord_error", "feedrate", "joints", "joint_velocity"]
@@ -215,6 +216,7 @@ def test_render_writes_every_plot(rendered):
     )  # no temp files
 
 
+@pytest.mark.floor
 def test_every_plot_is_a_real_image(rendered):
     paths, _ = rendered
     expect = {
@@ -266,6 +268,7 @@ def test_roundtrip_through_the_csv(tmp_path):
         assert img.shape[:2] == (round(FIGSIZE[1] * 120), round(FIGSIZE[0] * 120))
 
 
+@pytest.mark.floor
 def test_svg_format(tmp_path):
     paths = render_plots(columns_of(helix_setpoints(301)), joint_meta(), tmp_path, fmt="svg")
     assert [p.suffix for p in paths] == [".svg"] * 5
@@ -351,6 +354,7 @@ def suptitle(fig) -> str:
     return title.get_text()
 
 
+@pytest.mark.floor
 def test_titles_name_the_job_and_units_are_human():
     figs = build_figures(
         columns_of(helix_setpoints(300)), joint_meta(), comparison=constant_feed_columns()

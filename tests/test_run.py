@@ -34,6 +34,7 @@ def demo(tmp_path_factory):
     return out, proc
 
 
+@pytest.mark.floor
 def test_demo_writes_the_full_folder(demo):
     out, proc = demo
     assert (out / "curve.yaml").is_file()
@@ -54,6 +55,7 @@ def test_demo_writes_the_full_folder(demo):
     )
 
 
+@pytest.mark.floor
 def test_demo_summary_agrees_with_the_csv(demo):
     out, _ = demo
     cols, meta = read_setpoints(str(out / "setpoints.csv"))
