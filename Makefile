@@ -5,8 +5,12 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP_RUN := $(VENV)/.installed-run
 STAMP_DEV := $(VENV)/.installed-dev
+# The floor environment: a second venv with exactly the lowest dependency versions
+# that pyproject.toml declares (.ci/floor-requirements.txt), made anew on every run.
+FLOOR_VENV := .venv-floor
+FLOOR_BIN := $(FLOOR_VENV)/bin
 
-.PHONY: run test bench lint clean docs
+.PHONY: run test floor bench lint clean docs
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -26,6 +30,24 @@ run: $(STAMP_RUN)
 test: $(STAMP_DEV)
 	$(BIN)/python -m pytest
 
+# The floors, checked: install the pins (wheels only), the project without its
+# dependencies, then smoke-test the CLI and run the tests marked `floor`.
+floor:
+	rm -rf $(FLOOR_VENV)
+	$(PYTHON) -m venv $(FLOOR_VENV)
+	$(FLOOR_BIN)/python -m pip install --quiet --upgrade pip
+	$(FLOOR_BIN)/python -m pip install --quiet --only-binary=:all: -r .ci/floor-requirements.txt 'pytest>=8' 'hypothesis>=6.100'
+	$(FLOOR_BIN)/python -m pip install --quiet --no-deps .
+	$(FLOOR_BIN)/python -m pip check
+	$(FLOOR_BIN)/python -m pip list --format=freeze | grep -iE '^(numpy|scipy|typer|click|pyyaml|matplotlib|rich|nurbscli)=='
+	$(FLOOR_BIN)/nurbs --version
+	$(FLOOR_BIN)/nurbs --help >/dev/null
+	tmp=$$(mktemp -d) && trap 'rm -rf "$$tmp"' EXIT && \
+	  $(FLOOR_BIN)/nurbs run configs/jobs/ffsr_demo.yaml -o "$$tmp/ffsr_demo" && \
+	  test -s "$$tmp/ffsr_demo/setpoints.csv" && test -s "$$tmp/ffsr_demo/summary.json" && \
+	  test -s "$$tmp/ffsr_demo/plots/path.png"
+	$(FLOOR_BIN)/python -m pytest -m floor
+
 bench: $(STAMP_DEV)
 	$(BIN)/python benchmarks/bench.py
 
@@ -37,5 +59,5 @@ docs: $(STAMP_RUN)
 	$(BIN)/python docs/make_docs.py
 
 clean:
-	rm -rf $(VENV) out .pytest_cache .ruff_cache .hypothesis benchmarks/results
+	rm -rf $(VENV) $(FLOOR_VENV) out .pytest_cache .ruff_cache .hypothesis benchmarks/results
 	find . -name __pycache__ -type d -prune -exec rm -rf {} +
