@@ -213,6 +213,7 @@ def rendered(tmp_path_factory) -> tuple[list[Path], Path]:
     return paths, out
 
 
+@pytest.mark.floor
 def test_render_writes_every_plot(rendered):
     paths, out = rendered
     names = ["path", "chord_error", "feedrate", "joints", "joint_velocity"]
@@ -222,6 +223,7 @@ def test_render_writes_every_plot(rendered):
     )  # no temp files
 
 
+@pytest.mark.floor
 def test_every_plot_is_a_real_image(rendered):
     paths, _ = rendered
     expect = {
@@ -273,6 +275,7 @@ def test_roundtrip_through_the_csv(tmp_path):
         assert img.shape[:2] == (round(FIGSIZE[1] * 120), round(FIGSIZE[0] * 120))
 
 
+@pytest.mark.floor
 def test_svg_format(tmp_path):
     paths = render_plots(columns_of(helix_setpoints(301)), joint_meta(), tmp_path, fmt="svg")
     assert [p.suffix for p in paths] == [".svg"] * 5
@@ -351,12 +354,20 @@ def _lines_by_label(ax) -> dict:
     return {line.get_label(): line for line in ax.get_lines()}
 
 
+def suptitle(fig) -> str:
+    """The figure's title. Figure.get_suptitle() is matplotlib >= 3.8 and the floor
+    is older; there suptitle() places the title as the figure's one text, as it still does."""
+    (title,) = fig.texts
+    return title.get_text()
+
+
+@pytest.mark.floor
 def test_titles_name_the_job_and_units_are_human():
     figs = build_figures(
         columns_of(helix_setpoints(300)), joint_meta(), comparison=constant_feed_columns()
     )
     for name, fig in figs.items():
-        assert fig.get_suptitle().startswith("helix-demo:"), name
+        assert suptitle(fig).startswith("helix-demo:"), name
         for ax in fig.axes:  # the 3-D path has one figure legend beside it
             assert ax.get_legend() is not None or fig.legends, f"{name}: an axes without legend"
     labels = {name: [ax.get_ylabel() for ax in fig.axes] for name, fig in figs.items()}
@@ -373,7 +384,7 @@ def test_titles_name_the_job_and_units_are_human():
     ]
     # an explicit job name wins over the metadata's
     figs = build_figures(columns_of(helix_setpoints(300)), helix_meta(), job="other")
-    assert all(f.get_suptitle().startswith("other:") for f in figs.values())
+    assert all(suptitle(f).startswith("other:") for f in figs.values())
 
 
 def test_values_are_scaled_to_plot_units():
