@@ -13,6 +13,7 @@ from nurbscli.errors import InputError
 from nurbscli.io.robot_file import load_robot, parse_robot
 from nurbscli.robot.kinematics import fk, jacobian, position_jacobian, tool_positions
 from nurbscli.robot.model import (
+    TASK_ROWS,
     Joint,
     Robot,
     rot_x,
@@ -25,7 +26,8 @@ from nurbscli.robot.model import (
 ROOT = Path(__file__).resolve().parents[1]
 ROBOTS = ROOT / "configs" / "robots"
 BAD = Path(__file__).resolve().parent / "data" / "bad_robots"
-SHIPPED = ["ffsr4", "puma560", "ur5", "scara"]
+SHIPPED = ["ffsr4", "puma560", "ur5", "scara"]  # standard D-H
+ALL_SHIPPED = SHIPPED + ["panda"]  # and the modified-D-H Panda
 DEG = math.pi / 180.0
 
 
@@ -111,7 +113,7 @@ def test_ur5_zero_pose_matches_published_table():
 # FK against the textbook implementation, both conventions, prismatic joints
 
 
-@pytest.mark.parametrize("name", SHIPPED)
+@pytest.mark.parametrize("name", ALL_SHIPPED)
 def test_fk_matches_textbook(name):
     robot = shipped(name)
     rng = np.random.default_rng(11)
@@ -217,7 +219,7 @@ def _vee(w):
     return np.array([w[2, 1] - w[1, 2], w[0, 2] - w[2, 0], w[1, 0] - w[0, 1]]) / 2
 
 
-@pytest.mark.parametrize("name", SHIPPED)
+@pytest.mark.parametrize("name", ALL_SHIPPED)
 def test_jacobian_matches_finite_differences(name):
     robot = shipped(name)
     rng = np.random.default_rng(14)
@@ -243,7 +245,7 @@ def test_chain_hessian_matches_finite_differences():
     from nurbscli.robot.ik import Criterion, chain_hessian, jacobian_array
     from nurbscli.robot.kinematics import chain
 
-    for name in SHIPPED:
+    for name in ALL_SHIPPED:
         robot = shipped(name)
         rng = np.random.default_rng(15)
         q = random_q(robot, rng, 3)
@@ -346,7 +348,7 @@ def test_vectors_of_limits():
 # Robot files
 
 
-@pytest.mark.parametrize("name", SHIPPED)
+@pytest.mark.parametrize("name", ALL_SHIPPED)
 def test_shipped_robots_load_with_limits_and_regular_home(name):
     robot = shipped(name)
     assert robot.name == name
@@ -438,6 +440,75 @@ def test_parse_robot_units_and_defaults():
     assert (j2.vmax, j2.amax) == pytest.approx((0.5, 2.0))
     np.testing.assert_allclose(robot.home, [10 * DEG, 0.1])
     np.testing.assert_allclose(robot.base, np.eye(4))
+
+
+ONE_JOINT = (
+    "convention: standard\njoints:\n  - {type: revolute, a: 1, alpha: 0, d: 0, limits: [-3, 3]}\n"
+)
+SIX_JOINTS = (
+    "convention: standard\njoints:\n"
+    + "  - {type: revolute, a: 0.2, alpha: 90deg, d: 0.1, limits: [-3, 3]}\n" * 6
+)
+
+
+@pytest.mark.parametrize(
+    "task, rows",
+    [
+        ("[x, y, z]", 3),
+        ("[x, y, z, yaw]", 4),
+        ("[x, y, z, pitch]", 4),
+        ("[x, y, z, axis]", 5),
+        ("[x, y, z, roll, pitch, yaw]", 6),
+    ],
+)
+def test_task_key_is_parsed_and_stored(tmp_path, task, rows):
+    f = tmp_path / "r.yaml"
+    f.write_text(SIX_JOINTS + "home: [0, 0, 0, 0, 0, 0]\n" + f"task: {task}\n")
+    robot = load_robot(f)
+    assert robot.task == tuple(task.strip("[]").split(", "))
+    assert TASK_ROWS[robot.task] == rows
+
+
+def test_task_defaults_to_position_below_six_joints_and_pose_from_six():
+    assert shipped("ffsr4").task == ("x", "y", "z") and shipped("scara").task == ("x", "y", "z")
+    assert shipped("ur5").task == ("x", "y", "z", "roll", "pitch", "yaw")
+    assert shipped("puma560").task == ("x", "y", "z", "roll", "pitch", "yaw")
+    assert load_robot(ROBOTS / "panda.yaml").task == ("x", "y", "z", "roll", "pitch", "yaw")
+
+
+@pytest.mark.parametrize(
+    "task, match",
+    [
+        ("[x, y, z, spin]", "field 'task'.*unknown"),
+        ("[z, y, x]", "field 'task'.*unknown"),
+        ("xyz", "field 'task'.*unknown"),
+        ("[x, y, z, 5]", "field 'task'.*unknown"),
+        ("[x, y, z, yaw]", "field 'task' \\[x, y, z, yaw\\] has 4 constraints for 1 joints"),
+    ],
+)
+def test_bad_task_is_an_input_error_naming_the_key(tmp_path, task, match):
+    f = tmp_path / "r.yaml"
+    f.write_text(ONE_JOINT + f"home: [0]\ntask: {task}\n")
+    with pytest.raises(InputError, match=match) as info:
+        load_robot(f)
+    assert info.value.exit_code == 2 and str(f) in str(info.value)
+    with pytest.raises(InputError, match="task"):
+        replace(shipped("ffsr4"), task=("x", "y", "z", "roll", "pitch", "yaw"))
+
+
+def test_joint_names_are_parsed_with_q_defaults(tmp_path):
+    assert load_robot(ROBOTS / "panda.yaml").joint_names == tuple(
+        f"panda_joint{i}" for i in range(1, 8)
+    )
+    assert shipped("ffsr4").joint_names == ("q1", "q2", "q3", "q4")
+    f = tmp_path / "r.yaml"
+    two = "  - {type: revolute, a: 1, alpha: 0, d: 0, limits: [-3, 3], name: elbow}\n"
+    f.write_text("convention: standard\njoints:\n" + two * 2 + "home: [0, 0]\n")
+    with pytest.raises(InputError, match="'elbow' is given twice"):
+        load_robot(f)
+    f.write_text(ONE_JOINT.replace("[-3, 3]}", "[-3, 3], name: 7}") + "home: [0]\n")
+    with pytest.raises(InputError, match="joint 1: field 'name'"):
+        load_robot(f)
 
 
 def test_robot_show_prints_table_limits_home_and_reach():

@@ -11,6 +11,7 @@ joints:                         # base to tip
 base: {xyz: [0, 0, 0], rpy: [0, 0, 0]}      # optional
 tool: {xyz: [0, 0, 0.1], rpy: [0, 0, 0]}    # optional: the tool point
 home: [0, -90deg, ...]                      # one value per joint
+task: [x, y, z, roll, pitch, yaw]           # optional, see Robot.task
 ```
 
 Every value goes through :func:`nurbscli.units.parse_quantity` (a bare
@@ -26,12 +27,20 @@ from pathlib import Path
 from nurbscli.errors import InputError
 from nurbscli.io.atomic import read_text
 from nurbscli.io.yamlsafe import check_keys, load_yaml
-from nurbscli.robot.model import CONVENTIONS, JOINT_TYPES, Joint, Robot, transform_from_xyz_rpy
+from nurbscli.robot.model import (
+    CONVENTIONS,
+    JOINT_TYPES,
+    TASK_ROWS,
+    TASKS,
+    Joint,
+    Robot,
+    transform_from_xyz_rpy,
+)
 from nurbscli.units import parse_quantity
 
 FORMAT = "nurbs-robot/1"
-_TOP_KEYS = {"format", "name", "convention", "joints", "base", "tool", "home"}
-_COMMON_JOINT_KEYS = {"type", "a", "alpha", "offset", "limits", "vmax", "amax"}
+_TOP_KEYS = {"format", "name", "convention", "joints", "base", "tool", "home", "task"}
+_COMMON_JOINT_KEYS = {"type", "a", "alpha", "offset", "limits", "vmax", "amax", "name"}
 _FRAME_KEYS = {"xyz", "rpy"}
 
 
@@ -129,7 +138,15 @@ def _joint(doc, i: int, name: str):
         vmax = parse_quantity(doc["vmax"], speed, what=f"{where}: field 'vmax'", positive=True)
     if doc.get("amax") is not None:
         amax = parse_quantity(doc["amax"], accel, what=f"{where}: field 'amax'", positive=True)
-    return Joint(type=jtype, limits=(lo, hi), vmax=vmax, amax=amax, **values)
+    jname = doc.get("name")
+    if jname is not None and not (isinstance(jname, str) and jname.strip()):
+        raise InputError(
+            f"{where}: field 'name' = {jname!r} is not a non-empty string",
+            expected="a joint name",
+            file=name,
+        )
+    jname = None if jname is None else jname.strip()
+    return Joint(type=jtype, limits=(lo, hi), vmax=vmax, amax=amax, name=jname, **values)
 
 
 def parse_robot(doc, name: str, default_name: str = "robot") -> Robot:
@@ -182,6 +199,12 @@ def parse_robot(doc, name: str, default_name: str = "robot") -> Robot:
             joints.append(_joint(jd, i, name))
         except InputError as exc:
             raise exc.located(file=name) from None
+    names = [j.name for j in joints if j.name is not None]
+    if len(set(names)) != len(names):
+        dup = next(x for x in names if names.count(x) > 1)
+        raise InputError(
+            f"joint name {dup!r} is given twice", expected="distinct joint names", file=name
+        )
     try:
         base = _frame(doc.get("base"), name, "base")
         tool = _frame(doc.get("tool"), name, "tool")
@@ -215,6 +238,7 @@ def parse_robot(doc, name: str, default_name: str = "robot") -> Robot:
                 file=name,
             )
         home.append(v)
+    task = _task(doc.get("task"), len(joints), name)
     try:
         return Robot(
             name=robot_name.strip(),
@@ -223,9 +247,30 @@ def parse_robot(doc, name: str, default_name: str = "robot") -> Robot:
             base=base,
             tool=tool,
             home=home,
+            task=task,
         )
     except InputError as exc:
         raise exc.located(file=name) from None
+
+
+def _task(value, n: int, name: str) -> tuple[str, ...] | None:
+    """The 'task' key: a list of component names from TASKS (None: absent)."""
+    if value is None:
+        return None
+    forms = ", ".join("[" + ", ".join(t) + "]" for t in TASKS)
+    items = value if isinstance(value, list) else None
+    if items is None or not all(isinstance(c, str) for c in items) or tuple(items) not in TASKS:
+        raise InputError(
+            f"field 'task' = {value!r} is unknown", expected=f"one of {forms}", file=name
+        )
+    rows = TASK_ROWS[tuple(items)]
+    if rows > n:
+        raise InputError(
+            f"field 'task' [{', '.join(items)}] has {rows} constraints for {n} joints",
+            expected=f"a task of at most {n} constraints (fewer orientation components)",
+            file=name,
+        )
+    return tuple(items)
 
 
 def load_robot(path) -> Robot:

@@ -18,6 +18,20 @@ from nurbscli.errors import InputError
 
 JOINT_TYPES = ("revolute", "prismatic")
 CONVENTIONS = ("standard", "modified")
+# The task components an arm may control (formats-2 section 3): the tool
+# point's position, and none, one, two ('axis': the tool z held, spin free)
+# or three orientation components.
+POSITION_TASK = ("x", "y", "z")
+POSE_TASK = ("x", "y", "z", "roll", "pitch", "yaw")
+TASKS = (
+    POSITION_TASK,
+    ("x", "y", "z", "yaw"),
+    ("x", "y", "z", "pitch"),
+    ("x", "y", "z", "axis"),
+    POSE_TASK,
+)
+# Task constraints per component list (the 'axis' component is two).
+TASK_ROWS = {POSITION_TASK: 3, TASKS[1]: 4, TASKS[2]: 4, TASKS[3]: 5, POSE_TASK: 6}
 
 
 def _finite(value: object, what: str) -> float:
@@ -54,6 +68,8 @@ class Joint:
         Joint-variable range, ``lo < hi``, on ``q`` (before the offset).
     vmax, amax : float or None [rad/s, rad/s^2 or m/s, m/s^2]
         Joint speed and acceleration limits; None when not limited.
+    name : str or None
+        The joint's name (None: ``q<i>``, see :attr:`Robot.joint_names`).
     """
 
     type: str
@@ -65,8 +81,13 @@ class Joint:
     limits: tuple[float, float]
     vmax: float | None = None
     amax: float | None = None
+    name: str | None = None
 
     def __post_init__(self) -> None:
+        if self.name is not None and not (isinstance(self.name, str) and self.name.strip()):
+            raise InputError(
+                f"joint name {self.name!r} is not a non-empty string", expected="a name"
+            )
         if self.type not in JOINT_TYPES:
             raise InputError(
                 f"joint type {self.type!r} is unknown", expected="revolute or prismatic"
@@ -136,6 +157,9 @@ class Robot:
     base : (4, 4) world <- frame 0 transform
     tool : (4, 4) frame n <- tool transform; its origin is the tool point
     home : (n,) [rad or m] the joint values at rest, strictly inside the limits
+    task : tuple of str, one of TASKS: the components the arm controls when
+        the tool orientation is commanded (default: position only below 6
+        joints, the full pose from 6 on); at most n constraints
     """
 
     name: str
@@ -144,6 +168,7 @@ class Robot:
     base: np.ndarray = field(default_factory=lambda: np.eye(4))
     tool: np.ndarray = field(default_factory=lambda: np.eye(4))
     home: np.ndarray
+    task: tuple[str, ...] | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -178,11 +203,17 @@ class Robot:
                 )
         home.setflags(write=False)
         object.__setattr__(self, "home", home)
+        object.__setattr__(self, "task", _check_task(self.task, n))
 
     @property
     def n(self) -> int:
         """Number of joints."""
         return len(self.joints)
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """The joints' names, ``q<i>`` (1-based) where a joint has none."""
+        return tuple(j.name or f"q{i}" for i, j in enumerate(self.joints, 1))
 
     @property
     def revolute(self) -> np.ndarray:
@@ -224,6 +255,25 @@ class Robot:
             else:
                 total += max(abs(j.limits[0] + j.offset), abs(j.limits[1] + j.offset))
         return max(total, 1e-3)
+
+
+def _check_task(task, n: int) -> tuple[str, ...]:
+    """The task as a tuple from TASKS (None: the default for n joints)."""
+    if task is None:
+        return POSE_TASK if n >= 6 else POSITION_TASK
+    try:
+        value = tuple(task)
+    except TypeError:
+        value = None
+    if value not in TASKS:
+        forms = ", ".join("[" + ", ".join(t) + "]" for t in TASKS)
+        raise InputError(f"task {task!r} is unknown", expected=f"one of {forms}")
+    if TASK_ROWS[value] > n:
+        raise InputError(
+            f"task [{', '.join(value)}] has {TASK_ROWS[value]} constraints for {n} joints",
+            expected=f"a task of at most {n} constraints",
+        )
+    return value
 
 
 # --------------------------------------------------------------------------

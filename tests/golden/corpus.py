@@ -188,6 +188,7 @@ CASES: tuple[Case, ...] = (
     C("robot_show_puma", ("robot", "show", "configs/robots/puma560.yaml")),
     C("robot_show_ur5", ("robot", "show", "configs/robots/ur5.yaml")),
     C("robot_show_scara", ("robot", "show", "configs/robots/scara.yaml")),
+    C("robot_show_panda", ("robot", "show", "configs/robots/panda.yaml")),
     # bad input and usage
     C("bad_option", ("fit", "samples/pick_place.yaml", "--bogus")),
     C("bad_param", ("fit", "samples/pick_place.yaml", "--param", "spline")),
