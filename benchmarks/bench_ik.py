@@ -1,4 +1,4 @@
-"""Benchmark: IK of the 6-DOF UR5 along a long smooth path.
+"""Benchmark: IK of the 6-DOF UR5 along a long smooth path, position only and full pose.
 
 The path is ~300 m of a Lissajous-like space curve in front of the robot (an
 epitrochoid in x-y, which has no cusps, with an incommensurate vertical
@@ -8,11 +8,16 @@ Setpoints are the midpoints, as a servo loop at 2 ms and 0.5 m/s would ask
 for them (exact positions on the curve at their arc length): the input of
 ``joints_at``. Setpoints/s counts setpoints over the time of both calls.
 
+The pose case commands the tool frame too (the UR5's default task, the full
+pose: a square system): the home pose's frame (tool z down) tilted by up to
+0.2 rad about two horizontal axes and turned by up to 0.5 rad about the
+vertical, slowly along the path (``orientations``).
+
 If roboticstoolbox is importable (it is not a dependency), its C++ ``ik_LM``
 is run on a subset, warm-started per setpoint from the previous solution,
 with a position-only mask, for comparison.
 
-Run: ``python benchmarks/bench_ik.py [points]``
+Run: ``python benchmarks/bench_ik.py [points] [--pose]``
 """
 
 from __future__ import annotations
@@ -26,9 +31,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from nurbscli.robot.ik import joints_at, solve_path  # noqa: E402
 from nurbscli.io.robot_file import load_robot  # noqa: E402
-from nurbscli.robot.kinematics import tool_positions  # noqa: E402
+from nurbscli.robot.ik import joints_at, solve_path  # noqa: E402
+from nurbscli.robot.kinematics import fk, tool_positions  # noqa: E402
 
 CENTER = np.array([-0.45, -0.15, 0.35])
 A, B, K, C, W = 0.15, 0.05, np.sqrt(5.0), 0.08, np.sqrt(3.0)
@@ -86,6 +91,19 @@ def make_path(points: int, spacing: float = 1e-3):
     return s, curve(_s_to_t(s, tj, table)), sk, curve(_s_to_t(sk, tj, table))
 
 
+def orientations(s: np.ndarray, home_rot: np.ndarray) -> np.ndarray:
+    """(N, 3, 3) commanded tool frames at arc length s [m]: home_rot turned
+    about the world z by 0.5 sin(0.3 s) and tilted about its own x and y by
+    0.2 sin(0.9 s) and 0.2 sin(0.7 s + 1) (rad; smooth on a metre scale)."""
+    from scipy.spatial.transform import Rotation
+
+    yaw = Rotation.from_rotvec(np.outer(0.5 * np.sin(0.3 * s), [0.0, 0.0, 1.0]))
+    tilt = Rotation.from_euler(
+        "xy", np.stack([0.2 * np.sin(0.9 * s), 0.2 * np.sin(0.7 * s + 1.0)], axis=1)
+    )
+    return (yaw * Rotation.from_matrix(home_rot) * tilt).as_matrix()
+
+
 def _rtb_compare(
     robot_file: Path, sk: np.ndarray, xk: np.ndarray, q_ref: np.ndarray, count: int
 ) -> dict:
@@ -118,19 +136,24 @@ def _rtb_compare(
     }
 
 
-def run(points: int = 300_000) -> dict:
-    """Run the benchmark; returns the figures as a dict."""
+def run(points: int = 300_000, pose: bool = False) -> dict:
+    """Run the benchmark (``pose``: with the tool frame); returns the figures as a dict."""
     robot_file = ROOT / "configs" / "robots" / "ur5.yaml"
     robot = load_robot(robot_file)
     s, x, sk, xk = make_path(points)
+    rot = rot_k = None
+    if pose:
+        home_rot = fk(robot, robot.home)[:3, :3]
+        rot, rot_k = orientations(s, home_rot), orientations(sk, home_rot)
     t0, c0 = time.perf_counter(), time.process_time()
-    path = solve_path(robot, s, x)
+    path = solve_path(robot, s, x, rot)
     t1 = time.perf_counter()
-    qk, res_k = joints_at(robot, path, sk, xk)
+    qk, res_k, rres_k = joints_at(robot, path, sk, xk, rot_k, return_orientation=True)
     t2, c2 = time.perf_counter(), time.process_time()
     check = np.linalg.norm(tool_positions(robot, qk) - xk, axis=1)
     figures = {
         "robot": robot.name,
+        "task": "pose" if pose else "position",
         "grid_points": int(s.size),
         "path_length_m": float(s[-1]),
         "setpoints": int(sk.size),
@@ -143,18 +166,28 @@ def run(points: int = 300_000) -> dict:
         "grid_optimality": path.optimality,
         "setpoint_residual_m": res_k,
         "setpoint_residual_check_m": float(check.max()),
+        "grid_orientation_residual_rad": path.orientation_residual,
+        "setpoint_orientation_residual_rad": rres_k,
         "newton_iterations_max": path.iterations,
         "max_abs_q_s": float(np.abs(path.q_s).max()),
     }
-    figures.update(_rtb_compare(robot_file, sk, xk, qk, min(2000, sk.size)))
+    if pose:
+        from scipy.spatial.transform import Rotation
+
+        reached = fk(robot, qk)[:, :3, :3]
+        rel = Rotation.from_matrix(np.transpose(rot_k, (0, 2, 1)) @ reached)
+        figures["setpoint_orientation_check_rad"] = float(rel.magnitude().max())
+    else:
+        figures.update(_rtb_compare(robot_file, sk, xk, qk, min(2000, sk.size)))
     return figures
 
 
 def main(argv: list[str]) -> int:
-    points = int(argv[1]) if len(argv) > 1 else 300_000
-    f = run(points)
+    args = [a for a in argv[1:] if not a.startswith("--")]
+    points = int(args[0]) if args else 300_000
+    f = run(points, pose="--pose" in argv)
     print(
-        f"IK benchmark: {f['robot']}, {f['grid_points']} grid points over {f['path_length_m']:.1f} m (1 mm), {f['setpoints']} setpoints"
+        f"IK benchmark: {f['robot']} ({f['task']}), {f['grid_points']} grid points over {f['path_length_m']:.1f} m (1 mm), {f['setpoints']} setpoints"
     )
     print(f"{'stage':<28}{'value':>16}")
     rows = [
@@ -165,6 +198,8 @@ def main(argv: list[str]) -> int:
         ("max residual grid [m]", f"{f['grid_residual_m']:.2e}"),
         ("max optimality grid", f"{f['grid_optimality']:.2e}"),
         ("max residual setpoints [m]", f"{f['setpoint_residual_check_m']:.2e}"),
+        ("max orientation grid [rad]", f"{f['grid_orientation_residual_rad']:.2e}"),
+        ("max orientation setp. [rad]", f"{f.get('setpoint_orientation_check_rad', 0.0):.2e}"),
         ("Newton iterations (max)", f"{f['newton_iterations_max']}"),
     ]
     if "rtb_setpoints_per_s" in f:

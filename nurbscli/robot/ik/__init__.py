@@ -60,6 +60,7 @@ points), :mod:`~nurbscli.robot.ik.continuation` (from home, along lanes),
 """
 
 from nurbscli.robot.ik.criterion import Criterion
+from nurbscli.robot.ik.diagnose import PathPointError
 from nurbscli.robot.ik.feed import feed_limit_from_joints, singular_check
 from nurbscli.robot.ik.jointpath import JointPath
 from nurbscli.robot.ik.kkt import chain_hessian, jacobian_array, sigma_min
@@ -72,6 +73,7 @@ __all__ = [
     "Criterion",
     "IKSettings",
     "JointPath",
+    "PathPointError",
     "chain_hessian",
     "feed_limit_from_joints",
     "hermite",

@@ -9,7 +9,8 @@ import numpy as np
 from nurbscli.errors import InfeasibleError
 from nurbscli.robot.ik.newton import newton_solve
 from nurbscli.robot.ik.problem import Problem
-from nurbscli.robot.kinematics import tool_positions
+from nurbscli.robot.ik.targets import blend, distance, pack
+from nurbscli.robot.kinematics import fk
 
 
 def _step_ok(pb: Problem, q_new: np.ndarray, q_old: np.ndarray) -> np.ndarray:
@@ -27,7 +28,7 @@ def _inside(pb: Problem) -> tuple[np.ndarray, np.ndarray]:
 def _substeps(pb: Problem, q0, l0, x0, x1):
     """Move lanes from (q0, l0) at x0 to x1 in 2, 4, ... 2^levels straight sub-steps.
 
-    All (n|3, C). Returns q, lam, ok (C,), iterations (C,).
+    All (n|m|k, C). Returns q, lam, ok (C,), iterations (C,).
     """
     nl = q0.shape[1]
     q_out, l_out = q0.copy(), l0.copy()
@@ -67,7 +68,7 @@ def _substep_level(pb: Problem, q0, l0, x0, x1, todo, k: int):
         sel = np.nonzero(alive)[0]
         if sel.size == 0:
             break
-        xt = x0[:, todo[sel]] + (m / k) * (x1[:, todo[sel]] - x0[:, todo[sel]])
+        xt = blend(x0[:, todo[sel]], x1[:, todo[sel]], m / k)
         guess = (
             qc[:, sel]
             if q_prev is None
@@ -98,7 +99,7 @@ class _History:
         extrapolation in path length through the last two (or three) states,
         linear where the steps are uneven. Returns (guess, dx)."""
         qa, xa = self.q_cur[:, alive], self.x_cur[:, alive]
-        dx = np.sqrt(np.sum((xt - xa) ** 2, axis=0))
+        dx = distance(xt, xa, pb.task.scale)
         if self.q_old is None:
             return qa, dx
         h1 = self.dx_old[alive]
@@ -143,19 +144,19 @@ def track_path(pb: Problem, q0, l0, x0, targets):
     Parameters
     ----------
     pb : Problem
-    q0 (n, C), l0 (3, C) : the optimum at x0 (3, C) for each lane
-    targets : (T, 3, C) successive points of each lane
+    q0 (n, C), l0 (m, C) : the optimum at x0 (k, C) for each lane
+    targets : (T, k, C) successive points of each lane
 
     Returns
     -------
-    q (T, n, C), lam (T, 3, C) : the tracked optima (NaN after a failure)
+    q (T, n, C), lam (T, m, C) : the tracked optima (NaN after a failure)
     fail : (C,) int, the first failed step (T where none failed)
     iters : (C,) int, the most Newton iterations of any step
     """
     n, nl = q0.shape
     n_steps = targets.shape[0]
     qs = np.full((n_steps, n, nl), np.nan)
-    ls = np.full((n_steps, 3, nl), np.nan)
+    ls = np.full((n_steps, l0.shape[0], nl), np.nan)
     fail = np.full(nl, n_steps, dtype=np.int64)
     iters = np.zeros(nl, dtype=np.int64)
     hist = _History(q0, l0, x0)
@@ -185,10 +186,12 @@ def track_path(pb: Problem, q0, l0, x0, targets):
 
 def home_optimum(pb: Problem):
     """The criterion's optimum at the home pose, from home (usually home):
-    joints (n,), multipliers (3,) and the home pose's tool point (3,)."""
+    joints (n,), multipliers (m,) and the home pose's target (k,)."""
     crit = pb.crit
     h = crit.home[:, None].copy()
-    x_h = tool_positions(pb.robot, crit.home[None, :])[0]
+    pose = fk(pb.robot, crit.home)
+    rot = pose[None, :3, :3] if pb.k > 3 else None
+    x_h = pack(pose[None, :3, 3], rot, pb.task.tool_rot)[:, 0]
     nw = newton_solve(pb, h, None, x_h[:, None])
     if not nw.ok[0]:
         raise InfeasibleError(
@@ -199,15 +202,16 @@ def home_optimum(pb: Problem):
 
 
 def from_home(pb: Problem, qh, lh, xh, goals):
-    """Straight-line continuation from the home pose to each goal (3, C).
+    """Straight-line continuation from the home pose to each goal (k, C)
+    (the tool frame turned about one axis at a constant rate alongside).
 
-    Returns the tracked q (T, n, C), lam (T, 3, C), ok (C,), the failed step
-    (C,), the step targets (T, 3, C) and the most iterations (C,)."""
+    Returns the tracked q (T, n, C), lam (T, m, C), ok (C,), the failed step
+    (C,), the step targets (T, k, C) and the most iterations (C,)."""
     nl = goals.shape[1]
-    dist = np.sqrt(np.sum((goals - xh[:, None]) ** 2, axis=0))
+    dist = distance(goals, xh[:, None], pb.task.scale)
     n_steps = max(1, math.ceil(float(np.max(dist, initial=0.0)) / pb.settings.homotopy_step))
     frac = np.arange(1, n_steps + 1) / n_steps
-    targets = xh[None, :, None] + frac[:, None, None] * (goals - xh[:, None])[None, :, :]
+    targets = blend(xh[:, None], goals, frac)
     q0 = np.repeat(qh[:, None], nl, axis=1)
     l0 = np.repeat(lh[:, None], nl, axis=1)
     x0 = np.repeat(xh[:, None], nl, axis=1)

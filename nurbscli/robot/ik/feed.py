@@ -6,11 +6,14 @@ import math
 
 import numpy as np
 
-from nurbscli.errors import InfeasibleError, InputError
-from nurbscli.robot.ik.diagnose import fmt_mm
+from nurbscli.errors import InputError
+from nurbscli.robot.ik.diagnose import PathPointError, fmt_mm
 from nurbscli.robot.ik.jointpath import JointPath
+from nurbscli.robot.ik.problem import Problem
 from nurbscli.robot.ik.settings import IKSettings
-from nurbscli.robot.kinematics import tool_positions
+from nurbscli.robot.ik.singularity import describe_singularity
+from nurbscli.robot.ik.targets import pack
+from nurbscli.robot.kinematics import fk
 from nurbscli.robot.model import Robot
 
 
@@ -59,9 +62,10 @@ def singular_check(
 
     Raises
     ------
-    InfeasibleError
+    PathPointError (an InfeasibleError)
         Naming the first grid point (index, s, position in mm) where the
-        feed the joints allow is below singular_feed_fraction * vmax_cart.
+        feed the joints allow is below singular_feed_fraction * vmax_cart,
+        and the kind of singularity near it.
     """
     if not (isinstance(vmax_cart, int | float) and math.isfinite(vmax_cart) and vmax_cart > 0):
         raise InputError(f"vmax_cart = {vmax_cart!r}", expected="a finite speed > 0 [m/s]")
@@ -71,12 +75,21 @@ def singular_check(
     low = np.nonzero(feed < floor)[0]
     if low.size:
         i = int(low[0])
-        x = tool_positions(robot, path.q[i][None, :])[0]
+        pose = fk(robot, path.q[i])
+        pb = Problem.of(robot, path.settings, path.task)
+        rot = pose[None, :3, :3] if pb.k > 3 else None
+        xt = pack(pose[None, :3, 3], rot, pb.task.tool_rot)[:, 0]
+        kind, joints = describe_singularity(pb, path.q[i], xt)
         j = int(np.argmax(np.abs(path.q_s[i]) / robot.vmax))
-        raise InfeasibleError(
-            f"path point {i} (s = {path.s[i]:.6g} m, at {fmt_mm(x)}) is singular: joint {j + 1} needs "
-            f"{abs(path.q_s[i, j]):.4g} per m of path, so the joint speed limits allow only "
-            f"{1e3 * feed[i]:.4g} mm/s (< {fraction:g} x {1e3 * vmax_cart:g} mm/s)",
+        raise PathPointError(
+            f"path point {i} (s = {path.s[i]:.6g} m, at {fmt_mm(pose[:3, 3])}) is singular ({kind}): "
+            f"joint {j + 1} needs {abs(path.q_s[i, j]):.4g} per m of path, so the joint speed "
+            f"limits allow only {1e3 * feed[i]:.4g} mm/s (< {fraction:g} x {1e3 * vmax_cart:g} mm/s)",
             expected="a path away from singular configurations",
+            index=i,
+            s=path.s[i],
+            position=pose[:3, 3],
+            kind="singular",
+            joints=joints,
         )
     return feed

@@ -1,7 +1,8 @@
 """Linear algebra of the IK's Newton step, vectorized over points.
 
-Component-major throughout: jac is (n, 3, N) (joint, component, point) and
-every vector component one contiguous (N,) row.
+Component-major throughout: jac is (n, m, N) (joint, task row, point), m = 3
+position rows and 0 to 3 orientation rows (:mod:`~nurbscli.robot.ik.orientation`),
+and every vector component one contiguous (N,) row.
 """
 
 from __future__ import annotations
@@ -13,13 +14,16 @@ import numpy as np
 from nurbscli.robot.model import Robot
 
 
-def jacobian_array(robot: Robot, ch, n_pts: int, n_cols: int | None = None) -> np.ndarray:
-    """(n_cols, 3, N) Jacobian columns of the tool point, component-major:
+def jacobian_array(
+    robot: Robot, ch, n_pts: int, n_cols: int | None = None, rows: int = 3
+) -> np.ndarray:
+    """(n_cols, rows, N) Jacobian columns of the tool point, component-major:
     ``z_j x (tip - o_j)`` (revolute) or ``z_j`` (prismatic), for the first
-    ``n_cols`` joints (default all), as :func:`nurbscli.robot.kinematics.jacobian_columns`.
+    ``n_cols`` joints (default all), as :func:`nurbscli.robot.kinematics.jacobian_columns`,
+    in rows 0-2 (rows beyond them are left for the orientation rows).
     """
     n_cols = robot.n if n_cols is None else n_cols
-    jac = np.empty((n_cols, 3, n_pts))
+    jac = np.empty((n_cols, rows, n_pts))
     tip = ch.tip
     for j, jt in zip(range(n_cols), robot.joints, strict=False):
         z, col = ch.axes[j], jac[j]
@@ -73,12 +77,69 @@ def _sym3_solve(s00, s01, s02, s11, s12, s22, b0, b1, b2):
     return x0, x1, x2, det
 
 
+def _sym_factor(p: list) -> tuple[list, list, np.ndarray]:
+    """Cholesky factor of a symmetric m x m matrix per point: ``p[a][c - a]``
+    (c >= a) its upper triangle as (N,) rows. Returns the lower factor
+    ``low[i][j]`` (i > j), the reciprocal pivots 1 / L_jj and the
+    determinant (N,) (NaN or inf rows where it is not positive definite)."""
+    m = len(p)
+    low = [[None] * m for _ in range(m)]
+    inv = [None] * m
+    det = None
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for j in range(m):
+            d = p[j][0]
+            for k in range(j):
+                d = d - low[j][k] * low[j][k]
+            det = d if det is None else det * d
+            inv[j] = 1.0 / np.sqrt(d)
+            for i in range(j + 1, m):
+                v = p[j][i - j]
+                for k in range(j):
+                    v = v - low[i][k] * low[j][k]
+                low[i][j] = v * inv[j]
+    return low, inv, det
+
+
+def _sym_solve(p: list, b: np.ndarray) -> tuple[list, np.ndarray]:
+    """Solve a symmetric positive definite m x m system per point by Cholesky.
+
+    ``p[a][c - a]`` (c >= a) are the (N,) entries of the upper triangle, b
+    (m, k, N) the right-hand sides. Returns the m solution rows (k, N) and
+    the determinant (N,) (not finite or <= 0 where the matrix is not
+    positive definite)."""
+    m = len(p)
+    low, inv, det = _sym_factor(p)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        y = [None] * m
+        for i in range(m):
+            v = b[i]
+            for k in range(i):
+                v = v - low[i][k] * y[k]
+            y[i] = v * inv[i]
+        x = [None] * m
+        for i in range(m - 1, -1, -1):
+            v = y[i]
+            for k in range(i + 1, m):
+                v = v - low[k][i] * x[k]
+            x[i] = v * inv[i]
+    return x, det
+
+
 def lsq_multiplier(jac: np.ndarray, g: np.ndarray) -> np.ndarray:
-    """lam minimising |g + J^T lam|: (J J^T) lam = -J g; jac (n, 3, N)."""
-    j0, j1, j2 = jac[:, 0], jac[:, 1], jac[:, 2]
+    """lam minimising |g + J^T lam|: (J J^T) lam = -J g; jac (n, m, N) -> (m, N)."""
 
     def dot(a, b):
         return np.einsum("ij,ij->j", a, b)
+
+    m = jac.shape[1]
+    if m != 3:
+        p = [[dot(jac[:, a], jac[:, b]) for b in range(a, m)] for a in range(m)]
+        rhs = np.stack([-dot(jac[:, a], g) for a in range(m)])[:, None, :]
+        mu, _ = _sym_solve(p, rhs)
+        lam = np.stack([v[0] for v in mu])
+        return np.where(np.isfinite(lam), lam, 0.0)
+    j0, j1, j2 = jac[:, 0], jac[:, 1], jac[:, 2]
 
     x0, x1, x2, _ = _sym3_solve(
         dot(j0, j0),
@@ -96,11 +157,13 @@ def lsq_multiplier(jac: np.ndarray, g: np.ndarray) -> np.ndarray:
 
 
 def sigma_min(jac: np.ndarray, floor: float = 0.0) -> np.ndarray:
-    """Smallest singular value of the (3, n) position Jacobians.
+    """Smallest singular value of the (m, n) task Jacobians.
 
     Parameters
     ----------
-    jac : (n, 3, N) component-major Jacobian columns [m/rad]
+    jac : (n, m, N) component-major Jacobian columns [m/rad] (the orientation
+        rows scaled to lengths, as the IK keeps them); m = 3: the closed form
+        below, otherwise :func:`_sigma_min_rows`
     floor : float [m/rad]
         Where the cheap lower bound ``2 sqrt(det A) / tr A`` (A = J J^T; by
         AM-GM on the two larger eigenvalues) is already >= floor, that bound
@@ -112,6 +175,8 @@ def sigma_min(jac: np.ndarray, floor: float = 0.0) -> np.ndarray:
     absolute accuracy ~1e-8 |J|, far below IK_SINGULAR_SIGMA_REL), or the
     lower bound where it clears ``floor``.
     """
+    if jac.shape[1] != 3:
+        return _sigma_min_rows(jac, floor)
 
     def gram(c, d):
         return np.einsum("ij,ij->j", jac[:, c], jac[:, d])
@@ -148,18 +213,50 @@ def sigma_min(jac: np.ndarray, floor: float = 0.0) -> np.ndarray:
     return np.sqrt(np.maximum(lam_min, 0.0))
 
 
-def kkt_pinv_step(h, jac, g, r):
-    """The KKT step by a pseudo-inverse of the full (n+3) system (fallback).
+def _sigma_min_rows(jac: np.ndarray, floor: float) -> np.ndarray:
+    """sigma_min of (m, n) Jacobians, m != 3: where the lower bound
+    sqrt(det A ((m - 1) / tr A)^(m - 1)) (A = J J^T; the other m - 1
+    eigenvalues are at most tr A / (m - 1) on average, so by AM-GM their
+    product at most that power) clears ``floor`` the bound, elsewhere the
+    exact value from LAPACK's eigvalsh (few points)."""
+    n, m, npts = jac.shape
+    out = np.zeros(npts)
+    if npts == 0 or n == 0 or m > n:  # m > n: rank-deficient by construction
+        return out
+    p = [[np.einsum("ij,ij->j", jac[:, a], jac[:, c]) for c in range(a, m)] for a in range(m)]
+    low = np.ones(npts, dtype=bool)
+    if floor > 0.0:
+        tr = p[0][0]
+        for a in range(1, m):
+            tr = tr + p[a][0]
+        det = _sym_factor(p)[2]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            bound = np.sqrt(np.maximum(det, 0.0) * ((m - 1) / tr) ** (m - 1))
+        low = ~(bound >= floor)
+        out[~low] = bound[~low]
+    if low.any():
+        gram = np.empty((int(np.count_nonzero(low)), m, m))
+        for a in range(m):
+            for c in range(a, m):
+                gram[:, a, c] = gram[:, c, a] = p[a][c - a][low]
+        ev = np.linalg.eigvalsh(gram)
+        out[low] = np.sqrt(np.maximum(ev[:, 0], 0.0))
+    return out
 
-    h (n, n, N), jac (n, 3, N), g (n, N), r (3, N) -> dq (n, N), lam (3, N).
+
+def kkt_pinv_step(h, jac, g, r):
+    """The KKT step by a pseudo-inverse of the full (n+m) system (fallback).
+
+    h (n, n, N), jac (n, m, N), g (n, N), r (m, N) -> dq (n, N), lam (m, N).
     """
     n, npts = g.shape
-    k = np.zeros((npts, n + 3, n + 3))
+    m = jac.shape[1]
+    k = np.zeros((npts, n + m, n + m))
     k[:, :n, :n] = h.transpose(2, 0, 1)
     k[:, :n, n:] = jac.transpose(2, 0, 1)
     k[:, n:, :n] = jac.transpose(2, 1, 0)
     rhs = np.concatenate([-g, -r]).T[:, :, None]
-    sol = np.full((n + 3, npts), np.nan)
+    sol = np.full((n + m, npts), np.nan)
     fine = np.all(np.isfinite(k), axis=(1, 2)) & np.all(np.isfinite(rhs), axis=(1, 2))
     if fine.any():
         try:
@@ -193,6 +290,7 @@ def kkt_step(
     res: np.ndarray,
     tangent: np.ndarray | None = None,
     step: bool = True,
+    curv: tuple | None = None,
 ):
     """One Newton step on the KKT system, vectorized over points.
 
@@ -211,19 +309,25 @@ def kkt_step(
     exact derivative of the optimum along the path; with ``step`` False
     only that (dq and lam_new are None).
 
-    Arguments are component-major: axes n 3-tuples, jac (n, 3, N), hd and g
-    (n, N), lam and res (3, N). The Cholesky factor is kept entry by entry,
+    With orientation rows (m > 3: jac (n, m, N), lam, res and tangent (m, N))
+    ``curv`` = (W, Z) gives their curvature, sum_k lam_k d2r_k/dq_a dq_b =
+    z_b . W z_a for revolute a <= b (W 3x3 rows of (N,), Z (n, 3, N) the
+    joint axes, 0 for prismatic joints; :mod:`~nurbscli.robot.ik.orientation`),
+    and the Schur complement is m x m (Cholesky; the cofactors for m = 3).
+
+    Arguments are component-major: axes n 3-tuples, jac (n, m, N), hd and g
+    (n, N), lam and res (m, N). The Cholesky factor is kept entry by entry,
     (N,) rows; the substitutions work on one joint's right-hand sides at a
-    time, (4 or 5, N) blocks: [J^T | -(g + rho J^T res) | rho J^T tangent].
+    time, (m + 1 or m + 2, N) blocks: [J^T | -(g + rho J^T res) | rho J^T tangent].
 
     Returns
     -------
-    dq (n, N) and lam_new (3, N) or None, bad (N,) bool: rows where the augmented block
+    dq (n, N) and lam_new (m, N) or None, bad (N,) bool: rows where the augmented block
     was not positive definite or the Schur complement singular (recomputed
     by :func:`kkt_pinv_step` by the caller); and q_s (n, N) or None.
     """
     rho = _augmentation(jac, hd, lam)
-    hl = _augmented_block(robot, axes, jac, hd, lam, rho)
+    hl = _augmented_block(robot, axes, jac, hd, lam, rho, curv)
     y = _right_hand_sides(jac, g, res, tangent, rho, step)
     inv, bad = _cholesky(hl)
     _forward(hl, inv, y)
@@ -260,10 +364,10 @@ def _augmentation(jac: np.ndarray, hd: np.ndarray, lam: np.ndarray) -> np.ndarra
     return _RHO_FACTOR * scale / jn
 
 
-def _augmented_block(robot, axes, jac, hd, lam, rho) -> list:
-    """The lower triangle of ``diag(hd) + sum_k lam_k d2p_k/dq2 + rho J^T J``,
+def _augmented_block(robot, axes, jac, hd, lam, rho, curv=None) -> list:
+    """The lower triangle of ``diag(hd) + sum_k lam_k d2r_k/dq2 + rho J^T J``,
     entry by entry: ``hl[b][a]`` (b >= a) is an (N,) row."""
-    n = hd.shape[0]
+    n, m = hd.shape[0], jac.shape[1]
     j0, j1, j2 = jac[:, 0], jac[:, 1], jac[:, 2]  # (n, N) views
     l0, l1, l2 = lam[0], lam[1], lam[2]
     hl = [[None] * n for _ in range(n)]
@@ -279,10 +383,26 @@ def _augmented_block(robot, axes, jac, hd, lam, rho) -> list:
         c = j0[a_:] * w0
         c += j1[a_:] * w1
         c += j2[a_:] * w2
+        if m > 3:
+            _orientation_terms(c, a_, jt.revolute, axes, jac, rho, curv)
         c[0] += hd[a_]
         for b_ in range(a_, n):
             hl[b_][a_] = c[b_ - a_]
     return hl
+
+
+def _orientation_terms(c, a_: int, revolute: bool, axes, jac, rho, curv) -> None:
+    """Add the orientation rows' part of column a_ of the augmented block to
+    c (n - a_, N): rho sum_k J_ka J_kb and, for a revolute a_, z_b . W z_a."""
+    for k in range(3, jac.shape[1]):
+        c += jac[a_:, k] * (rho * jac[a_, k])
+    if not revolute or curv is None:
+        return
+    w, zs = curv
+    z = axes[a_]
+    for r in range(3):
+        wz = w[r][0] * z[0] + w[r][1] * z[1] + w[r][2] * z[2]
+        c += zs[a_:, r] * wz
 
 
 def _right_hand_sides(jac, g, res, tangent, rho, step: bool) -> np.ndarray:
@@ -362,6 +482,9 @@ def _schur_solve(y: np.ndarray, m: int, res, tangent, step: bool):
         c = m + int(step)
         for k in range(m):
             np.subtract(p[k][c - k], tangent[k], out=b[k, c - m])
+    if m != 3:
+        mu, det = _sym_solve(p, b)
+        return mu, det, [p[k][0] for k in range(m)]
     s00, s01, s02 = p[0][0], p[0][1], p[0][2]
     s11, s12, s22 = p[1][0], p[1][1], p[2][0]
     mu0, mu1, mu2, det = _sym3_solve(s00, s01, s02, s11, s12, s22, b[0], b[1], b[2])
@@ -384,10 +507,28 @@ def _back(hl: list, inv: list, y: np.ndarray, mu: list) -> np.ndarray:
 
 
 def chain_hessian(
-    robot: Robot, axes: list, jac: np.ndarray, hd: np.ndarray, lam: np.ndarray
+    robot: Robot,
+    axes: list,
+    jac: np.ndarray,
+    hd: np.ndarray,
+    lam: np.ndarray,
+    curv: tuple | None = None,
 ) -> np.ndarray:
-    """Lagrangian Hessian H_f + sum_k lam_k d2p_k/dq2 as an (n, n, N) array
-    (for the fallback and the tests)."""
+    """Lagrangian Hessian ``diag(hd) + sum_k lam_k d2r_k/dq2`` as an (n, n, N)
+    array (for the fallback and the tests).
+
+    Parameters
+    ----------
+    robot : Robot
+    axes : n joint axes (3-tuples of (N,) rows or floats), :class:`~nurbscli.robot.kinematics.Chain` ``axes``
+    jac : (n, m, N) task Jacobian columns (rows 0-2 the position's)
+    hd : (n, N) the criterion's (diagonal) Hessian
+    lam : (m, N) multipliers
+    curv : (W, Z) of the orientation rows (see :func:`kkt_step`), or None
+
+    The position's curvature is d2p/dq_a dq_b = z_a x J_b (a <= b, a
+    revolute); the orientation rows' is z_b . W z_a (a <= b, both revolute).
+    """
     n, npts = hd.shape
     h = np.zeros((n, n, npts))
     for a, jt in zip(range(n), robot.joints, strict=False):
@@ -398,6 +539,10 @@ def chain_hessian(
         v1 = lam[2] * z[0] - lam[0] * z[2]
         v2 = lam[0] * z[1] - lam[1] * z[0]
         row = jac[a:, 0] * v0 + jac[a:, 1] * v1 + jac[a:, 2] * v2
+        if curv is not None:
+            w, zs = curv
+            for r in range(3):
+                row = row + zs[a:n, r] * (w[r][0] * z[0] + w[r][1] * z[1] + w[r][2] * z[2])
         h[a, a:] = row
         h[a:, a] = row
     idx = np.arange(n)

@@ -19,6 +19,7 @@ from nurbscli.robot.ik.kkt import (
     sigma_min,
 )
 from nurbscli.robot.ik.problem import Problem
+from nurbscli.robot.ik.targets import frame_of
 from nurbscli.robot.kinematics import chain
 
 
@@ -27,58 +28,102 @@ class NewtonResult:
 
     Attributes
     ----------
-    q (n, N), lam (3, N) : joints and multipliers
+    q (n, N), lam (m, N) : joints and multipliers
     pos, opt : (N,) position [m] and optimality residuals
     iters : (N,) int, Newton iterations taken
     ok : (N,) bool, the point met the targets or the acceptance tolerances
     sigma : (N,) or None, sigma_min of the task Jacobian (with ``want_sigma``)
     q_s : (n, N) or None, the sensitivity dq/ds (with ``tangent``)
+    rot : (N,) [rad] or None, the orientation residual (with orientation rows)
     """
 
-    __slots__ = ("q", "lam", "pos", "opt", "iters", "ok", "sigma", "q_s")
+    __slots__ = ("q", "lam", "pos", "opt", "iters", "ok", "sigma", "q_s", "rot")
 
-    def __init__(self, q, lam, pos, opt, iters, ok, sigma, q_s=None):
+    def __init__(self, q, lam, pos, opt, iters, ok, sigma, q_s=None, rot=None):
         self.q, self.lam, self.pos, self.opt = q, lam, pos, opt
-        self.iters, self.ok, self.sigma, self.q_s = iters, ok, sigma, q_s
+        self.iters, self.ok, self.sigma, self.q_s, self.rot = iters, ok, sigma, q_s, rot
 
 
 def _take(v, idx: np.ndarray):
-    """Points ``idx`` of an array (along its last axis), of a 3-tuple of
-    (N,) arrays or floats, or of a list of (cos, sin) pairs or None."""
+    """Points ``idx`` of an array (along its last axis), or of nested tuples
+    and lists of (N,) arrays, floats and None (3-vectors, (cos, sin) pairs)."""
     if isinstance(v, np.ndarray):
-        return v.take(idx, axis=-1)
+        return v if v.ndim == 0 else v.take(idx, axis=-1)
     if isinstance(v, tuple):
-        return tuple(c if np.ndim(c) == 0 else c.take(idx) for c in v)
-    return [None if cs is None else (cs[0].take(idx), cs[1].take(idx)) for cs in v]
+        return tuple(_take(c, idx) for c in v)
+    if isinstance(v, list):
+        return [_take(c, idx) for c in v]
+    return v
+
+
+class _Orientation:
+    """The orientation rows at the active points (a
+    :class:`~nurbscli.robot.ik.orientation.PoseRows` or ``VectorRows``) and
+    the joint axes as an (n, 3, N) array (0 for prismatic joints)."""
+
+    __slots__ = ("rows", "zs")
+
+    def take(self, idx: np.ndarray) -> _Orientation:
+        out = _Orientation.__new__(_Orientation)
+        out.rows, out.zs = self.rows.take(idx), self.zs.take(idx, axis=-1)
+        return out
 
 
 class _Eval:
     """The chain and the criterion at the active points (component-major).
 
-    ``nr`` is the number of joints that move the tool point: n - 1 when the
-    last joint is revolute and the tool point lies on its axis (the chain
-    skips its rotation), n otherwise. The last joint then decouples from
-    the KKT system (its Jacobian column and its curvature terms vanish), so
-    jac holds only the first nr columns and the linear algebra is on nr
-    joints; that joint's Newton step is -g / hd and its q_s is 0.
+    ``nr`` is the number of joints that move the task: n - 1 when the last
+    joint is revolute and the tool point lies on its axis (the chain skips
+    its rotation) and the task has no orientation rows, or holds only the
+    tool z along that axis ('axis', spin free); n otherwise. The last joint
+    then decouples from the KKT system (its Jacobian column and its
+    curvature terms vanish), so jac holds only the first nr columns and the
+    linear algebra is on nr joints; that joint's Newton step is -g / hd and
+    its q_s is 0.
+
+    ``p`` is the position residual [m], ``a`` the orientation residual (the
+    orientation rows' norm over their scale L, ~ the angle [rad]; None
+    without orientation rows), ``o`` the optimality residual.
     """
 
-    __slots__ = ("axes", "trig", "nr", "jac", "res", "g", "hd", "p", "o")
+    __slots__ = ("axes", "trig", "nr", "jac", "res", "g", "hd", "p", "o", "a", "ori")
 
     def __init__(self, pb: Problem, qa, la, xa, trig):
-        robot, crit = pb.robot, pb.crit
-        ch = chain(robot, qa, full=False, trig=trig)
+        robot, crit, task = pb.robot, pb.crit, pb.task
+        ch = chain(robot, qa, full=task.needs_frame, trig=trig)
         self.axes, self.trig = ch.axes, ch.trig
-        n = robot.n
+        n, npts = robot.n, qa.shape[1]
         free = n > 1 and robot.joints[-1].revolute and ch.trig[-1] is None
         self.nr = n - 1 if free else n
-        self.jac = jacobian_array(robot, ch, qa.shape[1], self.nr)
-        self.res = res = np.empty((3, qa.shape[1]))
+        m = pb.m
+        self.jac = jacobian_array(robot, ch, npts, self.nr, rows=m)
+        self.res = res = np.empty((m, npts))
         for k in range(3):
             np.subtract(ch.tip[k], xa[k], out=res[k])
         self.g, self.hd = crit.terms(qa)
         self.p = np.sqrt(res[0] * res[0] + res[1] * res[1] + res[2] * res[2])
+        self.a = self.ori = None
+        if m > 3:
+            self._orientation_rows(pb, ch, xa)
         self.o = None if la is None else self.optimality(crit, la)
+
+    def _orientation_rows(self, pb: Problem, ch, xa) -> None:
+        """Rows 3.. of res and jac, and the orientation residual."""
+        robot = pb.robot
+        ori = self.ori = _Orientation()
+        ori.rows = rows = pb.task.evaluate(frame_of(xa), [ch.x, ch.y, ch.z])
+        npts = xa.shape[1]
+        ori.zs = zs = np.zeros((robot.n, 3, npts))
+        for j, jt in enumerate(robot.joints):
+            if jt.revolute:
+                for c in range(3):
+                    zs[j, c] = ch.axes[j][c]
+        a2 = np.zeros(npts)
+        for k, r in enumerate(rows.res):
+            self.res[3 + k] = r
+            a2 += self.res[3 + k] * self.res[3 + k]
+        rows.jacobian(zs[: self.nr], self.jac[:, 3:])
+        self.a = np.sqrt(a2) / pb.task.scale
 
     def optimality(self, crit, la) -> np.ndarray:
         """max_j r_j |grad f + J^T lam|_j per point."""
@@ -86,8 +131,8 @@ class _Eval:
         if self.g.shape[1] == 0:
             return np.zeros(0)
         gl = self.g[:nr] + jac[:, 0] * la[0]
-        gl += jac[:, 1] * la[1]
-        gl += jac[:, 2] * la[2]
+        for k in range(1, jac.shape[1]):
+            gl += jac[:, k] * la[k]
         np.abs(gl, out=gl)
         gl *= crit.r[:nr, None]
         o = gl.max(axis=0)
@@ -99,15 +144,35 @@ class _Eval:
         """The least-squares multiplier at the evaluated joints."""
         return lsq_multiplier(self.jac, self.g[: self.nr])
 
-    def kkt(self, robot, lam, tangent, step: bool = True):
+    def sensitivity_rows(self, pb: Problem, tangent):
+        """The task rows' rate along the path (m, N) for the sensitivity
+        system J q_s = rate: dx/ds (tangent[:3]) and, for the orientation
+        rows, -sum_i (d u_ki/ds) . F_i with d c_i/ds = omega_s x c_i
+        (omega_s = tangent[3:6])."""
+        if self.ori is None or tangent is None:
+            return tangent
+        out = np.empty((pb.m, tangent.shape[1]))
+        out[:3] = tangent[:3]
+        out[3:] = self.ori.rows.rates((tangent[3], tangent[4], tangent[5]))
+        return out
+
+    def curvature(self, pb: Problem, lam):
+        """(W, Z) of the orientation rows for the KKT step, or None."""
+        if self.ori is None:
+            return None
+        return self.ori.rows.curvature(lam[3:]), self.ori.zs[: self.nr]
+
+    def kkt(self, pb: Problem, lam, tangent, step: bool = True):
         """The Newton step (and q_s with ``tangent``; only that without
         ``step``), see :func:`~nurbscli.robot.ik.kkt.kkt_step`, with the
         free joint's rows."""
-        nr, g, hd = self.nr, self.g, self.hd
+        robot, nr, g, hd = pb.robot, self.nr, self.g, self.hd
+        tangent = self.sensitivity_rows(pb, tangent)
+        curv = self.curvature(pb, lam)
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             # a singular KKT system gives inf/NaN rows here; they are caught as bad
             dq, lnew, bad, qs = kkt_step(
-                robot, self.axes, self.jac, hd[:nr], g[:nr], lam, self.res, tangent, step
+                robot, self.axes, self.jac, hd[:nr], g[:nr], lam, self.res, tangent, step, curv
             )
         if bad.any():
             # Not positive definite even augmented (a saddle of the criterion, or
@@ -115,7 +180,7 @@ class _Eval:
             b = np.nonzero(bad)[0]
             ab = [_take(z, b) for z in self.axes]
             jb, gb = self.jac[:, :, b], g[:nr, b]
-            hb = chain_hessian(robot, ab, jb, hd[:nr, b], lam[:, b])
+            hb = chain_hessian(robot, ab, jb, hd[:nr, b], lam[:, b], _take(curv, b))
             if step:
                 dq[:, b], lnew[:, b] = kkt_pinv_step(hb, jb, gb, self.res[:, b])
             if qs is not None:
@@ -135,6 +200,8 @@ class _Eval:
         out.nr = self.nr
         for name in ("jac", "res", "g", "hd", "p", "o"):
             setattr(out, name, getattr(self, name).take(idx, axis=-1))
+        out.a = None if self.a is None else self.a.take(idx)
+        out.ori = None if self.ori is None else self.ori.take(idx)
         return out
 
 
@@ -150,13 +217,15 @@ def newton_solve(
     targets: tuple[float, float] | None = None,
     min_steps: int = 0,
 ) -> NewtonResult:
-    """Newton on the KKT system for points q (n, N) -> targets x (3, N).
+    """Newton on the KKT system for points q (n, N) -> targets x (k, N).
 
-    ``lam`` (3, N) is the multiplier guess (None: least squares at q).
-    A point is ok when both residuals meet the targets (default the
-    settings' Newton targets), or after the last iteration (default the
-    settings' ``newton_max_iter``) when they meet the acceptance tolerances.
-    With ``tangent`` (3, N) = dx/ds the result also holds q_s, the
+    ``lam`` (m, N) is the multiplier guess (None: least squares at q).
+    A point is ok when its residuals meet the targets (position and
+    orientation the first, optimality the second; default the settings'
+    Newton targets), or after the last iteration (default the settings'
+    ``newton_max_iter``) when they meet the acceptance tolerances. With
+    ``tangent`` (3, N) = dx/ds, or (6, N) = (dx/ds, omega_s) with
+    orientation rows, the result also holds q_s, the
     sensitivity of the optimum, solved with the factors of the last step
     taken within ``sens_residual`` of the solution, or else with the factors
     at the solution itself (from the evaluation that found the point
@@ -194,7 +263,10 @@ class _Run:
         n, npts = q.shape
         self.pb = pb
         self.out_q = np.array(q, dtype=float, copy=True)
-        self.out_l = np.zeros((3, npts)) if lam is None else np.array(lam, dtype=float, copy=True)
+        self.out_l = (
+            np.zeros((pb.m, npts)) if lam is None else np.array(lam, dtype=float, copy=True)
+        )
+        self.rot = None if pb.m == 3 else np.full(npts, np.inf)
         self.pos = np.full(npts, np.inf)
         self.opt = np.full(npts, np.inf)
         self.iters = np.zeros(npts, dtype=np.int64)
@@ -213,23 +285,29 @@ class _Run:
         )
         self.trig = None
         self.dead = None  # active points whose KKT step was not finite
-        self.p = self.o = None
+        self.p = self.o = self.a = None
 
     def status(self, ev, it: int, last: bool, forced: bool, targets) -> tuple:
         """Which active points are finished (converged, broken, or at the
         last iteration) and which of them are good; keeps the residuals."""
         st = self.pb.settings
-        self.p, self.o = p, o = ev.p, ev.o
+        self.p, self.o, self.a = p, o, a = ev.p, ev.o, ev.a
         with np.errstate(invalid="ignore"):
             conv = (p <= targets[0]) & (o <= targets[1])
             broken = ~(np.isfinite(p) & np.isfinite(o))
+            if a is not None:
+                conv &= a <= targets[0]
+                broken |= ~np.isfinite(a)
             if self.dead is not None:
                 broken |= self.dead
             conv &= ~broken
             if forced:
                 conv[:] = False
             fin = np.ones(p.size, dtype=bool) if last else (conv | broken)
-            good = conv | ((p <= st.position_tol) & (o <= st.optimality_tol))
+            accept = (p <= st.position_tol) & (o <= st.optimality_tol)
+            if a is not None:
+                accept &= a <= st.orientation_tol
+            good = conv | accept
         good &= ~broken
         return fin, good
 
@@ -253,6 +331,8 @@ class _Run:
             it,
             sel(good),
         )
+        if self.rot is not None:
+            self.rot[ids] = sel(self.a)
         if self.sigma is None:
             return
         if most:
@@ -276,14 +356,17 @@ class _Run:
         if self.has_qs is not None:
             sens = self.pb.settings.sens_residual
             with np.errstate(invalid="ignore"):
-                near = lack | (~fin & (self.p <= sens) & (self.o <= sens))
+                close = (self.p <= sens) & (self.o <= sens)
+                if self.a is not None:
+                    close &= self.a <= sens
+                near = lack | (~fin & close)
         si = None if solve.all() else np.flatnonzero(solve)
         es, ls_, ts = ev, self.la, self.ta
         if si is not None:
             es, ls_ = ev.take(si), self.la.take(si, axis=1)
             ts = None if self.ta is None else self.ta.take(si, axis=1)
         want_qs = near is not None and bool(near.any())
-        dq, lnew, qs_step = es.kkt(self.pb.robot, ls_, ts if want_qs else None, step=not whole)
+        dq, lnew, qs_step = es.kkt(self.pb, ls_, ts if want_qs else None, step=not whole)
         if want_qs:
             self._store_qs(near, si, qs_step)
         return dq, lnew, si
@@ -329,7 +412,15 @@ class _Run:
 
     def result(self) -> NewtonResult:
         return NewtonResult(
-            self.out_q, self.out_l, self.pos, self.opt, self.iters, self.ok, self.sigma, self.q_s
+            self.out_q,
+            self.out_l,
+            self.pos,
+            self.opt,
+            self.iters,
+            self.ok,
+            self.sigma,
+            self.q_s,
+            self.rot,
         )
 
 
@@ -403,6 +494,7 @@ def concat_results(parts: list[NewtonResult]) -> NewtonResult:
     """The results of consecutive blocks as one."""
     sig = None if parts[0].sigma is None else np.concatenate([p.sigma for p in parts])
     qs = None if parts[0].q_s is None else np.concatenate([p.q_s for p in parts], axis=1)
+    rot = None if parts[0].rot is None else np.concatenate([p.rot for p in parts])
     return NewtonResult(
         np.concatenate([p.q for p in parts], axis=1),
         np.concatenate([p.lam for p in parts], axis=1),
@@ -412,4 +504,18 @@ def concat_results(parts: list[NewtonResult]) -> NewtonResult:
         np.concatenate([p.ok for p in parts]),
         sig,
         qs,
+        rot,
     )
+
+
+def task_terms(pb: Problem, q: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The task residual and Jacobian at joints q (n, N) for targets x (k, N).
+
+    Returns res (m, N) (position [m], orientation rows scaled by the task's
+    L) and jac (n, m, N), with a zero column for a decoupled last joint.
+    """
+    ev = _Eval(pb, np.asarray(q, dtype=float), None, x, None)
+    jac = ev.jac
+    if ev.nr < pb.robot.n:
+        jac = np.concatenate([jac, np.zeros((pb.robot.n - ev.nr,) + jac.shape[1:])])
+    return ev.res, jac

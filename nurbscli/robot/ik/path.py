@@ -6,7 +6,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
+from nurbscli.errors import InputError
 from nurbscli.robot.ik.continuation import from_home, home_optimum, track_path
 from nurbscli.robot.ik.diagnose import (
     approach_error,
@@ -14,16 +16,26 @@ from nurbscli.robot.ik.diagnose import (
     first_failure,
     unreachable_error,
 )
-from nurbscli.robot.ik.jointpath import JointPath, validate_path
+from nurbscli.robot.ik.jointpath import JointPath, PathPoints, validate_orientations, validate_path
 from nurbscli.robot.ik.newton import newton_blocks
 from nurbscli.robot.ik.polish import Grid, polish_fine, refine_segments
 from nurbscli.robot.ik.problem import Problem
 from nurbscli.robot.ik.settings import IKSettings
 from nurbscli.robot.ik.splines import slopes_cm
-from nurbscli.robot.model import Robot
+from nurbscli.robot.ik.targets import matrices, pack, rotation_rates
+from nurbscli.robot.model import POSITION_TASK, TASKS, Robot
 
 
-def solve_path(robot: Robot, s, positions, *, settings: IKSettings | None = None) -> JointPath:
+def solve_path(
+    robot: Robot,
+    s,
+    positions,
+    orientations=None,
+    *,
+    omega_s=None,
+    task: tuple[str, ...] | None = None,
+    settings: IKSettings | None = None,
+) -> JointPath:
     """Joints along a path by continuation of the IK criterion's optimum from home.
 
     Parameters
@@ -31,32 +43,49 @@ def solve_path(robot: Robot, s, positions, *, settings: IKSettings | None = None
     robot : Robot
     s : (M,) [m] strictly increasing arc length of the grid (spacing ~1 mm)
     positions : (M, 3) [m] tool-point positions at s
+    orientations : (M, 3, 3) rotation matrices or (M, 4) quaternions
+        [x, y, z, w] (scalar last, as scipy), optional
+        The commanded tool frame (world <- tool) at s. With them the task is
+        ``task`` (default ``robot.task``): the position and the orientation
+        components it names; without them, or with a position-only task,
+        the position alone (the orientation is then the criterion's).
+    omega_s : (M, 3) [rad/m], optional
+        The commanded frame's angular velocity per unit arc length (world),
+        for the sensitivity q_s; default from the C2 spline of the rotation
+        matrices' entries (O(h^4)).
+    task : tuple of str, optional, one of ``nurbscli.robot.model.TASKS``
     settings : IKSettings, optional (default ``IKSettings()``)
 
     Returns
     -------
     JointPath
         q (M, n) with q_s, q_ss; every point meets the settings'
-        position_tol and optimality_tol, every joint stays strictly inside
-        its limits.
+        position_tol, orientation_tol and optimality_tol, every joint stays
+        strictly inside its limits.
 
     Raises
     ------
-    InfeasibleError
+    PathPointError (an InfeasibleError, exit 1)
         A point is out of reach, not reachable continuously from home within
         the limits, or singular; the message names the first such point
-        (index, s, position in mm) and by how far it is missed (mm).
+        (index, s, position in mm), by how far it is missed (mm, and deg for
+        the orientation) or what kind of singularity it is (and which
+        joints); the exception carries ``index``, ``s``, ``position``,
+        ``kind`` and ``joints``.
     InputError
-        Malformed s or positions.
+        Malformed s, positions, orientations or task.
     """
     s, x = validate_path(s, positions)
-    pb = Problem.of(robot, settings)
+    task = _task_of(robot, orientations, task)
+    rot = None if task == POSITION_TASK else validate_orientations(orientations, s.size)
+    pb = Problem.of(robot, settings, task)
+    pts = PathPoints(s=s, x=x, xt=pack(x, rot, pb.task.tool_rot))
     qh, lh, xh = home_optimum(pb)
-    start_distance = float(np.linalg.norm(x[0] - xh))
     skel = _pick_skeleton(s, pb.settings.skeleton_step)
-    q_sk, l_sk, iterations = _solve_skeleton(pb, s, x, skel, (qh, lh, xh))
-    grid, it_fine = _solve_grid(pb, s, x, skel, q_sk, l_sk)
-    final_checks(pb, s, x, grid.q, grid.sig)
+    q_sk, l_sk, iterations = _solve_skeleton(pb, pts, skel, (qh, lh, xh))
+    tangent = _tangents(s, pts.xt, rot, omega_s)
+    grid, it_fine = _solve_grid(pb, pts, skel, q_sk, l_sk, tangent)
+    final_checks(pb, pts, grid.q, grid.sig)
     q = np.ascontiguousarray(grid.q.T)
     q_s = np.ascontiguousarray(grid.q_s.T)
     q_ss = slopes_cm(s, grid.q_s).T if s.size > 1 else np.zeros_like(q)
@@ -67,10 +96,48 @@ def solve_path(robot: Robot, s, positions, *, settings: IKSettings | None = None
         q_ss=q_ss,
         residual=float(np.max(grid.pos)),
         iterations=max(iterations, it_fine),
-        start_distance=start_distance,
+        start_distance=float(np.linalg.norm(x[0] - xh[:3])),
         optimality=float(np.max(grid.opt)),
         settings=pb.settings,
+        task=task,
+        orientation_residual=0.0 if grid.rot is None else float(np.max(grid.rot)),
+        start_angle=_start_angle(pts.xt, xh),
     )
+
+
+def _task_of(robot: Robot, orientations, task) -> tuple[str, ...]:
+    """The task followed: position only without orientations."""
+    if task is not None and tuple(task) not in TASKS:
+        forms = ", ".join("[" + ", ".join(t) + "]" for t in TASKS)
+        raise InputError(f"task {task!r} is unknown", expected=f"one of {forms}")
+    if orientations is None:
+        return POSITION_TASK
+    return robot.task if task is None else tuple(task)
+
+
+def _start_angle(xt: np.ndarray, xh: np.ndarray) -> float:
+    """[rad] from the home pose's frame to the first commanded one."""
+    if xt.shape[0] == 3:
+        return 0.0
+    rel = matrices(xt[:, :1])[0] @ matrices(xh[:, None])[0].T
+    return float(Rotation.from_matrix(rel).magnitude())
+
+
+def _tangents(s, xt, rot, omega_s) -> np.ndarray:
+    """(3, M) dx/ds from the C2 spline of the positions, with (3, M) omega_s
+    below it when the task has orientation rows: (6, M)."""
+    m_pts = s.size
+    tangent = slopes_cm(s, np.ascontiguousarray(xt[:3])) if m_pts > 1 else np.zeros((3, 1))
+    if rot is None:
+        return tangent
+    if omega_s is None:
+        omega = rotation_rates(s, rot)
+    else:
+        omega = np.asarray(omega_s, dtype=float)
+        if omega.shape != (m_pts, 3) or not np.all(np.isfinite(omega)):
+            raise InputError(f"omega_s has shape {omega.shape}", expected=f"finite ({m_pts}, 3)")
+        omega = omega.T
+    return np.concatenate([tangent, omega])
 
 
 def _pick_skeleton(s: np.ndarray, step: float) -> np.ndarray:
@@ -116,21 +183,21 @@ class _Lanes:
         return cls(length=length, count=count, starts=starts, tgt_idx=tgt_idx)
 
 
-def _solve_skeleton(pb: Problem, s, x, skel, home) -> tuple:
+def _solve_skeleton(pb: Problem, pts: PathPoints, skel, home) -> tuple:
     """The criterion's optimum at the skeleton points by continuation from
-    home, in lanes. Returns q (n, K), lam (3, K) and the most iterations."""
+    home, in lanes. Returns q (n, K), lam (m, K) and the most iterations."""
     qh, lh, xh = home
-    xs = x[skel].T  # (3, K)
+    xs = pts.xt[:, skel]  # (k, K)
     lanes = _Lanes.of(skel.size, pb.settings)
     # Lane starts: continuation from home along straight lines.
     qs_h, ls_h, ok_st, fail_st, tg_h, it_h = from_home(pb, qh, lh, xh, xs[:, lanes.starts])
     if not ok_st[0]:
-        raise approach_error(pb, s, x, qh, xh, qs_h[:, :, 0], tg_h[:, :, 0], int(fail_st[0]))
+        raise approach_error(pb, pts, qh, xh, qs_h[:, :, 0], tg_h[:, :, 0], int(fail_st[0]))
     sweep = _Sweep(pb, lanes, xs, qs_h[-1], ls_h[-1], ok_st)
-    sweep.run(s, x, skel)
+    sweep.run(pts, skel)
     n, k_pts = pb.robot.n, skel.size
     q_sk = np.empty((n, k_pts))
-    l_sk = np.empty((3, k_pts))
+    l_sk = np.empty((pb.m, k_pts))
     q_sk[:, 0], l_sk[:, 0] = sweep.q_st[:, 0], sweep.l_st[:, 0]
     if lanes.length:
         valid = lanes.tgt_idx <= k_pts - 1
@@ -148,16 +215,16 @@ class _Sweep:
     def __init__(self, pb: Problem, lanes: _Lanes, xs, q_st, l_st, have):
         n, c = pb.robot.n, lanes.count
         self.pb, self.lanes, self.xs = pb, lanes, xs
-        self.q_st, self.l_st = q_st, l_st  # (n | 3, C) lane starts
+        self.q_st, self.l_st = q_st, l_st  # (n | m, C) lane starts
         self.have = have.copy()  # lanes with a start
         # Step targets per lane, padded with the last point.
-        self.targets = xs[:, lanes.tgt_idx].transpose(1, 0, 2)  # (L, 3, C)
+        self.targets = xs[:, lanes.tgt_idx].transpose(1, 0, 2)  # (L, k, C)
         self.qs = np.full((lanes.length, n, c), np.nan)
-        self.ls = np.full((lanes.length, 3, c), np.nan)
+        self.ls = np.full((lanes.length, pb.m, c), np.nan)
         self.fail = np.zeros(c, dtype=np.int64)
         self.iters = np.zeros(c, dtype=np.int64)
 
-    def run(self, s, x, skel) -> None:
+    def run(self, pts: PathPoints, skel) -> None:
         """Sweep until every lane is certified and tracked to its end."""
         lanes = self.lanes
         todo = np.nonzero(self.have)[0] if lanes.length else np.zeros(0, dtype=np.int64)
@@ -170,7 +237,7 @@ class _Sweep:
                 return
             c0 = int(np.argmin(done))
             if cert[c0]:
-                raise self._failure(s, x, skel, c0)
+                raise self._failure(pts, skel, c0)
             # Re-sweep every lane from c0 on whose predecessor is good but whose
             # start disagrees (or is missing): it starts at the predecessor's end.
             redo = np.nonzero(np.concatenate([[False], good[:-1] & ~cons[1:]]))[0]
@@ -213,7 +280,7 @@ class _Sweep:
         cert = np.concatenate([[True], np.logical_and.accumulate(good[:-1] & cons[1:])])
         return good, cons, cert
 
-    def _failure(self, s, x, skel, c0: int):
+    def _failure(self, pts: PathPoints, skel, c0: int):
         """A lane with a certified start failed: the path fails in it."""
         t = int(self.fail[c0])
         tgt_idx, starts = self.lanes.tgt_idx, self.lanes.starts
@@ -221,31 +288,29 @@ class _Sweep:
         k_good = int(starts[c0]) if t == 0 else int(tgt_idx[t - 1, c0])
         q_good = self.q_st[:, c0] if t == 0 else self.qs[t - 1, :, c0]
         l_good = self.l_st[:, c0] if t == 0 else self.ls[t - 1, :, c0]
-        return first_failure(self.pb, s, x, skel[k_good], skel[k_fail], q_good, l_good)
+        return first_failure(self.pb, pts, skel[k_good], skel[k_fail], q_good, l_good)
 
 
-def _solve_grid(pb: Problem, s, x, skel, q_sk, l_sk) -> tuple[Grid, int]:
+def _solve_grid(pb: Problem, pts: PathPoints, skel, q_sk, l_sk, tangent) -> tuple[Grid, int]:
     """Every grid point: the skeleton's sensitivities, the points between
     interpolated and polished by Newton, bad segments re-solved."""
-    m_pts = s.size
-    xc = np.ascontiguousarray(x.T)  # (3, M)
-    tangent = slopes_cm(s, xc) if m_pts > 1 else np.zeros((3, 1))  # (3, M) dx/ds
-    grid = Grid(pb.robot.n, m_pts)
+    m_pts = pts.s.size
+    grid = Grid(pb.robot.n, pb.m, m_pts)
     grid.q[:, skel], grid.lam[:, skel] = q_sk, l_sk
     # Skeleton points: residuals, sigma and the exact q_s (converged already).
     nw = newton_blocks(
-        pb, q_sk, l_sk, x[skel].T, want_sigma=True, max_iter=2, tangent=tangent[:, skel]
+        pb, q_sk, l_sk, pts.xt[:, skel], want_sigma=True, max_iter=2, tangent=tangent[:, skel]
     )
     if not nw.ok.all():  # pragma: no cover - skeleton points were converged
         i = int(skel[np.argmin(nw.ok)])
-        raise unreachable_error(pb, s, x, i, grid.q[:, max(i - 1, 0)])
+        raise unreachable_error(pb, pts, i, grid.q[:, max(i - 1, 0)])
     grid.put(skel, nw)
     fine = np.ones(m_pts, dtype=bool)
     fine[skel] = False
     fine_idx = np.nonzero(fine)[0]
     iterations = 0
     if fine_idx.size:
-        bad, iterations = polish_fine(pb, s, xc, tangent, skel, fine_idx, grid)
+        bad, iterations = polish_fine(pb, pts, tangent, skel, fine_idx, grid)
         if bad.size:
-            refine_segments(pb, s, x, skel, tangent, grid, bad)
+            refine_segments(pb, pts, skel, tangent, grid, bad)
     return grid, iterations

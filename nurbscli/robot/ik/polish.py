@@ -13,6 +13,7 @@ import numpy as np
 
 from nurbscli.robot.ik.continuation import track_path
 from nurbscli.robot.ik.diagnose import unreachable_error
+from nurbscli.robot.ik.jointpath import PathPoints
 from nurbscli.robot.ik.newton import NewtonResult, block_slices, newton_blocks, newton_solve
 from nurbscli.robot.ik.problem import Problem
 from nurbscli.robot.ik.splines import hermite_cm, quintic_intervals, slopes_cm
@@ -28,24 +29,28 @@ class Grid:
     Attributes
     ----------
     q, q_s : (n, M) joints and dq/ds
-    lam : (3, M) multipliers
+    lam : (m, M) multipliers
     pos, opt, sig : (M,) position and optimality residuals, sigma_min
+    rot : (M,) orientation residuals, or None (a position task)
     """
 
-    __slots__ = ("q", "q_s", "lam", "pos", "opt", "sig")
+    __slots__ = ("q", "q_s", "lam", "pos", "opt", "sig", "rot")
 
-    def __init__(self, n: int, m_pts: int):
+    def __init__(self, n: int, m: int, m_pts: int):
         self.q = np.empty((n, m_pts))
         self.q_s = np.empty((n, m_pts))
-        self.lam = np.empty((3, m_pts))
+        self.lam = np.empty((m, m_pts))
         self.pos = np.zeros(m_pts)
         self.opt = np.zeros(m_pts)
         self.sig = np.full(m_pts, np.inf)
+        self.rot = None if m == 3 else np.zeros(m_pts)
 
     def put(self, idx, nw: NewtonResult) -> None:
         """Store the Newton result ``nw`` at ``idx``."""
         self.q[:, idx], self.q_s[:, idx], self.lam[:, idx] = nw.q, nw.q_s, nw.lam
         self.pos[idx], self.opt[idx], self.sig[idx] = nw.pos, nw.opt, nw.sigma
+        if self.rot is not None:
+            self.rot[idx] = nw.rot
 
 
 class _Polisher:
@@ -61,7 +66,7 @@ class _Polisher:
         self.iterations = 0
 
     def __call__(self, idx: np.ndarray, guess: np.ndarray) -> None:
-        """Polish points ``idx`` from ``guess`` (n + 3, len(idx)): q and lam."""
+        """Polish points ``idx`` from ``guess`` (n + m, len(idx)): q and lam."""
         pb, n = self.pb, self.grid.q.shape[0]
         gq = guess[:n]
         np.clip(gq, self.lo, self.hi, out=gq)
@@ -83,7 +88,7 @@ class _Polisher:
         self.iterations = max(self.iterations, int(np.max(nw.iters, initial=0)))
 
 
-def polish_fine(pb: Problem, s, xc, tangent, skel, fine_idx, grid: Grid) -> tuple:
+def polish_fine(pb: Problem, pts: PathPoints, tangent, skel, fine_idx, grid: Grid) -> tuple:
     """Interpolate the grid points ``fine_idx`` between the skeleton points
     (solved already, in ``grid``) and polish them by Newton.
 
@@ -91,8 +96,8 @@ def polish_fine(pb: Problem, s, xc, tangent, skel, fine_idx, grid: Grid) -> tupl
     slopes of the C2 spline through the skeleton's exact q_s), lam likewise
     from the slopes of its C2 spline; every point takes at least one Newton
     step, so it lands on the optimum to round-off, not merely within the
-    targets (no tolerance-sized jitter between neighbours). xc (3, M)
-    positions, tangent (3, M) dx/ds.
+    targets (no tolerance-sized jitter between neighbours). tangent (3 or
+    6, M): dx/ds (and omega_s).
 
     Returns
     -------
@@ -100,8 +105,9 @@ def polish_fine(pb: Problem, s, xc, tangent, skel, fine_idx, grid: Grid) -> tupl
         the guess (``polish_jump_tol``)
     iterations : int, the most Newton iterations of a point
     """
-    polish = _Polisher(pb, xc, tangent, grid)
-    # q and lam stacked (n + 3 rows): values, slopes, second derivatives.
+    s = pts.s
+    polish = _Polisher(pb, pts.xt, tangent, grid)
+    # q and lam stacked (n + m rows): values, slopes, second derivatives.
     s_sk = s[skel]
     y_sk = np.concatenate([grid.q[:, skel], grid.lam[:, skel]])
     m_sk = np.concatenate([grid.q_s[:, skel], slopes_cm(s_sk, grid.lam[:, skel])])
@@ -141,21 +147,22 @@ def _polish_uniform(pb: Problem, s, skel, spline, polish: _Polisher) -> int:
     return k_uni
 
 
-def refine_segments(pb: Problem, s, x, skel, tangent, grid: Grid, bad_idx) -> None:
+def refine_segments(pb: Problem, pts: PathPoints, skel, tangent, grid: Grid, bad_idx) -> None:
     """Re-solve the skeleton segments holding bad fine points by sequential
     continuation over their grid points (vectorized across segments)."""
     seg = np.unique(np.searchsorted(skel, bad_idx, side="right") - 1)
     a, b = skel[seg], skel[seg + 1]
     length = int(np.max(b - a))
     steps = np.minimum(a[None, :] + np.arange(1, length + 1)[:, None], b[None, :])  # (T, G)
+    xt = pts.xt
     qs, ls, fail, _ = track_path(
-        pb, grid.q[:, a], grid.lam[:, a], x[a].T, x[steps].transpose(0, 2, 1)
+        pb, grid.q[:, a], grid.lam[:, a], xt[:, a], xt[:, steps].transpose(1, 0, 2)
     )
     if np.any(fail < length):
         g = int(np.argmin(np.where(fail < length, a, np.iinfo(np.int64).max)))
         t = int(fail[g])
         q_last = grid.q[:, a[g]] if t == 0 else qs[t - 1, :, g]
-        raise unreachable_error(pb, s, x, int(steps[t, g]), q_last)
+        raise unreachable_error(pb, pts, int(steps[t, g]), q_last)
     inner = steps < b[None, :]
     idx = steps[inner]
     grid.q[:, idx] = qs.transpose(1, 0, 2)[:, inner]
@@ -164,7 +171,7 @@ def refine_segments(pb: Problem, s, x, skel, tangent, grid: Grid, bad_idx) -> No
         pb,
         grid.q[:, idx],
         grid.lam[:, idx],
-        x[idx].T,
+        xt[:, idx],
         want_sigma=True,
         max_iter=2,
         tangent=tangent[:, idx],
@@ -176,3 +183,5 @@ def refine_segments(pb: Problem, s, x, skel, tangent, grid: Grid, bad_idx) -> No
         nw.sigma,
         nw.q_s,
     )
+    if grid.rot is not None:
+        grid.rot[idx] = nw.rot

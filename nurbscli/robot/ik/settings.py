@@ -77,6 +77,20 @@ class IKSettings:
         below which a point is singular: joint speeds of 1e6 x the path speed
         per reach, and a KKT condition number ~1e12 that leaves no digits for
         1e-9.
+    pose_singular_sigma_rel : float
+        With orientation rows, the same bound (relative to the reach, the
+        orientation rows scaled to lengths by it): a wrist or shoulder
+        singularity lies inside the workspace, and a path passing this close
+        to one turns joints by up to ~1 / (this x reach) rad per metre of
+        path (100 rad/m: 0.1 rad per 1 mm grid step, more than the grid
+        resolves and than any joint speed limit allows at a useful feed);
+        the shipped 6- and 7-axis arms keep above 0.1 in normal poses.
+    singular_diagnose_factor : float
+        A failed continuation is reported as a singularity when the task
+        Jacobian's smallest singular value at the closest reachable joints
+        (or at the last good ones, with orientation rows) is below this
+        many times the singularity bound (1000 for a position task: where
+        the joint path cannot follow before the point itself is singular).
     polish_position_target, polish_optimality_target : float
         joints_at accepts an interpolated setpoint without a Newton step when
         both residuals are below these (100x under the acceptance
@@ -130,6 +144,8 @@ class IKSettings:
     consistency_tol: float = 1e-6
     polish_jump_tol: float = 1e-3
     singular_sigma_rel: float = 1e-6
+    pose_singular_sigma_rel: float = 1e-2
+    singular_diagnose_factor: float = 1e3
     polish_position_target: float = 1e-11
     polish_optimality_target: float = 1e-11
     singular_feed_fraction: float = 1e-3
