@@ -475,3 +475,27 @@ def test_settings_are_a_frozen_validated_value():
     with pytest.raises(PathPointError, match="singular"):
         solve_path(robot, s, x, rot, settings=loose)
     assert solve_path(robot, s, x, rot).settings == default
+
+
+def test_start_q_follows_the_path_from_its_own_branch():
+    """From start_q the path is followed on start_q's branch: on the UR5 (a
+    square system) the generating joints; and from start_q - 2 pi on joint 6
+    (the same pose, the UR5's joints turn +-360 deg) the same path 2 pi apart."""
+    robot = shipped("ur5")
+    start = np.array(robot.home, dtype=float) + np.array([0.3, -0.2, 0.3, 0.2, 0.4, 1.0])
+    wiggle = joint_curve(robot, np.random.default_rng(312))
+
+    def q_of(t):
+        return wiggle(t) - robot.home + start
+
+    s, q_gen, x, rot = pose_path(robot, q_of, 0.2)
+    jp = solve_path(robot, s, x, rot, start_q=start)
+    check_path(robot, jp, s, x, rot, q_gen=q_gen)
+    assert jp.start_distance == 0.0 and jp.start_angle < 1e-7
+    turned = start - np.array([0, 0, 0, 0, 0, 2 * np.pi])
+    jp2 = solve_path(robot, s, x, rot, start_q=turned)
+    np.testing.assert_allclose(jp2.q - jp.q, np.tile(turned - start, (s.size, 1)), atol=1e-9)
+    with pytest.raises(InputError, match="start_q joint 1"):
+        solve_path(robot, s, x, rot, start_q=np.full(6, 7.0))
+    with pytest.raises(InputError, match="start_q has 2 values"):
+        solve_path(robot, s, x, rot, start_q=[0.0, 0.0])

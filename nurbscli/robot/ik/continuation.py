@@ -184,19 +184,20 @@ def track_path(pb: Problem, q0, l0, x0, targets):
     return qs, ls, fail, iters
 
 
-def home_optimum(pb: Problem):
-    """The criterion's optimum at the home pose, from home (usually home):
-    joints (n,), multipliers (m,) and the home pose's target (k,)."""
-    crit = pb.crit
-    h = crit.home[:, None].copy()
-    pose = fk(pb.robot, crit.home)
+def home_optimum(pb: Problem, start: np.ndarray | None = None):
+    """The criterion's optimum at the pose of ``start`` (default home), from
+    there (for home usually home itself; for a non-redundant task the start
+    itself): joints (n,), multipliers (m,) and that pose's target (k,)."""
+    q0 = pb.crit.home if start is None else np.asarray(start, dtype=float)
+    pose = fk(pb.robot, q0)
     rot = pose[None, :3, :3] if pb.k > 3 else None
     x_h = pack(pose[None, :3, 3], rot, pb.task.tool_rot)[:, 0]
-    nw = newton_solve(pb, h, None, x_h[:, None])
+    nw = newton_solve(pb, q0[:, None].copy(), None, x_h[:, None])
     if not nw.ok[0]:
+        which = "home" if start is None else "start"
         raise InfeasibleError(
-            f"the criterion has no regular optimum at the home pose (position residual {nw.pos[0]:.3g} m)",
-            expected="a home configuration away from singularities",
+            f"the criterion has no regular optimum at the {which} pose (position residual {nw.pos[0]:.3g} m)",
+            expected=f"a {which} configuration away from singularities",
         )
     return nw.q[:, 0], nw.lam[:, 0], x_h
 

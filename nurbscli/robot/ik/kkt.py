@@ -332,12 +332,8 @@ def kkt_step(
     inv, bad = _cholesky(hl)
     _forward(hl, inv, y)
     m = jac.shape[1]
-    mu, det, s_diag = _schur_solve(y, m, res, tangent, step)
-    with np.errstate(invalid="ignore"):
-        thresh = _SCHUR_DET_REL * s_diag[0]
-        for d in s_diag[1:]:
-            thresh = thresh * d
-        bad |= ~(det > thresh)
+    mu, singular = _schur_solve(y, m, res, tangent, step)
+    bad |= singular
     u = _back(hl, inv, y, mu)
     q_s = u[:, int(step)] if tangent is not None else None
     if not step:
@@ -467,7 +463,8 @@ def _schur_solve(y: np.ndarray, m: int, res, tangent, step: bool):
     first m columns of L^-1 [J^T | ...]) and its right-hand sides: the step's
     ``Y_J^T Y_step + res`` and the sensitivity's ``Y_J^T Y_sens - tangent``.
 
-    Returns mu (m rows of (k, N)), det S and S's diagonal (m rows)."""
+    Returns mu (m rows of (k, N)) and where S is singular: its determinant
+    below _SCHUR_DET_REL times the product of its diagonal."""
     n, width, _ = y.shape
     p = [y[0, k] * y[0, k:] for k in range(m)]  # p[k][c - k] = S_kc, c >= k
     for i in range(1, n):
@@ -484,11 +481,16 @@ def _schur_solve(y: np.ndarray, m: int, res, tangent, step: bool):
             np.subtract(p[k][c - k], tangent[k], out=b[k, c - m])
     if m != 3:
         mu, det = _sym_solve(p, b)
-        return mu, det, [p[k][0] for k in range(m)]
-    s00, s01, s02 = p[0][0], p[0][1], p[0][2]
-    s11, s12, s22 = p[1][0], p[1][1], p[2][0]
-    mu0, mu1, mu2, det = _sym3_solve(s00, s01, s02, s11, s12, s22, b[0], b[1], b[2])
-    return [mu0, mu1, mu2], det, [s00, s11, s22]
+    else:
+        s00, s01, s02 = p[0][0], p[0][1], p[0][2]
+        s11, s12, s22 = p[1][0], p[1][1], p[2][0]
+        mu0, mu1, mu2, det = _sym3_solve(s00, s01, s02, s11, s12, s22, b[0], b[1], b[2])
+        mu = [mu0, mu1, mu2]
+    with np.errstate(invalid="ignore"):
+        thresh = _SCHUR_DET_REL * p[0][0]
+        for k in range(1, m):
+            thresh = thresh * p[k][0]
+        return mu, ~(det > thresh)
 
 
 def _back(hl: list, inv: list, y: np.ndarray, mu: list) -> np.ndarray:

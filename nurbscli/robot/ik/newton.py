@@ -519,3 +519,18 @@ def task_terms(pb: Problem, q: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, n
     if ev.nr < pb.robot.n:
         jac = np.concatenate([jac, np.zeros((pb.robot.n - ev.nr,) + jac.shape[1:])])
     return ev.res, jac
+
+
+def task_hessian(pb: Problem, q: np.ndarray, x: np.ndarray, lam: np.ndarray) -> np.ndarray:
+    """sum_k lam_k d2r_k/dq2 (n, n, N) at joints q (n, N) for targets x (k, N)
+    and multipliers lam (m, N): the task's curvature as the KKT step uses it
+    (position and orientation rows; for the tests). A decoupled last joint
+    has zero rows and columns."""
+    q = np.asarray(q, dtype=float)
+    ev = _Eval(pb, q, None, x, None)
+    nr, n = ev.nr, pb.robot.n
+    zero = np.zeros((nr, q.shape[1]))
+    h = chain_hessian(pb.robot, ev.axes, ev.jac, zero, lam, ev.curvature(pb, lam))
+    out = np.zeros((n, n, q.shape[1]))
+    out[:nr, :nr] = h
+    return out

@@ -34,6 +34,7 @@ def solve_path(
     *,
     omega_s=None,
     task: tuple[str, ...] | None = None,
+    start_q=None,
     settings: IKSettings | None = None,
 ) -> JointPath:
     """Joints along a path by continuation of the IK criterion's optimum from home.
@@ -54,6 +55,9 @@ def solve_path(
         for the sensitivity q_s; default from the C2 spline of the rotation
         matrices' entries (O(h^4)).
     task : tuple of str, optional, one of ``nurbscli.robot.model.TASKS``
+    start_q : (n,) [rad or m], optional
+        Follow the path from this configuration's branch instead of home's
+        (home stays the criterion's reference); strictly inside the limits.
     settings : IKSettings, optional (default ``IKSettings()``)
 
     Returns
@@ -80,12 +84,18 @@ def solve_path(
     rot = None if task == POSITION_TASK else validate_orientations(orientations, s.size)
     pb = Problem.of(robot, settings, task)
     pts = PathPoints(s=s, x=x, xt=pack(x, rot, pb.task.tool_rot))
-    qh, lh, xh = home_optimum(pb)
+    qh, lh, xh = home_optimum(pb, _check_start(robot, start_q))
     skel = _pick_skeleton(s, pb.settings.skeleton_step)
     q_sk, l_sk, iterations = _solve_skeleton(pb, pts, skel, (qh, lh, xh))
     tangent = _tangents(s, pts.xt, rot, omega_s)
     grid, it_fine = _solve_grid(pb, pts, skel, q_sk, l_sk, tangent)
     final_checks(pb, pts, grid.q, grid.sig)
+    return _joint_path(pb, pts, grid, max(iterations, it_fine), xh)
+
+
+def _joint_path(pb: Problem, pts: PathPoints, grid: Grid, iterations: int, xh) -> JointPath:
+    """The JointPath of the solved grid (q_ss from the C2 spline of q_s)."""
+    s = pts.s
     q = np.ascontiguousarray(grid.q.T)
     q_s = np.ascontiguousarray(grid.q_s.T)
     q_ss = slopes_cm(s, grid.q_s).T if s.size > 1 else np.zeros_like(q)
@@ -95,11 +105,11 @@ def solve_path(
         q_s=q_s,
         q_ss=q_ss,
         residual=float(np.max(grid.pos)),
-        iterations=max(iterations, it_fine),
-        start_distance=float(np.linalg.norm(x[0] - xh[:3])),
+        iterations=iterations,
+        start_distance=float(np.linalg.norm(pts.x[0] - xh[:3])),
         optimality=float(np.max(grid.opt)),
         settings=pb.settings,
-        task=task,
+        task=pb.task_components,
         orientation_residual=0.0 if grid.rot is None else float(np.max(grid.rot)),
         start_angle=_start_angle(pts.xt, xh),
     )
@@ -113,6 +123,24 @@ def _task_of(robot: Robot, orientations, task) -> tuple[str, ...]:
     if orientations is None:
         return POSITION_TASK
     return robot.task if task is None else tuple(task)
+
+
+def _check_start(robot: Robot, start_q) -> np.ndarray | None:
+    """start_q as (n,) floats strictly inside the limits, or None."""
+    if start_q is None:
+        return None
+    q = np.asarray(start_q, dtype=float).reshape(-1)
+    if q.shape != (robot.n,) or not np.all(np.isfinite(q)):
+        raise InputError(f"start_q has {q.size} values", expected=f"{robot.n} finite joint values")
+    inside = (q > robot.lower) & (q < robot.upper)
+    if not inside.all():
+        j = int(np.argmin(inside))
+        raise InputError(
+            f"start_q joint {j + 1} = {q[j]:.6g} is not strictly inside its limits "
+            f"[{robot.lower[j]:.6g}, {robot.upper[j]:.6g}]",
+            expected="a start configuration inside the joint limits",
+        )
+    return q
 
 
 def _start_angle(xt: np.ndarray, xh: np.ndarray) -> float:

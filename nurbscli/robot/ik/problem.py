@@ -20,6 +20,7 @@ class Problem:
     crit : Criterion, built with ``settings``' barrier margin and weight
     settings : IKSettings
     task : OrientationTask, the orientation rows (kind 'position': none)
+    task_components : tuple of str, the task as in Robot.task
 
     The task has m = 3 + task.rows constraints (multipliers: m rows); a
     point's target is k = 3 rows (position) or 12 (position and the
@@ -30,6 +31,7 @@ class Problem:
     crit: Criterion
     settings: IKSettings
     task: OrientationTask
+    task_components: tuple[str, ...] = POSITION_TASK
 
     @classmethod
     def of(
@@ -45,6 +47,7 @@ class Problem:
             crit=crit,
             settings=settings,
             task=OrientationTask.of(robot, task, crit.reach),
+            task_components=task,
         )
 
     @property
