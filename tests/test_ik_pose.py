@@ -499,3 +499,21 @@ def test_start_q_follows_the_path_from_its_own_branch():
         solve_path(robot, s, x, rot, start_q=np.full(6, 7.0))
     with pytest.raises(InputError, match="start_q has 2 values"):
         solve_path(robot, s, x, rot, start_q=[0.0, 0.0])
+
+
+def test_feed_collapse_near_a_wrist_singularity_names_it():
+    """Passing 3.5 deg from the UR5's wrist singularity is solvable, with
+    joints 4 and 6 fast there; a feed floor above what they allow names it."""
+    robot = shipped("ur5")
+    home = np.array(robot.home, dtype=float)
+    home[4] = -0.3
+    robot = replace(robot, home=home)
+    qb = home.copy()
+    qb[4], qb[0] = 0.3, qb[0] + 1.0
+    s, x, rot = _line_and_slerp(robot, home, qb)
+    jp = solve_path(robot, s, x, rot)
+    check_path(robot, jp, s, x, rot)
+    assert singular_check(jp, robot, 0.5).min() > 0.1  # the default floor: 0.5 mm/s
+    with pytest.raises(PathPointError, match="wrist singularity: joints 4 and 6 aligned") as info:
+        singular_check(jp, robot, 0.5, settings=IKSettings(singular_feed_fraction=0.5))
+    assert info.value.joints == (4, 6) and info.value.s == pytest.approx(s[info.value.index])

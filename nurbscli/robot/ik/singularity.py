@@ -95,18 +95,22 @@ class _Geometry:
 
 
 def _wrist(geo: _Geometry, home: _Geometry, involved, reach) -> tuple | None:
-    best = None
-    for a, i in enumerate(involved):
-        for j in involved[a + 1 :]:
-            if not (geo.revolute[i] and geo.revolute[j]) or home.angle(i, j) < _ALIGNED:
-                continue
-            ang = geo.angle(i, j)
-            if ang < _ALIGNED and (best is None or ang < best[0]):
-                best = (ang, i, j)
-    if best is None:
+    """Two involved revolute axes aligned now but not at home; of several
+    (the UR5's joint 6 meets 2, 3 and 4 at once), the closest pair: the one
+    the joint between them (joint 5) aligns."""
+    pairs = [
+        (j - i, -i, i, j)
+        for a, i in enumerate(involved)
+        for j in involved[a + 1 :]
+        if geo.revolute[i]
+        and geo.revolute[j]
+        and home.angle(i, j) >= _ALIGNED
+        and geo.angle(i, j) < _ALIGNED
+    ]
+    if not pairs:
         return None
-    i, j = best[1] + 1, best[2] + 1
-    return f"wrist singularity: joints {i} and {j} aligned", (i, j)
+    _, _, i, j = min(pairs)
+    return f"wrist singularity: joints {i + 1} and {j + 1} aligned", (i + 1, j + 1)
 
 
 def _shoulder(geo: _Geometry, home: _Geometry, involved, reach) -> tuple | None:
