@@ -16,7 +16,7 @@ def solve_piece(robot, grid, limits: Limits, policy, start, settings):
     from nurbscli.robot.ik import singular_check, solve_path
     from nurbscli.robot.joint_limits import JointLimits
 
-    path = solve_path(robot, grid.s, grid.point, start=start)
+    path = solve_path(robot, grid.s, grid.point, start_q=start)
     if policy is not JointLimitPolicy.SLOW:
         return path, ()
     singular_check(path, robot, limits.vmax)

@@ -27,6 +27,8 @@ from nurbscli.robot.joint_limits import (
 )
 from nurbscli.robot.kinematics import fk, jacobian, position_jacobian, tool_positions
 from nurbscli.robot.model import (
+    TASK_ROWS,
+    TASKS,
     Joint,
     Robot,
     rot_x,
@@ -37,6 +39,8 @@ from nurbscli.robot.model import (
 )
 
 __all__ = [
+    "TASKS",
+    "TASK_ROWS",
     "Joint",
     "JointLimits",
     "JointSamples",
