@@ -18,6 +18,18 @@ from nurbscli.io.numformat import format_pieces
 from nurbscli.plan.setpoints import SetpointMeta, Setpoints
 
 SETPOINTS_FORMAT = "nurbs-setpoints/1"
+# Written when the run holds something format 1 cannot say: stops (with their
+# dwell rows), approach rows or orientation columns; format 1 stays byte-identical.
+SETPOINTS_FORMAT_2 = "nurbs-setpoints/2"
+FORMATS = (SETPOINTS_FORMAT, SETPOINTS_FORMAT_2)
+FORMAT_2_KEYS = ("stops", "approach_rows", "orientation")
+
+
+def setpoints_format(meta: dict) -> str:
+    """The format a run's metadata asks for."""
+    return SETPOINTS_FORMAT_2 if any(meta.get(k) for k in FORMAT_2_KEYS) else SETPOINTS_FORMAT
+
+
 ROUNDTRIP = ("roundtrip",)
 POSITION = ("fixed", 11)
 DERIVED = ("sig", 9)
@@ -60,7 +72,7 @@ def setpoint_pieces(sp: Setpoints, meta: SetpointMeta | dict) -> list[bytes]:
     names, styles, data = setpoint_table(sp)
     if isinstance(meta, SetpointMeta):
         meta = meta.to_dict()
-    head = [f"# format: {SETPOINTS_FORMAT}"]
+    head = [f"# format: {setpoints_format(meta)}"]
     for key, value in meta.items():
         if key == "format":
             continue
@@ -156,8 +168,8 @@ def parse_setpoints(text: str, name: str) -> tuple[dict[str, np.ndarray], dict]:
     header = [h.strip() for h in lines[i].split(",")]
     meta = parse_metadata([c for c in comments if c.strip()])
     fmt = meta.get("format", SETPOINTS_FORMAT)
-    if fmt != SETPOINTS_FORMAT:
-        raise InputError(f"format {fmt!r}", expected=SETPOINTS_FORMAT, file=name)
+    if fmt not in FORMATS:
+        raise InputError(f"format {fmt!r}", expected=" or ".join(FORMATS), file=name)
     for col in ("t", "x", "y", "z"):
         if col not in header:
             raise InputError(

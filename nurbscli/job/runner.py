@@ -89,11 +89,23 @@ def run_job(job: Job) -> RunResult:
 
 
 def constant_feed_run(fit: Fit, limits: Limits) -> Setpoints:
-    """The paper's Fig. 7 comparison: the same path at constant feed vmax."""
+    """The paper's Fig. 7 comparison: the same path at constant feed vmax, piece
+    by piece between its stops (the paper's method has none)."""
+    from nurbscli.plan.lookahead import grid_spacing
     from nurbscli.plan.paper import interpolate_paper
+    from nurbscli.plan.path_plan import join_runs
+    from nurbscli.plan.stops import corner_knots, path_pieces, turn_backs
 
+    curve = fit.curve
     plain = Limits(period=limits.period, tol=limits.tol, vmax=limits.vmax)
-    return interpolate_paper(fit.curve, plain, adapt=False)
+    detected = np.union1d(
+        corner_knots(curve), turn_backs(curve, grid_spacing(curve.length, limits))
+    )
+    pieces, _ = path_pieces(curve, fit.stops, detected)
+    if len(pieces) == 1:
+        return interpolate_paper(curve, plain, adapt=False)
+    runs = [interpolate_paper(curve, plain, adapt=False, u_range=(p.u0, p.u1)) for p in pieces]
+    return join_runs(runs, [replace(p, dwell=0.0) for p in pieces], 0.0, limits.period).setpoints
 
 
 def constant_feed_summary(constant: Setpoints, limits: Limits) -> ConstantFeedSummary:

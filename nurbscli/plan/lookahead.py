@@ -148,9 +148,16 @@ def _violations(sp, limits, checks, rounds, settings) -> tuple[np.ndarray, np.nd
     """Setpoints over a limit and the speed factor each needs, with the round's margin."""
     err = sp.chord_error
     over = np.flatnonzero(err > limits.tol)
-    # the margin grows with the rounds: re-planning moves the samples, and
-    # tiny new excesses elsewhere must not exhaust the rounds
-    margin = settings.chord_tol_margin * 2.0 ** (rounds - 1)
+    # the margin grows with the rounds (to at most a halving per round):
+    # re-planning moves the samples, and tiny new excesses elsewhere must not
+    # exhaust the rounds. Termination: the caps only ever decrease (each round
+    # caps an offending segment's nodes at a factor < 1 of the feed it had),
+    # and as the feed on a stretch tends to 0 every check there is met (the
+    # chord error falls with the square of the step, the centripetal and the
+    # joints' speed terms with the feed; the tangential terms are the plan's
+    # own, within its bounds), so a path the limits allow at some feed is met
+    # within the rounds; only a path no feed can follow exhausts them.
+    margin = min(settings.chord_tol_margin * 2.0 ** (rounds - 1), 0.5)
     ratio = np.sqrt(limits.tol * (1.0 - margin) / err[over])
     found = list(checks)
     if limits.jmax is not None:

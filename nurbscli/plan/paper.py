@@ -35,7 +35,12 @@ def paper_chord_estimate(rho: float, step: float) -> float:
 
 
 def interpolate_paper(
-    curve: NurbsCurve, limits: Limits, *, adapt: bool = True, vstep: float | None = None
+    curve: NurbsCurve,
+    limits: Limits,
+    *,
+    adapt: bool = True,
+    vstep: float | None = None,
+    u_range: tuple[float, float] | None = None,
 ) -> Setpoints:
     """Run the paper's interpolator.
 
@@ -49,6 +54,8 @@ def interpolate_paper(
         adjustment" curve of the paper's Fig. 7.
     vstep : float [m/s], optional
         The fixed velocity decrement (default 1 % of vmax).
+    u_range : (u0, u1), optional
+        The stretch to run (a piece between stops); default the whole curve.
 
     Returns
     -------
@@ -56,10 +63,32 @@ def interpolate_paper(
         ``feed`` is the velocity V used in each cycle, ``chord_error`` the TRUE
         error measured afterwards on the curve (not the paper's estimate).
     """
+    T = limits.period
+    lo, hi = curve.domain if u_range is None else u_range
+    us, vs = _cycles(curve, limits, adapt, vstep, lo, hi)
+    u_arr = np.array(us)
+    feed = np.array(vs)
+    xyz, d1, d2 = curve.derivatives(u_arr, 2)
+    kappa = curvature_from_derivatives(d1, d2)
+    accel = np.concatenate([[0.0], np.diff(feed) / T])
+    jerk = np.concatenate([[0.0], np.diff(accel) / T])
+    return Setpoints(
+        t=np.arange(len(u_arr)) * T,
+        u=u_arr,
+        s=curve.arc_length(u_arr) - float(curve.arc_length(np.array([lo]))[0]),
+        xyz=xyz,
+        feed=feed,
+        accel=accel,
+        accel_normal=feed**2 * kappa,
+        jerk=jerk,
+        chord_error=chord_errors(curve, u_arr, xyz),
+    )
+
+
+def _cycles(curve, limits: Limits, adapt: bool, vstep, lo: float, hi: float):
+    """The paper's per-cycle loop from u = lo to hi: the parameters and velocities."""
     T, tol, vcmd = limits.period, limits.tol, limits.vmax
     dv = 0.01 * vcmd if vstep is None else vstep
-    lo, hi = curve.domain
-    spline = curve._spline
     weights_ok = curve.derivatives  # bound method, used per cycle below
     us = [lo]
     vs = [vcmd]
@@ -92,21 +121,4 @@ def interpolate_paper(
         u = u_next
     else:  # pragma: no cover - guarded by _MAX_CYCLES
         raise RuntimeError("paper interpolator did not reach the end")
-    del spline
-    u_arr = np.array(us)
-    feed = np.array(vs)
-    xyz, d1, d2 = curve.derivatives(u_arr, 2)
-    kappa = curvature_from_derivatives(d1, d2)
-    accel = np.concatenate([[0.0], np.diff(feed) / T])
-    jerk = np.concatenate([[0.0], np.diff(accel) / T])
-    return Setpoints(
-        t=np.arange(len(u_arr)) * T,
-        u=u_arr,
-        s=curve.arc_length(u_arr),
-        xyz=xyz,
-        feed=feed,
-        accel=accel,
-        accel_normal=feed**2 * kappa,
-        jerk=jerk,
-        chord_error=chord_errors(curve, u_arr, xyz),
-    )
+    return us, vs

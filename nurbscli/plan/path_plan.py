@@ -67,8 +67,14 @@ def join_pieces(
     plans: list[Plan], pieces: list[Piece], start_dwell: float, period: float
 ) -> PathPlan:
     """Join the pieces' setpoints into one run with the dwells between them."""
-    src, dwell, stops = _layout(plans, pieces, start_dwell, period)
-    runs = [p.setpoints for p in plans]
+    return join_runs([p.setpoints for p in plans], pieces, start_dwell, period, plans=plans)
+
+
+def join_runs(
+    runs: list[Setpoints], pieces: list[Piece], start_dwell: float, period: float, plans=()
+) -> PathPlan:
+    """Join the pieces' runs of setpoints (each from its piece's start) into one."""
+    src, dwell, stops = _layout(runs, pieces, start_dwell, period)
     lengths = np.array([sp.s[-1] for sp in runs])
     offset_s = np.concatenate([[0.0], np.cumsum(lengths)[:-1]])
     partial = PathPlan(
@@ -97,7 +103,7 @@ def join_pieces(
     )
 
 
-def _layout(plans, pieces, start_dwell: float, period: float):
+def _layout(runs, pieces, start_dwell: float, period: float):
     """(piece, row) of every joined row, the dwell rows, and (piece, row) of each interior stop."""
     src: list[np.ndarray] = []
     dwell: list[np.ndarray] = []
@@ -113,8 +119,8 @@ def _layout(plans, pieces, start_dwell: float, period: float):
     start = dwell_periods(start_dwell, period)
     if start:
         rest(0, 0, start)
-    for i, (plan, piece) in enumerate(zip(plans, pieces, strict=True)):
-        n = len(plan.setpoints.t)
+    for i, (run, piece) in enumerate(zip(runs, pieces, strict=True)):
+        n = len(run.t)
         skip = 1 if count else 0  # the previous piece's last row is this one's first
         rows = np.arange(skip, n)
         src.append(np.column_stack([np.full(len(rows), i), rows]))

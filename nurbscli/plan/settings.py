@@ -15,8 +15,10 @@ class PlannerSettings:
     # Planning margin on the chord tolerance, tol' = tol*(1 - margin), so that
     # round-off and the discrete grid never push the true error over tol.
     chord_tol_margin: float = 1e-3
-    # Re-planning rounds after a violation found on the samples before giving up (exit 1).
-    replan_rounds: int = 6
+    # Re-planning rounds after a violation found on the samples before giving up
+    # (exit 1): the caps tighten by at least half a step from the tenth round
+    # on, so 30 rounds bring a stubborn stretch's feed down by 2^-20 and more.
+    replan_rounds: int = 30
     # Edges of the inscribed polygon that turns |a| <= amax (tangential and
     # centripetal together) into linear (s'', s'^2) rows; vertices sit on the
     # pure-tangential and pure-centripetal axes, so the loss elsewhere is at

@@ -1,0 +1,96 @@
+"""Optima computed independently of the planner, for the tests and `make bench`.
+
+Nothing here calls the planner: the curve is evaluated directly, the chord
+error of a step is the distance of dense points of its arc from its chord,
+and the phase plane is integrated node by node (a deliberately different
+method from the planner's prefix scans).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def arc_table(curve, samples: int = 200_001):
+    """(s, u) at many points: the curve's arc length, for mapping s to u by interpolation."""
+    s = np.linspace(0.0, curve.length, samples)
+    return s, curve.param_at_length(s)
+
+
+def _step_error(curve, ua, ub, probes: int = 33) -> np.ndarray:
+    """The largest distance of the arcs [ua, ub] from their chord segments, (K,) [m]:
+    probes uniform in u, the top refined by the parabola through its neighbours."""
+    t = np.linspace(0.0, 1.0, probes)
+    uu = ua[:, None] + (ub - ua)[:, None] * t
+    pts = curve(uu.ravel()).reshape(len(ua), probes, 3)
+    a, d = pts[:, :1], pts[:, -1:] - pts[:, :1]
+    dd = np.maximum(np.sum(d * d, axis=-1), 1e-300)
+    w = np.clip(np.sum((pts - a) * d, axis=-1) / dd, 0.0, 1.0)
+    dist = np.linalg.norm(pts - (a + w[..., None] * d), axis=-1)
+    k = np.clip(np.argmax(dist, axis=1), 1, probes - 2)
+    i = np.arange(len(ua))
+    d0, d1, d2 = dist[i, k - 1], dist[i, k], dist[i, k + 1]
+    curv = d0 - 2 * d1 + d2
+    return np.where(curv < 0, d1 - (d2 - d0) ** 2 / (8 * curv), d1)
+
+
+def exact_chord_speed(curve, s_nodes, *, tol, period, vmax, table=None) -> np.ndarray:
+    """The largest speed whose servo step from each s keeps the TRUE chord error <= tol.
+
+    Bisection on the step length L in [0, vmax*T], vectorized over the nodes:
+    the constraint itself, not a curvature formula.
+    """
+    table_s, table_u = arc_table(curve) if table is None else table
+    ua = np.interp(s_nodes, table_s, table_u)
+
+    def error(length):
+        ub = np.interp(np.minimum(s_nodes + length, curve.length), table_s, table_u)
+        return _step_error(curve, ua, ub)
+
+    lo = np.zeros(len(s_nodes))
+    hi = np.full(len(s_nodes), vmax * period)
+    fits = error(hi) <= tol
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        ok = error(mid) <= tol
+        lo = np.where(ok, mid, lo)
+        hi = np.where(ok, hi, mid)
+    return np.where(fits, vmax, np.maximum(lo, 1e-12) / period)
+
+
+def optimum(curve, *, tol, period, vmax, amax=None, stops_s=(), nodes: int = 20000) -> float:
+    """The time-optimal traversal under the TRUE chord limit, vmax and |a| <= amax
+    (tangential and centripetal together, the exact circle), at rest at every
+    stop (and at the ends with amax); without amax, the velocity-limited time.
+
+    A node-by-node forward/backward integration in (s, v^2) on a uniform grid.
+    """
+    s = np.linspace(0.0, curve.length, nodes)
+    v = exact_chord_speed(curve, s, tol=tol, period=period, vmax=vmax)
+    if amax is None:
+        return float(np.trapezoid(1.0 / v, s))
+    u = curve.param_at_length(s)
+    kappa = np.nan_to_num(curve.curvature(u), nan=0.0, posinf=1e300)
+    blim = np.minimum(v**2, amax / np.maximum(kappa, 1e-300))
+    for stop in stops_s:
+        blim[int(np.argmin(np.abs(s - stop)))] = 0.0
+    blim[0] = blim[-1] = 0.0
+    b = _forward_backward(blim.tolist(), kappa.tolist(), float(s[1] - s[0]), amax)
+    vel = np.sqrt(np.maximum(b, 0.0))
+    h = s[1] - s[0]
+    return float(np.sum(2 * h / np.maximum(vel[:-1] + vel[1:], 1e-300)))
+
+
+def _forward_backward(blim, kap, h, amax):
+    n = len(blim)
+    fwd = [0.0] * n
+    for i in range(n - 1):
+        room = max(amax * amax - (kap[i] * fwd[i]) ** 2, 0.0)
+        fwd[i + 1] = min(blim[i + 1], fwd[i] + 2 * h * math.sqrt(room))
+    bwd = list(fwd)
+    for i in range(n - 1, 0, -1):
+        room = max(amax * amax - (kap[i] * bwd[i]) ** 2, 0.0)
+        bwd[i - 1] = min(fwd[i - 1], bwd[i] + 2 * h * math.sqrt(room))
+    return np.array(bwd)
