@@ -116,9 +116,20 @@ def test_any_double(value):
     assert math.isclose(float(rows[0][2]), value, rel_tol=5.000001e-9, abs_tol=0.0)
 
 
-def test_forked_halves_equal_one_process():
-    from nurbscli.io import PARALLEL_FORMAT_ROWS, format_rows
+def test_the_rows_of_a_long_run_equal_the_table():
+    from nurbscli.io import format_rows
 
     rng = np.random.default_rng(16)
-    data = rng.normal(size=(PARALLEL_FORMAT_ROWS + 1001, 3))
+    data = rng.normal(size=(101_001, 3))
     assert b"".join(format_rows(data, STYLES)) == format_table(data, STYLES)
+
+
+def test_the_writer_never_forks():
+    import ast
+    from pathlib import Path
+
+    tree = ast.parse(
+        (Path(__file__).resolve().parent.parent / "nurbscli/io/setpoint_csv.py").read_text()
+    )
+    calls = {n.attr for n in ast.walk(tree) if isinstance(n, ast.Attribute)}
+    assert "fork" not in calls

@@ -13,12 +13,13 @@ import typer
 from nurbscli import __version__
 
 
-def new_app(name: str, help_text: str) -> typer.Typer:
-    """A Typer app (or command group) with the project's settings."""
+def new_app(name: str, help_text: str, completion: bool = False) -> typer.Typer:
+    """A Typer app (or command group) with the project's settings; the root app
+    offers shell completion (--install-completion, --show-completion)."""
     return typer.Typer(
         name=name,
         help=help_text,
-        add_completion=False,
+        add_completion=completion,
         no_args_is_help=True,
         rich_markup_mode=None,
         pretty_exceptions_enable=False,
@@ -55,12 +56,14 @@ def build_app() -> typer.Typer:
     from nurbscli.cli.fit_command import fit
     from nurbscli.cli.interpolate_command import interpolate
     from nurbscli.cli.plot_command import plot
+    from nurbscli.cli.report_command import report
     from nurbscli.cli.robot_command import robot_app
     from nurbscli.cli.run_command import run
 
     app = new_app(
         "nurbs",
         "Trajectory compiler for robot manipulators: waypoints -> cubic NURBS -> servo setpoints -> joints -> plots.",
+        completion=True,
     )
     app.callback()(_root)
     app.command("fit", short_help="Waypoints (YAML/CSV) to a cubic NURBS curve file.")(fit)
@@ -70,6 +73,7 @@ def build_app() -> typer.Typer:
     app.command("plot", short_help="Setpoints to PNG/SVG plots: path, chord error, feed, joints.")(
         plot
     )
-    app.command("run", short_help="A job file to curve, setpoints, summary and plots.")(run)
+    app.command("run", short_help="Job files to curve, setpoints, summary and plots.")(run)
+    app.command("report", short_help="The batch table of finished run folders.")(report)
     app.add_typer(robot_app, name="robot")
     return app

@@ -9,12 +9,14 @@ import typer
 
 from nurbscli.cli.options import (
     Amax,
+    Dpi,
     End,
     Jmax,
     JointLimits,
     Param,
     Period,
     PlotFormatOpt,
+    Quiet,
     RobotOpt,
     SchedulerOpt,
     Tol,
@@ -24,15 +26,21 @@ from nurbscli.cli.options import (
 
 
 def run(
-    job: Annotated[
-        str,
+    jobs: Annotated[
+        list[str],
         typer.Argument(
-            metavar="JOB", help="A job file (YAML), or a waypoint file with --robot and options."
+            metavar="JOB...",
+            help="Job files (YAML), or waypoint files with --robot and options.",
         ),
     ],
     output: Annotated[
         str | None,
-        typer.Option("-o", "--output", metavar="PATH", help="Output folder (default out/<name>/)."),
+        typer.Option(
+            "-o",
+            "--output",
+            metavar="PATH",
+            help="Output folder (default out/<name>/); with several jobs, each goes to PATH/<name>/.",
+        ),
     ] = None,
     robot: RobotOpt = None,
     name: Annotated[
@@ -50,76 +58,56 @@ def run(
     param: Param = None,
     joint_limits: JointLimits = None,
     fmt: PlotFormatOpt = "png",
+    dpi: Dpi = 100,
     no_plots: Annotated[bool, typer.Option("--no-plots", help="Skip the plots.")] = False,
+    workers: Annotated[
+        int | None,
+        typer.Option(
+            "--jobs", "-j", metavar="N", help="Jobs run at once (default: the number of cores)."
+        ),
+    ] = None,
+    quiet: Quiet = False,
 ) -> None:
-    """Run a whole job: fit, interpolate, IK, a constant-feed comparison and plots.
+    """Run whole jobs: fit, interpolate, IK, a constant-feed comparison and plots.
 
     Writes DIR/curve.yaml, DIR/setpoints.csv, DIR/summary.json and DIR/plots/*.png.
+    Several jobs run side by side, each into DIR/<name>/, with a table at the end.
     Example: nurbs run configs/jobs/ffsr_demo.yaml -o out/ffsr_demo
     """
+    overrides = {
+        "robot": robot,
+        "name": name,
+        "period": period,
+        "tol": tol,
+        "vmax": vmax,
+        "amax": amax,
+        "jmax": jmax,
+        "scheduler": scheduler,
+        "units": units,
+        "end": end,
+        "param": param,
+        "joint_limits": joint_limits,
+    }
+    plots = {"plots": not no_plots, "fmt": fmt, "dpi": dpi}
+    if len(jobs) == 1:
+        _run_single(jobs[0], output, overrides, plots, quiet)
+    else:
+        from nurbscli.cli.batch_run import run_several
+
+        run_several(jobs, output, overrides, plots, workers, quiet)
+
+
+def _run_single(job: str, output, overrides: dict, plots: dict, quiet: bool) -> None:
     from pathlib import Path
 
+    from nurbscli.io.job_file import load_job_or_waypoints
     from nurbscli.io.run_folder import check_run_folder, write_run_folder
     from nurbscli.job import run_job, run_line
 
-    spec = load_job_or_waypoints(job).with_overrides(
-        robot=robot,
-        name=name,
-        period=period,
-        tol=tol,
-        vmax=vmax,
-        amax=amax,
-        jmax=jmax,
-        scheduler=scheduler,
-        units=units,
-        end=end,
-        param=param,
-        joint_limits=joint_limits,
-    )
+    spec = load_job_or_waypoints(job).with_overrides(**overrides)
     out = output if output is not None else str(Path("out") / spec.name)
     check_run_folder(out)  # before any work: refuse to clobber what is there
     result = run_job(spec)
-    write_run_folder(result, out, plots=not no_plots, fmt=fmt)
-    print(run_line(result.summary), file=sys.stderr)
-
-
-def load_job_or_waypoints(path: str):
-    """A job file as a Job, or a waypoint file as a Job with defaults."""
-    from pathlib import Path
-
-    from nurbscli.errors import InputError
-    from nurbscli.io.job_file import Job, load_job
-
-    p = Path(path)
-    if path != "-" and p.is_file() and not p.read_text(errors="replace").strip():
-        raise InputError(
-            "the file is empty",
-            expected="a job file (waypoints: ..., robot: ...) or a waypoint file (points: ...)",
-            file=path,
-        )
-    if _is_job_file(path):
-        return load_job(path)
-    stem = p.stem if path != "-" else "job"
-    return Job(name=stem, waypoints=path, source=path)
-
-
-def _is_job_file(path: str) -> bool:
-    """A job file is a YAML mapping of job keys; a waypoint file has 'points'."""
-    from pathlib import Path
-
-    from nurbscli.errors import InputError
-    from nurbscli.io.job_file import JOB_KEYS
-    from nurbscli.io.yamlsafe import load_yaml
-
-    p = Path(path)
-    if path == "-" or p.suffix.lower() not in (".yaml", ".yml") or not p.is_file():
-        return False
-    try:
-        doc = load_yaml(p.read_text(encoding="utf-8", errors="replace"), path)
-    except (InputError, OSError):
-        return False  # the waypoint loader reports it properly
-    return (
-        isinstance(doc, dict)
-        and "points" not in doc
-        and any(k in doc for k in JOB_KEYS - {"format", "name", "units"})
-    )
+    write_run_folder(result, out, **plots)
+    if not quiet:
+        print(run_line(result.summary), file=sys.stderr)

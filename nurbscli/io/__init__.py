@@ -27,7 +27,6 @@ from nurbscli.io.numformat import format_table
 from nurbscli.io.robot_file import load_robot, parse_robot
 from nurbscli.io.run_folder import check_run_folder, write_run_folder
 from nurbscli.io.setpoint_csv import (
-    PARALLEL_FORMAT_ROWS,
     format_rows,
     format_setpoints,
     parse_setpoints,
@@ -38,7 +37,6 @@ from nurbscli.io.waypoint_file import load_waypoints
 from nurbscli.io.yamlsafe import check_keys, load_yaml
 
 __all__ = [
-    "PARALLEL_FORMAT_ROWS",
     "Job",
     "format_rows",
     "check_keys",

@@ -182,3 +182,34 @@ def _vector(value, key: str, name: str) -> list[float]:
             f"{{{key}}} has {len(out)} components", expected="[x, y, z]", file=name, fields=key
         )
     return out
+
+
+def load_job_or_waypoints(path: str):
+    """A job file as a Job, or a waypoint file as a Job with defaults."""
+    p = Path(path)
+    if path != "-" and p.is_file() and not p.read_text(errors="replace").strip():
+        raise InputError(
+            "the file is empty",
+            expected="a job file (waypoints: ..., robot: ...) or a waypoint file (points: ...)",
+            file=path,
+        )
+    if _is_job_file(path):
+        return load_job(path)
+    stem = p.stem if path != "-" else "job"
+    return Job(name=stem, waypoints=path, source=path)
+
+
+def _is_job_file(path: str) -> bool:
+    """A job file is a YAML mapping of job keys; a waypoint file has 'points'."""
+    p = Path(path)
+    if path == "-" or p.suffix.lower() not in (".yaml", ".yml") or not p.is_file():
+        return False
+    try:
+        doc = load_yaml(p.read_text(encoding="utf-8", errors="replace"), path)
+    except (InputError, OSError):
+        return False  # the waypoint loader reports it properly
+    return (
+        isinstance(doc, dict)
+        and "points" not in doc
+        and any(k in doc for k in JOB_KEYS - {"format", "name", "units"})
+    )

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import io
 import json
-import os
 
 import numpy as np
 
@@ -44,7 +43,6 @@ _STYLES = {
     "y": POSITION,
     "z": POSITION,
 }
-PARALLEL_FORMAT_ROWS = 100_000  # below this a worker costs more than it saves
 
 
 def _style(name: str) -> tuple:
@@ -85,47 +83,13 @@ def setpoint_pieces(sp: Setpoints, meta: SetpointMeta | dict) -> list[bytes]:
 
 
 def format_rows(data: np.ndarray, styles: list[tuple]) -> list[bytes]:
-    """All rows, in bulk (nurbscli.io.numformat).
+    """All rows, in bulk, in this process (nurbscli.io.numformat).
 
-    Above PARALLEL_FORMAT_ROWS rows the second half is formatted in a forked
-    child (which inherits the data, so nothing is pickled) and sent back
-    through a pipe while this process does the first half (2 cores here).
+    Formatting once ran its second half in a forked child; forking a
+    process that holds numpy's and scipy's threads can deadlock (Python
+    3.12 warns), so it is one process, chunk by chunk.
     """
-    n = len(data)
-    if n < PARALLEL_FORMAT_ROWS or (os.cpu_count() or 1) < 2 or not hasattr(os, "fork"):
-        return format_pieces(data, styles)
-    half = n // 2
-    try:
-        read_end, write_end = os.pipe()
-    except OSError:
-        return format_pieces(data, styles)
-    try:
-        pid = os.fork()
-    except OSError:  # no fork here: do it all in this process
-        os.close(read_end)
-        os.close(write_end)
-        return format_pieces(data, styles)
-    if pid == 0:  # the child: format, send, and leave without any cleanup of the parent's
-        status = 1
-        try:
-            os.close(read_end)
-            with os.fdopen(write_end, "wb") as out:
-                for piece in format_pieces(data[half:], styles):
-                    out.write(piece)
-            status = 0
-        finally:
-            os._exit(status)
-    os.close(write_end)
-    inp = os.fdopen(read_end, "rb")
-    try:
-        first = format_pieces(data[:half], styles)
-        second = inp.read()
-    finally:  # also when this half fails: never leave the child blocked on the pipe
-        inp.close()
-        _, status = os.waitpid(pid, 0)
-    if status != 0:  # the child failed: do its half here
-        return first + format_pieces(data[half:], styles)
-    return [*first, second]
+    return format_pieces(data, styles)
 
 
 def write_setpoints(path: str | None, sp: Setpoints, meta: SetpointMeta | dict) -> None:
