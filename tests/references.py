@@ -33,7 +33,8 @@ def _step_error(curve, ua, ub, probes: int = 33) -> np.ndarray:
     i = np.arange(len(ua))
     d0, d1, d2 = dist[i, k - 1], dist[i, k], dist[i, k + 1]
     curv = d0 - 2 * d1 + d2
-    return np.where(curv < 0, d1 - (d2 - d0) ** 2 / (8 * curv), d1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(curv < 0, d1 - (d2 - d0) ** 2 / (8 * curv), d1)
 
 
 def exact_chord_speed(curve, s_nodes, *, tol, period, vmax, table=None) -> np.ndarray:
