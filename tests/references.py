@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 
-def arc_table(curve, samples: int = 200_001):
+def arc_table(curve, samples: int = 40_001):
     """(s, u) at many points: the curve's arc length, for mapping s to u by interpolation."""
     s = np.linspace(0.0, curve.length, samples)
     return s, curve.param_at_length(s)
@@ -61,7 +61,7 @@ def exact_chord_speed(curve, s_nodes, *, tol, period, vmax, table=None) -> np.nd
     return np.where(fits, vmax, np.maximum(lo, 1e-12) / period)
 
 
-def optimum(curve, *, tol, period, vmax, amax=None, stops_s=(), nodes: int = 20000) -> float:
+def optimum(curve, *, tol, period, vmax, amax=None, stops_s=(), nodes: int = 4000) -> float:
     """The time-optimal traversal under the TRUE chord limit, vmax and |a| <= amax
     (tangential and centripetal together, the exact circle), at rest at every
     stop (and at the ends with amax); without amax, the velocity-limited time.

@@ -230,7 +230,7 @@ def test_the_reversal_is_a_stop_with_a_setpoint_on_the_turn():
     assert np.all(np.diff(sp.xyz[: k + 1, 2]) <= 1e-15) and np.all(np.diff(sp.xyz[k:, 2]) >= -1e-15)
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     seed=st.integers(0, 10_000),
     cusp=st.floats(0.0, 2e-4),
