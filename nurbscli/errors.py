@@ -113,6 +113,40 @@ class InputError(NurbsError, ValueError):
     exit_code = 2
 
 
+class WaypointError(InputError):
+    """Bad input about one taught waypoint: ``waypoint N: WHAT`` (exit 2).
+
+    Parameters
+    ----------
+    waypoint : int or None
+        The waypoint's number in the taught file (1-based, file order); the
+        shell locates the error at that waypoint's line.
+    attribute : str or None
+        The waypoint attribute concerned (``"p"``, ``"stop"``, ``"dwell"``,
+        ``"feed"``, ``"blend"``, ...); not a field, so a job key of the same
+        name (``blend``) is never blamed for it.
+    """
+
+    def __init__(
+        self,
+        what: str,
+        *,
+        waypoint: int | None = None,
+        attribute: str | None = None,
+        expected: str | None = None,
+        file: str | None = None,
+        line: int | str | None = None,
+    ) -> None:
+        super().__init__(what, expected=expected, file=file, line=line)
+        self.waypoint = waypoint
+        self.attribute = attribute
+
+    @property
+    def message(self) -> str:
+        text = self._render(self.what)
+        return text if self.waypoint is None else f"waypoint {self.waypoint}: {text}"
+
+
 class InfeasibleError(NurbsError):
     """A valid job that cannot be done (unreachable, singular, tolerance unmet): exit 1."""
 

@@ -99,3 +99,26 @@ class PlotFormat(Mode):
     @classmethod
     def noun(cls) -> str:
         return "a plot format"
+
+
+class Corners(Mode):
+    """What a taught corner (a turn above the corner angle) becomes."""
+
+    SMOOTH = "smooth"  # passed smoothly, as every waypoint today
+    STOP = "stop"  # an exact stop: the path is C0 there and the feed 0
+    BLEND = "blend"  # a curvature-continuous blend within the blend tolerance
+
+    @classmethod
+    def noun(cls) -> str:
+        return "a corner mode"
+
+
+class AngleUnits(Mode):
+    """The unit of bare angles in a waypoint CSV's orientation columns."""
+
+    RAD = "rad"
+    DEG = "deg"
+
+    @classmethod
+    def noun(cls) -> str:
+        return "an angle unit"

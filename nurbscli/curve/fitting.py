@@ -2,7 +2,9 @@
 
 Parameters by cumulative chord length (eq. 6), a clamped knot vector with the
 waypoints' parameters as interior knots (eq. 5), and the collocation system
-(eqs. 7-8) closed by two end conditions, solved as a banded system.
+(eqs. 7-8) closed by two end conditions, solved as a banded system in O(m)
+(:mod:`nurbscli.curve.banded_fit`, the solver of taught programs, of which a
+plain fit is the program of one piece).
 """
 
 from __future__ import annotations
@@ -10,12 +12,26 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import BSpline
-from scipy.linalg import solve_banded
 
+from nurbscli.curve.banded_fit import interpolate_layout
+from nurbscli.curve.fit_layout import build_layout, smooth_program
+from nurbscli.curve.fit_records import FitReport
 from nurbscli.curve.nurbs import NurbsCurve
+from nurbscli.curve.waypoint_parameters import bessel_end_tangents, unit_direction, waypoint_params
 from nurbscli.errors import InputError
 from nurbscli.modes import EndCondition, Parametrization
+
+__all__ = [
+    "Fit",
+    "SegmentFeed",
+    "Stop",
+    "bessel_end_tangents",
+    "clamped_knots",
+    "fit_waypoints",
+    "line_fit",
+    "unit_direction",
+    "waypoint_params",
+]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -70,6 +86,8 @@ class Fit:
     waypoint_lines : each waypoint's line in ``source`` (None where unknown)
     waypoint_numbers : each waypoint's number in the taught file (1-based;
         merged points are missing), default 1..m
+    report : what the fit of a taught program reports (the curve file's
+        ``fit`` block and the warnings' records); None for a plain fit
     """
 
     curve: NurbsCurve
@@ -83,6 +101,7 @@ class Fit:
     source: str | None = None
     waypoint_lines: tuple[int | None, ...] = ()
     waypoint_numbers: tuple[int, ...] = ()
+    report: FitReport | None = None
 
     @property
     def interior_stops(self) -> tuple[Stop, ...]:
@@ -91,62 +110,9 @@ class Fit:
         return tuple(s for s in self.stops if lo < s.u < hi)
 
 
-def waypoint_params(
-    points: np.ndarray, method: Parametrization | str = Parametrization.CHORD
-) -> np.ndarray:
-    """Parameters of the waypoints on [0, 1], (m,).
-
-    ``chord`` is eq. (6): u_i - u_{i-1} proportional to |q_i - q_{i-1}|;
-    ``centripetal`` uses its square root (Lee 1989); ``uniform`` equal steps.
-    """
-    method = Parametrization.parse(method, "param")
-    chords = np.linalg.norm(np.diff(points, axis=0), axis=1)
-    if method is Parametrization.CENTRIPETAL:
-        steps = np.sqrt(chords)
-    elif method is Parametrization.UNIFORM:
-        steps = np.ones_like(chords)
-    else:
-        steps = chords
-    u = np.concatenate([[0.0], np.cumsum(steps)])
-    u /= u[-1]
-    u[-1] = 1.0
-    return u
-
-
 def clamped_knots(params: np.ndarray, degree: int = 3) -> np.ndarray:
     """Eq. (5): degree+1 knots at 0 and at 1, the interior params between."""
     return np.concatenate([np.zeros(degree + 1), params[1:-1], np.ones(degree + 1)])
-
-
-def bessel_end_tangents(points: np.ndarray, params: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """End derivatives of the parabolas through the first and last three points."""
-
-    def parabola_slope(x, q, at):
-        x0, x1, x2 = x
-        return (
-            q[0] * (2 * at - x1 - x2) / ((x0 - x1) * (x0 - x2))
-            + q[1] * (2 * at - x0 - x2) / ((x1 - x0) * (x1 - x2))
-            + q[2] * (2 * at - x0 - x1) / ((x2 - x0) * (x2 - x1))
-        )
-
-    if len(points) < 3:
-        d = points[-1] - points[0]
-        return d, d
-    start = parabola_slope(params[:3], points[:3], params[0])
-    end = parabola_slope(params[-3:], points[-3:], params[-1])
-    return start, end
-
-
-def _direction(vec, field: str) -> np.ndarray:
-    v = np.asarray(vec, dtype=float).reshape(-1)
-    if v.shape != (3,) or not np.all(np.isfinite(v)):
-        raise InputError(f"{{{field}}} {vec!r} is not a 3-vector", expected="X,Y,Z", fields=field)
-    norm = np.linalg.norm(v)
-    if not norm > 0:
-        raise InputError(
-            f"{{{field}}} is the zero vector", expected="a non-zero direction", fields=field
-        )
-    return v / norm
 
 
 def fit_waypoints(
@@ -157,7 +123,7 @@ def fit_waypoints(
     start_tangent=None,
     end_tangent=None,
 ) -> Fit:
-    """Interpolate waypoints with a cubic B-spline (unit weights).
+    """Interpolate waypoints with a cubic B-spline (unit weights), in O(m).
 
     Parameters
     ----------
@@ -183,8 +149,7 @@ def fit_waypoints(
         )
     param = Parametrization.parse(param, "param")
     end = EndCondition.parse(end, "end")
-    tangents_given = start_tangent is not None or end_tangent is not None
-    if end is not EndCondition.TANGENT and tangents_given:
+    if end is not EndCondition.TANGENT and (start_tangent is not None or end_tangent is not None):
         raise InputError(
             "{start_tangent}/{end_tangent} given without {end} tangent",
             expected="{end} tangent",
@@ -198,54 +163,42 @@ def fit_waypoints(
             f"waypoints #{i + 1} and #{i + 2} (counting from 1) are the same point",
             expected="distinct consecutive waypoints",
         )
-    u = waypoint_params(q, param)
     if len(q) == 2:
-        if tangents_given:
-            raise InputError(
-                "end tangents given for two waypoints, whose fit is the straight line between them",
-                expected="at least 3 waypoints for {start_tangent}/{end_tangent}",
-                fields=("start_tangent", "end_tangent"),
-            )
-        curve = NurbsCurve(
-            degree=1, knots=np.array([0.0, 0.0, 1.0, 1.0]), control_points=q, weights=np.ones(2)
+        return line_fit(
+            q, param=param, end=end, start_tangent=start_tangent, end_tangent=end_tangent
         )
-        return Fit(curve=curve, waypoints=q, params=u, parametrization=param, end=end)
-    ctrl = _solve_cubic(q, u, _end_values(q, u, end, start_tangent, end_tangent), end)
-    curve = NurbsCurve(
-        degree=3, knots=clamped_knots(u, 3), control_points=ctrl, weights=np.ones(len(ctrl))
+    merged, cls = smooth_program(q)
+    layout = build_layout(
+        merged, cls, param=param, end=end, start_tangent=start_tangent, end_tangent=end_tangent
     )
+    curve = interpolate_layout(layout)
+    return Fit(curve=curve, waypoints=q, params=layout.u, parametrization=param, end=end)
+
+
+def line_fit(
+    q: np.ndarray,
+    *,
+    param: Parametrization,
+    end: EndCondition,
+    start_tangent=None,
+    end_tangent=None,
+) -> Fit:
+    """The fit of two waypoints: the straight line between them, of degree 1."""
+    tangents_given = start_tangent is not None or end_tangent is not None
+    if end is not EndCondition.TANGENT and tangents_given:
+        raise InputError(
+            "{start_tangent}/{end_tangent} given without {end} tangent",
+            expected="{end} tangent",
+            fields=("start_tangent", "end_tangent", "end"),
+        )
+    if tangents_given:
+        raise InputError(
+            "end tangents given for two waypoints, whose fit is the straight line between them",
+            expected="at least 3 waypoints for {start_tangent}/{end_tangent}",
+            fields=("start_tangent", "end_tangent"),
+        )
+    curve = NurbsCurve(
+        degree=1, knots=np.array([0.0, 0.0, 1.0, 1.0]), control_points=q, weights=np.ones(2)
+    )
+    u = waypoint_params(q, param)
     return Fit(curve=curve, waypoints=q, params=u, parametrization=param, end=end)
-
-
-def _end_values(q, u, end: EndCondition, start_tangent, end_tangent) -> np.ndarray:
-    """Right-hand sides of the two end conditions, (2, 3)."""
-    if end is EndCondition.NATURAL:
-        return np.zeros((2, 3))
-    total = float(np.linalg.norm(np.diff(q, axis=0), axis=1).sum())
-    est_start, est_end = bessel_end_tangents(q, u)
-    t0 = _direction(est_start if start_tangent is None else start_tangent, "start_tangent")
-    t1 = _direction(est_end if end_tangent is None else end_tangent, "end_tangent")
-    return np.vstack([t0, t1]) * total
-
-
-def _solve_cubic(q, u, rhs_ends, end: EndCondition) -> np.ndarray:
-    """Control points of the cubic through q at u with the two end conditions, (m+2, 3)."""
-    p = 3
-    knots = clamped_knots(u, p)
-    n_ctrl = len(q) + 2
-    basis = BSpline(knots, np.eye(n_ctrl), p, extrapolate=False)
-    values = BSpline.design_matrix(u, knots, p).toarray()  # (m, n_ctrl), three non-zeros a row
-    order = 2 if end is EndCondition.NATURAL else 1
-    deriv = basis(np.array([0.0, 1.0]), nu=order)  # (2, n_ctrl)
-    # Rows: C(0), end condition at 0, C(u_1..u_{m-2}), end condition at 1, C(1);
-    # in this order every row's non-zeros sit on the three central diagonals.
-    dense = np.vstack([values[:1], deriv[:1], values[1:-1], deriv[1:], values[-1:]])
-    rhs = np.vstack([q[:1], rhs_ends[:1], q[1:-1], rhs_ends[1:], q[-1:]])
-    band = np.zeros((3, n_ctrl))
-    for k, off in enumerate((1, 0, -1)):
-        diag = np.diagonal(dense, offset=off)
-        if off >= 0:
-            band[k, off:] = diag
-        else:
-            band[k, :off] = diag
-    return solve_banded((1, 1), band, rhs)

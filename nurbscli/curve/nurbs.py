@@ -155,12 +155,19 @@ class NurbsCurve:
         coeffs = np.stack([spl(bp[:-1], nu=p - k) / factorial(p - k) for k in range(p + 1)])
         return PPoly(coeffs, bp, extrapolate=True)
 
+    @property
+    def pieces(self) -> PPoly:
+        """The curve as a piecewise polynomial on :attr:`breakpoints` (scipy
+        ``PPoly``, highest power first): its (x, y, z) when the weights are
+        equal, else the homogeneous (w x, w y, w z, w)."""
+        return self._pieces
+
     def _clip(self, u) -> np.ndarray:
         lo, hi = self.domain
         return np.clip(np.asarray(u, dtype=float), lo, hi)
 
     # -- evaluation ---------------------------------------------------------
-    def derivatives(self, u, order: int = 1) -> list[np.ndarray]:
+    def derivatives(self, u, order: int = 1, side: str = "right") -> list[np.ndarray]:
         """C(u) and its derivatives up to ``order`` (<= 3).
 
         Parameters
@@ -169,6 +176,9 @@ class NurbsCurve:
             Parameters in the domain (clipped to it).
         order : int
             Highest derivative, 0 to 3.
+        side : {"right", "left"}
+            At a breakpoint, the limits from the piece starting there (right,
+            the default) or from the piece ending there (left).
 
         Returns
         -------
@@ -179,10 +189,14 @@ class NurbsCurve:
         if not 0 <= order <= 3:
             raise ValueError("order must be 0..3")
         uu = self._clip(u).ravel()
-        pieces = self._pieces
+        if side == "left":
+            homog = self._left_derivatives(uu, order)
+        elif side == "right":
+            homog = [self._pieces(uu, nu=k) for k in range(order + 1)]
+        else:
+            raise ValueError("side must be 'right' or 'left'")
         if not self.is_rational:  # unit (or equal) weights: a plain B-spline
-            return [pieces(uu, nu=k) for k in range(order + 1)]
-        homog = [pieces(uu, nu=k) for k in range(order + 1)]
+            return homog
         w = [h[:, 3:4] for h in homog]
         out: list[np.ndarray] = []
         for k in range(order + 1):
@@ -192,13 +206,31 @@ class NurbsCurve:
             out.append(v / w[0])
         return out
 
+    def _left_derivatives(self, uu: np.ndarray, order: int) -> list[np.ndarray]:
+        """The pieces' derivatives up to ``order``, each point on the piece ending
+        at or after it (left-sided at breakpoints), by Horner's scheme."""
+        bp = self.breakpoints
+        c = self._pieces.c  # (p+1, K, dims), highest power first
+        j = np.clip(np.searchsorted(bp, uu, side="left") - 1, 0, len(bp) - 2)
+        x = (uu - bp[j])[:, None]
+        p = c.shape[0] - 1
+        out = []
+        for nu in range(order + 1):
+            acc = np.zeros((len(uu), c.shape[2]))
+            for k in range(p - nu + 1):  # power p - k, derived nu times
+                power = p - k
+                acc = acc * x + c[k, j] * (factorial(power) / factorial(power - nu))
+            out.append(acc)
+        return out
+
     def __call__(self, u) -> np.ndarray:
         """Points C(u), (N, 3) [m]."""
         return self.derivatives(u, 0)[0]
 
-    def curvature(self, u) -> np.ndarray:
-        """Curvature kappa = |C' x C''| / |C'|^3, (N,) [1/m]."""
-        _, d1, d2 = self.derivatives(u, 2)
+    def curvature(self, u, side: str = "right") -> np.ndarray:
+        """Curvature kappa = |C' x C''| / |C'|^3, (N,) [1/m] (``side`` as in
+        :meth:`derivatives`)."""
+        _, d1, d2 = self.derivatives(u, 2, side)
         return curvature_from_derivatives(d1, d2)
 
     def radius_of_curvature(self, u) -> np.ndarray:
