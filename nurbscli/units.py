@@ -235,6 +235,9 @@ QUANTITY_FIELDS = {
     "amax": "accel",
     "jmax": "jerk",
     "vstep": "speed",
+    "blend": "length",
+    "corner_angle": "angle",
+    "fit_tol": "length",
 }
 
 

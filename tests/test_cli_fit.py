@@ -102,7 +102,8 @@ def test_stdin_to_stdout_round_trip(text, tmp_path):
     args = ["fit", "-", "--units", "mm"] if text is SQUARE_CSV else ["fit", "-"]
     proc = nurbs_subprocess(args, stdin=text.encode())
     assert proc.returncode == 0, proc.stderr.decode()
-    assert proc.stderr == b""
+    # the square's corners are sharp: the smooth curve strays (spec section 9), nothing else
+    assert all("the curve strays" in line for line in proc.stderr.decode().splitlines())
     (tmp_path / "c.yaml").write_bytes(proc.stdout)
     fit = load_curve(str(tmp_path / "c.yaml"))
     pts = np.array([[0, 0, 0], [100, 0, 0], [100, 100, 0], [0, 100, 50]]) * 1e-3
@@ -115,7 +116,7 @@ def test_stdin_to_stdout_round_trip(text, tmp_path):
 
 def test_stdin_in_process_matches_file(tmp_path, run_nurbs):
     code, out, err = run_nurbs(["fit", "-"], stdin=SQUARE_YAML)
-    assert code == 0 and err == ""
+    assert code == 0 and all(line.startswith("warning: <stdin>:") for line in err.splitlines())
     (tmp_path / "a.yaml").write_text(out)
     src = tmp_path / "pts.yaml"
     src.write_text(SQUARE_YAML)
@@ -124,7 +125,7 @@ def test_stdin_in_process_matches_file(tmp_path, run_nurbs):
     a = yaml.safe_load((tmp_path / "a.yaml").read_text())
     b = yaml.safe_load((tmp_path / "b.yaml").read_text())
     assert b.pop("name") == "pts" and "name" not in a  # a file's stem names the job
-    assert a == b
+    assert a == b  # format 1: no source or waypoint lines in the file
 
 
 def test_output_json_and_yaml(tmp_path, run_nurbs):

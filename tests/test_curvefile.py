@@ -110,7 +110,36 @@ def test_property_any_floats_round_trip_bitwise(cps, knots, weights, as_json):
     )
     text = dump_curve(fit, as_json=as_json)
     doc = json.loads(text) if as_json else yaml.safe_load(text)
-    assert_bitwise_equal(fit, curve_from_document(doc, "mem"))
+    back = curve_from_document(doc, "mem")
+    # the knots come back normalized to [0, 1]: the same curve, an affine change of parameter
+    lo, hi = curve.domain
+    normalized = (curve.knots - lo) / (hi - lo)
+    normalized[3], normalized[-4] = 0.0, 1.0
+    assert back.curve.knots.tobytes() == normalized.tobytes()
+    assert back.curve.domain == (0.0, 1.0)
+    same = Fit(**{**vars(fit), "curve": NurbsCurve(**{**vars(curve), "knots": normalized})})
+    same = Fit(**{**vars(same), "params": (fit.params - lo) / (hi - lo)})
+    assert_bitwise_equal(same, back)
+
+
+def test_reading_normalizes_the_knots_to_the_unit_interval(tmp_path):
+    path = tmp_path / "c.yaml"
+    path.write_text(
+        "degree: 3\nknots: [2, 2, 2, 2, 3, 6, 6, 6, 6]\n"
+        "control_points: [[0, 0, 0], [1, 0, 0], [1, 1, 0], [2, 1, 0], [2, 2, 1]]\n"
+        "waypoints: [[0, 0, 0], [2, 2, 1]]\nwaypoint_params: [2, 6]\n"
+    )
+    fit = load_curve(str(path))
+    np.testing.assert_array_equal(fit.curve.knots, [0, 0, 0, 0, 0.25, 1, 1, 1, 1])
+    np.testing.assert_array_equal(fit.params, [0.0, 1.0])
+    ref = NurbsCurve(
+        degree=3,
+        knots=[2, 2, 2, 2, 3, 6, 6, 6, 6],
+        control_points=fit.curve.control_points,
+        weights=np.ones(5),
+    )
+    u = np.linspace(0, 1, 11)
+    np.testing.assert_allclose(fit.curve(u), ref(2 + 4 * u), rtol=0, atol=1e-15)
 
 
 def test_json_output_is_json_and_yaml_output_is_yaml(tmp_path):

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from nurbscli.io import read_setpoints
 
@@ -47,8 +48,9 @@ def test_demo_writes_the_full_folder(demo):
         "joints.png",
         "path.png",
     ]
-    assert len(proc.stderr.strip().splitlines()) == 1
-    assert "ffsr_demo" in proc.stderr and "setpoints" in proc.stderr
+    lines = [line for line in proc.stderr.splitlines() if not line.startswith("warning: ")]
+    assert len(lines) == 1  # the summary line, after the fit's warnings (its bend strays)
+    assert "ffsr_demo" in lines[0] and "setpoints" in lines[0]
     assert not [p for p in out.parent.iterdir() if p.name.startswith(".")], (
         "no temporary folders left behind"
     )
@@ -113,7 +115,8 @@ def test_unreachable_job_leaves_no_folder(tmp_path):
     out = tmp_path / "out" / "far"
     proc = run(["run", job, "-o", out])
     assert proc.returncode == 1, proc.stderr
-    assert proc.stderr.startswith("error: ") and len(proc.stderr.strip().splitlines()) == 1
+    lines = [line for line in proc.stderr.splitlines() if not line.startswith("warning: ")]
+    assert len(lines) == 1 and lines[0].startswith("error: ")
     assert "Traceback" not in proc.stderr
     assert not out.exists()
     assert not any((tmp_path / "out").iterdir()) if (tmp_path / "out").exists() else True
@@ -131,6 +134,12 @@ def test_unreachable_job_leaves_no_folder(tmp_path):
         ("waypoints: w.yaml\nvstep: 5mm/s\n", "vstep"),
         ("waypoints: w.yaml\nscheduler: paper\namax: 5m/s^2\n", "scheduler"),
         ("robot: r.yaml\n", "waypoints"),
+        ("waypoints: w.yaml\ncorners: round\n", "corners"),
+        ("waypoints: w.yaml\nblend: 1s\n", "blend"),
+        ("waypoints: w.yaml\ncorner_angle: 200deg\n", "corner_angle"),
+        ("waypoints: w.yaml\ncorner_angle: 5mm\n", "corner_angle"),
+        ("waypoints: w.yaml\nfit_tol: -1um\n", "fit_tol"),
+        ("waypoints: w.yaml\nangle_units: grad\n", "angle_units"),
     ],
 )
 def test_bad_job_values_exit_2_naming_the_key(tmp_path, body, key):
@@ -177,6 +186,28 @@ def test_command_line_overrides_the_job(tmp_path):
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert summary["vmax"] == pytest.approx(0.1)
     assert summary["duration"] == pytest.approx(2.0, abs=0.0021)
+
+
+def test_fit_keys_of_the_job_and_their_overrides(tmp_path):
+    rect = ROOT / "samples" / "rectangle.yaml"
+    job = tmp_path / "job.yaml"
+    job.write_text(
+        f"waypoints: {rect}\ncorners: blend\nblend: 2mm\ncorner_angle: 45deg\namax: 2m/s^2\n"
+    )
+    proc = run(["run", job, "-o", tmp_path / "out", "--no-plots"])
+    assert proc.returncode == 0, proc.stderr
+    curve = yaml.safe_load((tmp_path / "out" / "curve.yaml").read_text())
+    assert curve["format"] == "nurbs-curve/2"
+    assert [b["requested"] for b in curve["fit"]["blends"]] == [pytest.approx(2e-3)] * 3
+    proc = run(["run", job, "-o", tmp_path / "out2", "--no-plots", "--corners", "smooth"])
+    assert proc.returncode == 0, proc.stderr
+    assert "warning: key 'blend' is the tolerance of --corners blend" in proc.stderr
+    curve = yaml.safe_load((tmp_path / "out2" / "curve.yaml").read_text())
+    assert curve["format"] == "nurbs-curve/1"
+    proc = run(["run", job, "-o", tmp_path / "out3", "--fit-tol", "-1mm"])
+    assert proc.returncode == 2 and proc.stderr.startswith(
+        "error: --fit-tol '-1mm' is not positive"
+    )
 
 
 def test_shorthand_without_a_job_file(tmp_path):
@@ -230,7 +261,8 @@ def test_run_refuses_to_replace_what_it_did_not_write(tmp_path, kind):
         target = Path("/dev/null")
     proc = run(["run", ROOT / "samples/square.csv", "--units", "mm", "-o", target, "--no-plots"])
     assert proc.returncode == 2, proc.stderr
-    assert proc.stderr.startswith("error: ") and len(proc.stderr.strip().splitlines()) == 1
+    lines = [line for line in proc.stderr.splitlines() if not line.startswith("warning: ")]
+    assert len(lines) == 1 and lines[0].startswith("error: ")
     if kind == "file":
         assert target.read_text() == "keep me\n"
     elif kind == "folder_with_files":

@@ -6,7 +6,20 @@ from typing import Annotated
 
 import typer
 
-from nurbscli.cli.options import End, EndTangent, Output, Param, StartTangent, Units, parse_vector
+from nurbscli.cli.options import (
+    AngleUnitsOpt,
+    Blend,
+    CornerAngle,
+    CornersOpt,
+    End,
+    EndTangent,
+    FitTol,
+    Output,
+    Param,
+    StartTangent,
+    Units,
+    parse_vector,
+)
 
 
 def fit(
@@ -22,37 +35,46 @@ def fit(
     end: End = None,
     start_tangent: StartTangent = None,
     end_tangent: EndTangent = None,
+    corners: CornersOpt = None,
+    blend: Blend = None,
+    corner_angle: CornerAngle = None,
+    fit_tol: FitTol = None,
+    angle_units: AngleUnitsOpt = None,
 ) -> None:
-    """Fit a cubic NURBS through waypoints (paper section 2.2).
+    """Fit a cubic NURBS through waypoints (paper section 2.2), with stops, blends and feeds.
 
     Example: nurbs fit samples/ffsr_demo.yaml -o out/curve.yaml
     """
-    from nurbscli.errors import InputError
-    from nurbscli.modes import EndCondition, Parametrization
+    from nurbscli.errors import InputError, option_label
+    from nurbscli.modes import AngleUnits, EndCondition
 
     # options first: their errors name the option, and stdin is not read in vain
-    method = Parametrization.parse(param or Parametrization.CHORD, "param")
-    ends = EndCondition.parse(end or EndCondition.NATURAL, "end")
     t0 = parse_vector(start_tangent, "start_tangent")
     t1 = parse_vector(end_tangent, "end_tangent")
+    ends = EndCondition.parse(end or EndCondition.NATURAL, "end")
     if ends is not EndCondition.TANGENT and (t0 is not None or t1 is not None):
         raise InputError(
             "{start_tangent}/{end_tangent} given without {end} tangent",
             expected="{end} tangent",
             fields=("start_tangent", "end_tangent", "end"),
         )
-    from dataclasses import replace
     from pathlib import Path
 
-    from nurbscli.curve.fitting import fit_waypoints
     from nurbscli.io.curve_file import write_curve
-    from nurbscli.io.waypoint_file import load_waypoints
+    from nurbscli.job.fit_stage import fit_file, parse_fit_options
 
-    points, name = load_waypoints(waypoints, units)
-    try:
-        result = fit_waypoints(points, param=method, end=ends, start_tangent=t0, end_tangent=t1)
-    except InputError as exc:
-        raise exc.located(file=name) from None
-    if waypoints != "-":
-        result = replace(result, name=Path(waypoints).stem)
+    options = parse_fit_options(
+        label=option_label,
+        param=param,
+        end=ends,
+        start_tangent=t0,
+        end_tangent=t1,
+        corners=corners,
+        blend=blend,
+        corner_angle=corner_angle,
+        fit_tol=fit_tol,
+    )
+    angles = AngleUnits.parse(angle_units or AngleUnits.RAD, "angle_units")
+    name = Path(waypoints).stem if waypoints != "-" else None
+    result = fit_file(waypoints, options, units=units, angle_units=angles, name=name)
     write_curve(result, output)

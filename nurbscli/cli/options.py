@@ -11,7 +11,15 @@ from typing import Annotated
 
 import typer
 
-from nurbscli.modes import EndCondition, JointLimitPolicy, Parametrization, PlotFormat, Scheduler
+from nurbscli.modes import (
+    AngleUnits,
+    Corners,
+    EndCondition,
+    JointLimitPolicy,
+    Parametrization,
+    PlotFormat,
+    Scheduler,
+)
 
 # The defaults of the limits, shared with the job file.
 DEFAULT_PERIOD = "2ms"
@@ -51,6 +59,48 @@ StartTangent = Annotated[
 ]
 EndTangent = Annotated[
     str | None, _opt("--end-tangent", "X,Y,Z", "End direction X,Y,Z (with --end tangent).")
+]
+CornersOpt = Annotated[
+    str | None,
+    _opt(
+        "--corners",
+        Corners.metavar(),
+        "What a corner sharper than --corner-angle becomes: smooth (default), stop (an exact stop) "
+        "or blend (a curvature-continuous blend within --blend).",
+    ),
+]
+Blend = Annotated[
+    str | None,
+    _opt(
+        "--blend",
+        "LENGTH",
+        "Corner tolerance of --corners blend: how far the path may pass from the corner (default 1mm).",
+    ),
+]
+CornerAngle = Annotated[
+    str | None,
+    _opt(
+        "--corner-angle",
+        "ANGLE",
+        "A turn above this is a corner for --corners stop/blend (default 30deg).",
+    ),
+]
+FitTol = Annotated[
+    str | None,
+    _opt(
+        "--fit-tol",
+        "LENGTH",
+        "Approximate the waypoints within this distance (fewer control points), e.g. 0.05mm; "
+        "default: interpolate every waypoint.",
+    ),
+]
+AngleUnitsOpt = Annotated[
+    str | None,
+    _opt(
+        "--angle-units",
+        AngleUnits.metavar(),
+        "Unit of a format-2 CSV's roll,pitch,yaw columns (default rad).",
+    ),
 ]
 Period = Annotated[
     str | None, _opt("--period", "TIME", f"Servo period T, e.g. 2ms (default {DEFAULT_PERIOD}).")

@@ -9,7 +9,12 @@ import typer
 
 from nurbscli.cli.options import (
     Amax,
+    AngleUnitsOpt,
+    Blend,
+    CornerAngle,
+    CornersOpt,
     End,
+    FitTol,
     Jmax,
     JointLimits,
     Param,
@@ -49,6 +54,11 @@ def run(
     end: End = None,
     param: Param = None,
     joint_limits: JointLimits = None,
+    corners: CornersOpt = None,
+    blend: Blend = None,
+    corner_angle: CornerAngle = None,
+    fit_tol: FitTol = None,
+    angle_units: AngleUnitsOpt = None,
     fmt: PlotFormatOpt = "png",
     no_plots: Annotated[bool, typer.Option("--no-plots", help="Skip the plots.")] = False,
 ) -> None:
@@ -75,6 +85,11 @@ def run(
         end=end,
         param=param,
         joint_limits=joint_limits,
+        corners=corners,
+        blend=blend,
+        corner_angle=corner_angle,
+        fit_tol=fit_tol,
+        angle_units=angle_units,
     )
     out = output if output is not None else str(Path("out") / spec.name)
     check_run_folder(out)  # before any work: refuse to clobber what is there

@@ -2,7 +2,8 @@
 
 The contract of the package:
 
-* waypoints: :func:`load_waypoints`; curves: :func:`load_curve`,
+* waypoints: :func:`load_program` (a :class:`WaypointFile`: the taught program,
+  formats 1 and 2, and each waypoint's line), :func:`load_waypoints`; curves: :func:`load_curve`,
   :func:`write_curve`, :func:`dump_curve`, :func:`curve_document`,
   :func:`curve_from_document`; robots: :func:`load_robot`, :func:`parse_robot`;
   jobs: :func:`load_job`, :class:`Job`;
@@ -10,11 +11,11 @@ The contract of the package:
   :func:`parse_setpoints`, :func:`format_setpoints`, :func:`format_rows`;
 * the run folder: :func:`write_run_folder`, :func:`check_run_folder`;
 * atomic output: :func:`write_text`, :func:`write_output`, :func:`write_bytes`,
-  :func:`read_text`; safe YAML: :func:`load_yaml`, :func:`check_keys`;
+  :func:`read_text`, :func:`display_path`; safe YAML: :func:`load_yaml`, :func:`check_keys`;
   numbers: :func:`format_table`.
 """
 
-from nurbscli.io.atomic import read_text, write_bytes, write_output, write_text
+from nurbscli.io.atomic import display_path, read_text, write_bytes, write_output, write_text
 from nurbscli.io.curve_file import (
     curve_document,
     curve_from_document,
@@ -34,22 +35,25 @@ from nurbscli.io.setpoint_csv import (
     read_setpoints,
     write_setpoints,
 )
-from nurbscli.io.waypoint_file import load_waypoints
+from nurbscli.io.waypoint_file import WaypointFile, load_program, load_waypoints
 from nurbscli.io.yamlsafe import check_keys, load_yaml
 
 __all__ = [
     "PARALLEL_FORMAT_ROWS",
     "Job",
+    "WaypointFile",
     "format_rows",
     "check_keys",
     "check_run_folder",
     "curve_document",
     "curve_from_document",
+    "display_path",
     "dump_curve",
     "format_setpoints",
     "format_table",
     "load_curve",
     "load_job",
+    "load_program",
     "load_robot",
     "load_waypoints",
     "load_yaml",

@@ -125,6 +125,18 @@ def replace_folder(tmp: Path, target: Path) -> None:
         shutil.rmtree(old, ignore_errors=True)
 
 
+def display_path(path: str) -> str:
+    """A path as messages show it: relative to the working folder when inside it
+    (a job file's paths are resolved to absolute ones)."""
+    p = Path(path)
+    if str(path) == "-" or not p.is_absolute():
+        return str(path)
+    try:
+        return str(p.relative_to(Path.cwd()))
+    except ValueError:
+        return str(path)
+
+
 def read_text(path: str | os.PathLike) -> tuple[str, str]:
     """Read a text input; ``-`` reads stdin. Returns (text, display name)."""
     if str(path) == "-":

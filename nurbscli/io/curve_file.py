@@ -1,4 +1,12 @@
-"""Curve files: ``format: nurbs-curve/1``, YAML by default, JSON for ``.json``."""
+"""Curve files: ``format: nurbs-curve/1`` (or ``/2`` for a taught program), YAML by
+default, JSON for ``.json``.
+
+Format 1 is written exactly as before; format 2 (spec section 2) adds the
+keys of :mod:`nurbscli.io.curve_program`, only for a program with stops,
+dwells, feeds, blends or an approximating fit. Either format read has its
+knot vector normalized to [0, 1] (an affine change of parameter: the same
+curve), and every parameter in it (waypoints, stops, feeds) maps with it.
+"""
 
 from __future__ import annotations
 
@@ -11,11 +19,20 @@ from nurbscli.curve.fitting import Fit
 from nurbscli.curve.nurbs import NurbsCurve
 from nurbscli.errors import InputError, key_label
 from nurbscli.io.atomic import read_text, write_text
-from nurbscli.io.yamlsafe import check_keys, load_yaml, require_kind, safe_dump
+from nurbscli.io.curve_program import (
+    NOT_YET,
+    PROGRAM_KEYS,
+    needs_program_format,
+    program_keys,
+    read_program_keys,
+)
+from nurbscli.io.curve_text import json_text, yaml_text
+from nurbscli.io.yamlsafe import check_keys, load_yaml, require_kind
 from nurbscli.modes import EndCondition, Parametrization
 from nurbscli.units import parse_unit
 
 CURVE_FORMAT = "nurbs-curve/1"
+PROGRAM_FORMAT = "nurbs-curve/2"
 _KEYS = {
     "format",
     "units",
@@ -33,27 +50,32 @@ _KEYS = {
 
 def curve_document(fit: Fit) -> dict:
     """The file's content as plain Python (floats keep all 17 digits)."""
+    return {k: v.tolist() if isinstance(v, np.ndarray) else v for k, v in _document(fit).items()}
+
+
+def _document(fit: Fit) -> dict:
+    """The file's content, its numeric arrays as numpy arrays (formatted in bulk)."""
     c = fit.curve
-    return {
-        "format": CURVE_FORMAT,
+    program = needs_program_format(fit)
+    doc = {
+        "format": PROGRAM_FORMAT if program else CURVE_FORMAT,
         "units": "m",
         "degree": c.degree,
-        "knots": c.knots.tolist(),
-        "control_points": c.control_points.tolist(),
-        "weights": c.weights.tolist(),
-        "waypoints": fit.waypoints.tolist(),
-        "waypoint_params": fit.params.tolist(),
+        "knots": c.knots,
+        "control_points": c.control_points,
+        "weights": c.weights,
+        "waypoints": np.asarray(fit.waypoints, dtype=float).reshape(-1, 3),
+        "waypoint_params": np.asarray(fit.params, dtype=float),
         "parametrization": Parametrization.parse(fit.parametrization, "parametrization").value,
         "end": EndCondition.parse(fit.end, "end").value,
         **({"name": fit.name} if fit.name else {}),
     }
+    return {**doc, **program_keys(fit)} if program else doc
 
 
 def dump_curve(fit: Fit, as_json: bool = False) -> str:
-    doc = curve_document(fit)
-    if as_json:
-        return json.dumps(doc, indent=1) + "\n"
-    return safe_dump(doc)
+    doc = _document(fit)
+    return json_text(doc) if as_json else yaml_text(doc)
 
 
 def write_curve(fit: Fit, path: str | None) -> None:
@@ -81,15 +103,54 @@ def load_curve(path: str) -> Fit:
 
 def curve_from_document(doc, name: str) -> Fit:
     doc = require_kind(doc, "curve", name, "a mapping with degree, knots, control_points")
-    check_keys(doc, _KEYS, name)
     fmt = doc.get("format", CURVE_FORMAT)
-    if fmt != CURVE_FORMAT:
-        raise InputError(f"format {fmt!r}", expected=CURVE_FORMAT, file=name)
+    if fmt not in (CURVE_FORMAT, PROGRAM_FORMAT):
+        raise InputError(
+            f"format {fmt!r}", expected=f"{CURVE_FORMAT} or {PROGRAM_FORMAT}", file=name
+        )
+    program = fmt == PROGRAM_FORMAT
+    if program:
+        unknown = sorted(str(k) for k in doc if k not in _KEYS | set(PROGRAM_KEYS) | set(NOT_YET))
+        if unknown:
+            raise InputError(
+                f"unknown key {unknown[0]!r} in a {PROGRAM_FORMAT} file",
+                expected="the keys of nurbs-curve/2 only (its stops and feeds change the motion)",
+                file=name,
+            )
+    else:
+        check_keys(doc, _KEYS, name)
     for key in ("degree", "knots", "control_points"):
         if key not in doc:
             raise InputError(
                 f"missing key {key!r}", expected="degree, knots and control_points", file=name
             )
+    curve, waypoints, params = _curve_arrays(doc, name)
+    try:
+        parametrization = Parametrization.parse(
+            doc.get("parametrization", "chord"), "parametrization"
+        )
+        end = EndCondition.parse(doc.get("end", "natural"), "end")
+    except InputError as exc:
+        raise exc.labelled(key_label, file=name) from None
+    label = doc.get("name")
+    lo, hi = curve.domain
+    to_unit = (
+        (lambda u: u) if (lo, hi) == (0.0, 1.0) else (lambda u: (np.asarray(u) - lo) / (hi - lo))
+    )
+    extra = read_program_keys(doc, curve, name, len(waypoints), to_unit) if program else {}
+    return Fit(
+        curve=_normalized(curve),
+        waypoints=waypoints,
+        params=np.asarray(to_unit(params), dtype=float),
+        parametrization=parametrization,
+        end=end,
+        name=label if isinstance(label, str) and label else None,
+        **extra,
+    )
+
+
+def _curve_arrays(doc: dict, name: str):
+    """The NURBS, the waypoints [m] and their parameters of a curve document."""
     try:
         scale = parse_unit(doc.get("units", "m"), "length", what="units")
         cps = np.asarray(doc["control_points"], dtype=float) * scale
@@ -121,19 +182,17 @@ def curve_from_document(doc, name: str) -> Fit:
         raise InputError(
             "waypoints or waypoint_params not finite", expected="finite numbers", file=name
         )
-    try:
-        parametrization = Parametrization.parse(
-            doc.get("parametrization", "chord"), "parametrization"
-        )
-        end = EndCondition.parse(doc.get("end", "natural"), "end")
-    except InputError as exc:
-        raise exc.labelled(key_label, file=name) from None
-    label = doc.get("name")
-    return Fit(
-        curve=curve,
-        waypoints=waypoints,
-        params=params,
-        parametrization=parametrization,
-        end=end,
-        name=label if isinstance(label, str) and label else None,
+    return curve, waypoints, params
+
+
+def _normalized(curve: NurbsCurve) -> NurbsCurve:
+    """The same curve with its domain mapped affinely onto [0, 1] (the ends exactly)."""
+    lo, hi = curve.domain
+    if (lo, hi) == (0.0, 1.0):
+        return curve
+    knots = (curve.knots - lo) / (hi - lo)
+    p = curve.degree
+    knots[p], knots[-p - 1] = 0.0, 1.0  # (x - lo) / (hi - lo) is exact there; said once more
+    return NurbsCurve(
+        degree=p, knots=knots, control_points=curve.control_points, weights=curve.weights
     )

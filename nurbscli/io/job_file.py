@@ -8,7 +8,14 @@ from pathlib import Path
 from nurbscli.errors import InputError, key_label, option_label, warn
 from nurbscli.io.atomic import read_text
 from nurbscli.io.yamlsafe import check_keys, key_lines, load_yaml, require_kind
-from nurbscli.modes import EndCondition, JointLimitPolicy, Parametrization, Scheduler
+from nurbscli.modes import (
+    AngleUnits,
+    Corners,
+    EndCondition,
+    JointLimitPolicy,
+    Parametrization,
+    Scheduler,
+)
 from nurbscli.units import QUANTITY_FIELDS, parse_quantity
 
 # the job keys whose values are modes, and their vocabularies
@@ -17,6 +24,8 @@ MODE_KEYS = {
     "end": EndCondition,
     "param": Parametrization,
     "joint_limits": JointLimitPolicy,
+    "corners": Corners,
+    "angle_units": AngleUnits,
 }
 
 JOB_FORMAT = "nurbs-job/1"
@@ -38,6 +47,11 @@ JOB_KEYS = {
     "end_tangent",
     "vstep",
     "joint_limits",
+    "corners",
+    "blend",
+    "corner_angle",
+    "fit_tol",
+    "angle_units",
 }
 
 
@@ -61,6 +75,11 @@ class Job:
     end_tangent: object = None
     vstep: object = None
     joint_limits: JointLimitPolicy = JointLimitPolicy.SLOW
+    corners: Corners = Corners.SMOOTH
+    blend: object = None
+    corner_angle: object = None
+    fit_tol: object = None
+    angle_units: AngleUnits = AngleUnits.RAD
     source: str | None = None
     overrides: dict = field(default_factory=dict)  # keys given on the command line
     lines: dict = field(default_factory=dict)  # key -> line in the job file

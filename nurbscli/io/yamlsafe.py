@@ -87,6 +87,19 @@ def _safe_load(text: str):
     return yaml.load(text, Loader=loader)  # noqa: S506 - a safe loader
 
 
+def _safe_compose_load(text: str):
+    """``yaml.safe_load`` that also returns the composed node tree (its marks give
+    the lines): the same loader, the same values, the same errors, one parse."""
+    loader_class = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+    loader = loader_class(text)
+    try:
+        node = loader.get_single_node()
+        doc = None if node is None else loader.construct_document(node)
+    finally:
+        loader.dispose()
+    return doc, node
+
+
 def safe_dump(doc) -> str:
     """``yaml.safe_dump`` (through libyaml's safe dumper when available)."""
     dumper = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
@@ -95,8 +108,17 @@ def safe_dump(doc) -> str:
 
 def load_yaml(text: str, name: str):
     """Parse YAML safely; errors become one-line InputErrors with the line."""
+    return _load(text, name, _safe_load)
+
+
+def load_yaml_node(text: str, name: str):
+    """:func:`load_yaml`, and the document's composed node tree (for lines), in one parse."""
+    return _load(text, name, _safe_compose_load)
+
+
+def _load(text: str, name: str, parse):
     try:
-        doc = _safe_load(text)
+        result = parse(text)
     except yaml.constructor.ConstructorError as exc:
         line = exc.problem_mark.line + 1 if exc.problem_mark else None
         problem = exc.problem or "cannot construct a value"
@@ -126,8 +148,8 @@ def load_yaml(text: str, name: str):
         OverflowError,
     ) as exc:  # a scalar the resolver accepted but cannot convert (2001-13-45)
         raise InputError(f"malformed YAML value: {exc}", expected="valid YAML", file=name) from None
-    _check_size(doc, name)
-    return doc
+    _check_size(result[0] if parse is _safe_compose_load else result, name)
+    return result
 
 
 def _top_mapping(text: str):
@@ -161,16 +183,21 @@ def key_lines(text: str) -> tuple[dict[str, int], list[tuple[str, int, int]]]:
     return lines, twice
 
 
-def item_lines(text: str, key: str) -> list[int]:
-    """Line (1-based) of each item of the top-level sequence ``key``, for
-    messages; [] when there is none. Composes nodes only: call it on failure."""
-    node = _top_mapping(text)
-    if node is None:
+def sequence_item_lines(node, key: str) -> list[int]:
+    """Line (1-based) of each item of the top-level sequence ``key`` of a composed
+    document (:func:`load_yaml_node`); [] when there is none."""
+    if not isinstance(node, yaml.MappingNode):
         return []
     for k, v in node.value:
         if isinstance(k, yaml.ScalarNode) and k.value == key and isinstance(v, yaml.SequenceNode):
             return [item.start_mark.line + 1 for item in v.value]
     return []
+
+
+def item_lines(text: str, key: str) -> list[int]:
+    """Line (1-based) of each item of the top-level sequence ``key``, for
+    messages; [] when there is none. Composes nodes only: call it on failure."""
+    return sequence_item_lines(_top_mapping(text), key)
 
 
 def check_keys(

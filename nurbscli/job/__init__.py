@@ -2,12 +2,17 @@
 
 * :func:`interpolate` (a curve, optionally a robot -> :class:`Interpolation`),
   :class:`SchedulerOptions`, :func:`check_scheduler_options`;
+* :func:`fit_file` (a waypoint file to a Fit, its warnings printed at their
+  lines), :func:`parse_fit_options`, :func:`warning_text`, :func:`warning_lines`,
+  :func:`fit_progress` (a bar on a terminal for long fits);
 * :func:`run_job` (a job file's whole run -> :class:`RunResult`);
 * :class:`Summary`, :class:`JointSummary`, :class:`ConstantFeedSummary`,
   :func:`human_line`, :func:`run_line` (the figures of merit and their lines);
 * :func:`parse_limits`, :func:`parse_value` (option values through the unit parser).
 """
 
+from nurbscli.job.fit_progress import fit_progress
+from nurbscli.job.fit_stage import fit_file, parse_fit_options, warning_lines, warning_text
 from nurbscli.job.interpolation import (
     Interpolation,
     SchedulerOptions,
@@ -46,8 +51,11 @@ __all__ = [
     "check_scheduler_options",
     "constant_feed_run",
     "feed_fluctuation",
+    "fit_file",
+    "fit_progress",
     "human_line",
     "interpolate",
+    "parse_fit_options",
     "parse_limits",
     "parse_value",
     "run_job",
@@ -55,4 +63,6 @@ __all__ = [
     "servo_differences",
     "setpoint_meta",
     "summarize",
+    "warning_lines",
+    "warning_text",
 ]

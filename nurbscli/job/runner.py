@@ -5,12 +5,12 @@ It computes a typed :class:`RunResult`; :mod:`nurbscli.io.run_folder` writes it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
 from nurbscli.curve.fitting import Fit
-from nurbscli.errors import InputError
+from nurbscli.errors import InputError, WaypointError
 from nurbscli.io.job_file import Job
 from nurbscli.job.interpolation import (
     Interpolation,
@@ -37,9 +37,6 @@ class RunResult:
 
 def run_job(job: Job) -> RunResult:
     """fit -> interpolate (-> IK) -> constant-feed comparison, for one job."""
-    from nurbscli.curve.fitting import fit_waypoints
-    from nurbscli.io.waypoint_file import load_waypoints
-
     try:
         limits = parse_limits(
             period=job.period,
@@ -55,18 +52,7 @@ def run_job(job: Job) -> RunResult:
         check_scheduler_options(options, limits)
     except InputError as exc:
         raise job.locate(exc) from None
-    points, wp_name = load_waypoints(job.waypoints, job.units)
-    try:
-        fit = fit_waypoints(
-            points,
-            param=job.param,
-            end=job.end,
-            start_tangent=job.start_tangent,
-            end_tangent=job.end_tangent,
-        )
-    except InputError as exc:
-        raise job.locate(exc.located(file=wp_name)) from None
-    fit = replace(fit, name=job.name)
+    fit = fit_job_waypoints(job)
     robot = None
     if job.robot is not None:
         from nurbscli.io.robot_file import load_robot
@@ -86,6 +72,36 @@ def run_job(job: Job) -> RunResult:
     return RunResult(
         job=job, fit=fit, interpolation=result, constant_feed=constant, summary=summary
     )
+
+
+def fit_job_waypoints(job: Job) -> Fit:
+    """The job's waypoint file fitted with its fit options (warnings printed)."""
+    from nurbscli.io.atomic import display_path
+    from nurbscli.job.fit_stage import fit_file, parse_fit_options
+
+    try:
+        options = parse_fit_options(
+            label=job.label,
+            param=job.param,
+            end=job.end,
+            start_tangent=job.start_tangent,
+            end_tangent=job.end_tangent,
+            corners=job.corners,
+            blend=job.blend,
+            corner_angle=job.corner_angle,
+            fit_tol=job.fit_tol,
+        )
+        return fit_file(
+            display_path(job.waypoints),
+            options,
+            units=job.units,
+            angle_units=job.angle_units,
+            name=job.name,
+        )
+    except WaypointError:
+        raise
+    except InputError as exc:
+        raise job.locate(exc) from None
 
 
 def constant_feed_run(fit: Fit, limits: Limits) -> Setpoints:

@@ -193,7 +193,7 @@ CASES: tuple[Case, ...] = (
     C("bad_param", ("fit", "samples/pick_place.yaml", "--param", "spline")),
     C("bad_csv_text", ("fit", "tests/data/bad/text_cell.csv")),
     C("bad_yaml_tag", ("fit", "tests/data/bad/python_tag.yaml")),
-    C("bad_duplicate_points", ("fit", "tests/data/bad/duplicate_points.yaml")),
+    C("fit_doubled_points", ("fit", "tests/data/doubled_points.yaml")),
     C("bad_jmax_without_amax", ("interpolate", DEMO_CURVE, "--jmax", "200m/s^3")),
     C("bad_unit", ("interpolate", DEMO_CURVE, "--vmax", "5mm")),
     C("bad_robot", ("robot", "show", "tests/data/bad_robots/reversed_limits.yaml")),
