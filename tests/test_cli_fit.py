@@ -227,9 +227,12 @@ def test_samples_fit(repo, tmp_path, run_nurbs):
         code, _, err = run_nurbs(["fit", path, *units, "-o", out])
         assert code == 0, (path, err)
         fit = load_curve(str(out))
+        numbers = np.array(fit.waypoint_numbers or range(1, len(fit.waypoints) + 1))
+        blended = [b.waypoint for b in fit.report.blends] if fit.report else []
+        exact = ~np.isin(numbers, blended)  # a blended corner is passed within its tolerance
         np.testing.assert_allclose(
-            fit.curve(fit.params),
-            fit.waypoints,
+            fit.curve(fit.params[exact]),
+            fit.waypoints[exact],
             rtol=0,
             atol=1e-12 * max(1.0, np.ptp(fit.waypoints)),
         )

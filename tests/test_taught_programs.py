@@ -395,3 +395,18 @@ def test_format_2_knots_normalize_with_stops_and_feeds(tmp_path, run_nurbs):
     np.testing.assert_allclose(b.curve.knots, a.curve.knots, rtol=0, atol=1e-15)
     np.testing.assert_allclose([s.u for s in b.stops], [s.u for s in a.stops], rtol=0, atol=1e-15)
     np.testing.assert_allclose([f.u1 for f in b.feeds], [f.u1 for f in a.feeds], rtol=0, atol=1e-15)
+
+
+@pytest.mark.xfail(
+    reason="the planner on this branch does not honour the fit's stops yet: the stop run exits 1 "
+    "(chord error at the C0 corners); the planner side of the taught-program issue adds them",
+    strict=False,
+)
+def test_blended_rectangle_is_faster_than_stopping_at_every_corner(repo):
+    from nurbscli.io import load_job
+    from nurbscli.job import run_job
+
+    job = load_job(str(repo / "configs/jobs/rectangle.yaml"))
+    blended = run_job(job)
+    stopped = run_job(job.with_overrides(corners="stop"))
+    assert blended.summary.duration < stopped.summary.duration

@@ -47,6 +47,27 @@ CASES: tuple[Case, ...] = (
         ("run", "configs/jobs/taught_path.yaml", "-o", "{tmp}/taught", "--no-plots"),
     ),
     C("run_weld_seam", ("run", "configs/jobs/weld_seam.yaml", "-o", "{tmp}/weld", "--no-plots")),
+    C("run_rectangle", ("run", "configs/jobs/rectangle.yaml", "-o", "{tmp}/rect", "--no-plots")),
+    # exit 1 until the planner honours the fit's stops (the pick and the place reverse)
+    C("run_ur5_pick_place", ("run", "configs/jobs/ur5_pick_place.yaml", "-o", "{tmp}/ur5")),
+    C(
+        "run_ur5_pick_place_amax_only",
+        (
+            "run",
+            "samples/ur5_pick_place.csv",
+            "--units",
+            "mm",
+            "--robot",
+            "configs/robots/ur5.yaml",
+            "--vmax",
+            "250mm/s",
+            "--amax",
+            "2m/s^2",
+            "-o",
+            "{tmp}/ur5_amax",
+            "--no-plots",
+        ),
+    ),
     C(
         "run_waypoints_with_robot",
         (
@@ -90,6 +111,32 @@ CASES: tuple[Case, ...] = (
         "fit_uniform",
         ("fit", "samples/figure_eight.yaml", "--param", "uniform", "-o", "{tmp}/fig8_uniform.yaml"),
     ),
+    # taught programs: stops, blends, feeds, reversals, an approximating fit
+    C(
+        "fit_rectangle_stop",
+        ("fit", "samples/rectangle.yaml", "--corners", "stop", "-o", "{tmp}/rect_stop.yaml"),
+    ),
+    C(
+        "fit_ur5_reversals",
+        ("fit", "samples/ur5_pick_place.csv", "--units", "mm", "-o", "{tmp}/ur5.json"),
+    ),
+    C("fit_taught_program", ("fit", "samples/taught_program.yaml", "-o", "{tmp}/program.yaml")),
+    C(
+        "fit_tol_taught_path",
+        (
+            "fit",
+            "samples/taught_path.csv",
+            "--units",
+            "mm",
+            "--fit-tol",
+            "0.2mm",
+            "--corners",
+            "blend",
+            "-o",
+            "{tmp}/taught_tol.yaml",
+        ),
+    ),
+    C("bad_attribute", ("fit", "tests/data/bad/dwell_unit.yaml")),
     # interpolate (needs fit_demo's curve)
     C(
         "interp_jerk",
