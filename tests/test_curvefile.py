@@ -337,3 +337,38 @@ def test_a_symlink_keeps_pointing_at_the_new_content(tmp_path):
     atomic.write_text(link, "new\n")
     assert link.is_symlink() and real.read_text() == "new\n"
     assert sorted(os.listdir(tmp_path)) == ["link.yaml", "real.yaml"]
+
+
+# -- the bulk text of curve files -----------------------------------------------------------
+def random_document(rng, n: int) -> dict:
+    """A curve-like document with floats that are easy to write wrongly, and other values."""
+    vals = rng.normal(size=n) * 10.0 ** rng.integers(-20, 20, size=n)
+    vals[: min(n, 9)] = [1e17, 1e-5, -0.0, 0.0, 5e-324, 1e16, 123.0, 1e22, 2.5e-10][: min(n, 9)]
+    m = int(rng.integers(0, 6))
+    return {
+        "format": "nurbs-curve/2",
+        "degree": 3,
+        "knots": vals,
+        "control_points": rng.normal(size=(m, 3)) * 10.0 ** rng.integers(-8, 8, size=(m, 1)),
+        "wide": rng.normal(size=(3, int(rng.integers(0, 9)))),
+        "weights": np.ones(n),
+        "signed_zeros": np.array([0.0, -0.0, 0.0][: int(rng.integers(0, 4))]),
+        "lines": np.arange(n, dtype=int) * 7,
+        "name": ["yes", "a: b", "1.5", "x"][int(rng.integers(0, 4))],
+        "stops": [{"u": 0.0, "dwell": 0.5}, {"u": 1.0, "dwell": 0.0}],
+        "fit": {"merged": [{"waypoint": 3, "into": 2, "distance": 6e-05}], "n": 5},
+    }
+
+
+@pytest.mark.parametrize("parallel", [False, True])
+def test_bulk_curve_text_is_the_libraries_text(monkeypatch, parallel):
+    from nurbscli.io import curve_text_json, curve_text_yaml, safe_dump
+
+    if parallel:  # the two-core path on small documents
+        monkeypatch.setattr("nurbscli.io.curve_text.PARALLEL_NUMBERS", 1)
+    rng = np.random.default_rng(8)
+    for _ in range(60):
+        doc = random_document(rng, int(rng.integers(0, 80)))
+        plain = {k: v.tolist() if isinstance(v, np.ndarray) else v for k, v in doc.items()}
+        assert curve_text_yaml(doc) == safe_dump(plain)
+        assert curve_text_json(doc) == json.dumps(plain, indent=1) + "\n"

@@ -12,7 +12,9 @@ The contract of the package:
 * the run folder: :func:`write_run_folder`, :func:`check_run_folder`;
 * atomic output: :func:`write_text`, :func:`write_output`, :func:`write_bytes`,
   :func:`read_text`, :func:`display_path`; safe YAML: :func:`load_yaml`, :func:`check_keys`;
-  numbers: :func:`format_table`.
+  numbers: :func:`format_table`; the curve file's bulk text:
+  :func:`curve_text_yaml`, :func:`curve_text_json` (what ``safe_dump`` and
+  ``json.dumps(indent=1)`` write, byte for byte).
 """
 
 from nurbscli.io.atomic import display_path, read_text, write_bytes, write_output, write_text
@@ -23,6 +25,8 @@ from nurbscli.io.curve_file import (
     load_curve,
     write_curve,
 )
+from nurbscli.io.curve_text import json_text as curve_text_json
+from nurbscli.io.curve_text import yaml_text as curve_text_yaml
 from nurbscli.io.job_file import Job, load_job
 from nurbscli.io.numformat import format_table
 from nurbscli.io.robot_file import load_robot, parse_robot
@@ -36,7 +40,7 @@ from nurbscli.io.setpoint_csv import (
     write_setpoints,
 )
 from nurbscli.io.waypoint_file import WaypointFile, load_program, load_waypoints
-from nurbscli.io.yamlsafe import check_keys, load_yaml
+from nurbscli.io.yamlsafe import check_keys, load_yaml, safe_dump
 
 __all__ = [
     "PARALLEL_FORMAT_ROWS",
@@ -47,6 +51,8 @@ __all__ = [
     "check_run_folder",
     "curve_document",
     "curve_from_document",
+    "curve_text_json",
+    "curve_text_yaml",
     "display_path",
     "dump_curve",
     "format_setpoints",
@@ -61,6 +67,7 @@ __all__ = [
     "parse_setpoints",
     "read_setpoints",
     "read_text",
+    "safe_dump",
     "write_bytes",
     "write_curve",
     "write_output",

@@ -15,9 +15,13 @@ the libraries on random documents.
 from __future__ import annotations
 
 import json
+import re
+from bisect import bisect_right
+from itertools import accumulate
 
 import numpy as np
 
+from nurbscli.io.forked import in_two
 from nurbscli.io.yamlsafe import safe_dump
 
 YAML_WIDTH = 120
@@ -37,42 +41,95 @@ def _bulk(value) -> bool:
     )
 
 
-def _texts(values: np.ndarray, yaml_style: bool) -> list[str]:
-    """Each number's text: ``repr``; for YAML ``1e-05`` is ``1.0e-05`` (PyYAML's float)."""
-    texts = list(map(repr, values.ravel().tolist()))
-    if yaml_style and values.dtype.kind == "f":
-        texts = [t if "." in t or "e" not in t else t.replace("e", ".0e", 1) for t in texts]
+_NO_POINT_EXPONENT = re.compile(r"(?<![\d.])(-?\d+)e")
+"""A number written without a point before its exponent (``1e-05``): YAML 1.1 reads
+it as a string, so PyYAML writes ``1.0e-05``."""
+
+
+PARALLEL_NUMBERS = 400_000
+"""Numbers in a document above which the second half of each array is formatted in a
+forked child: below, the fork costs more than it saves."""
+
+
+def _dumps(values: np.ndarray) -> str:
+    """``json.dumps(values.tolist())``: ``float.__repr__``, the shortest exact form, at C
+    speed; an array of one repeated value is formatted once."""
+    flat = values.ravel()
+    if (
+        values.ndim == 1
+        and flat.size > 1
+        and bool((flat == flat[0]).all())
+        and flat.dtype.kind == "f"
+    ):
+        same = json.dumps(flat[:1].tolist())[1:-1]  # equal, hence one text (-0.0 == 0.0 aside)
+        if np.signbit(flat).any() == np.signbit(flat).all():
+            return "[" + ", ".join([same] * flat.size) + "]"
+    return json.dumps(values.tolist())
+
+
+def _halves(arrays: list[np.ndarray], second: bool) -> list[bytes]:
+    """The JSON text of each array's first (or second) half of rows, NUL-separated."""
+    parts = [_dumps(a[len(a) // 2 :] if second else a[: len(a) // 2]) for a in arrays]
+    return ["\0".join(parts).encode("utf-8")]
+
+
+def _joined_all(arrays: list[np.ndarray], yaml_style: bool) -> list[str]:
+    """Each array's numbers as ``json.dumps(tolist())`` writes them, nested as the array
+    is; for YAML, ``1e-05`` as ``1.0e-05``. Big documents on two cores."""
+    if sum(a.size for a in arrays) < PARALLEL_NUMBERS:
+        texts = [_dumps(a) for a in arrays]
+    else:
+        mine, theirs = in_two(lambda: _halves(arrays, False), lambda: _halves(arrays, True))
+        texts = []
+        for a, first, second in zip(
+            arrays, mine.decode().split("\0"), theirs.decode().split("\0"), strict=True
+        ):
+            half = len(a) // 2
+            if half == 0:
+                texts.append(second)
+            elif half == len(a):
+                texts.append(first)
+            else:
+                texts.append(first[:-1] + ", " + second[1:])
+    if yaml_style:
+        texts = [
+            _NO_POINT_EXPONENT.sub(r"\1.0e", t) if a.dtype.kind == "f" and "e" in t else t
+            for a, t in zip(arrays, texts, strict=True)
+        ]
     return texts
 
 
 def _flow(prefix: str, texts: list[str]) -> str:
-    """``prefix[a, b, ...]`` wrapped as libyaml wraps a flow sequence."""
+    """``prefix[a, b, ...]`` wrapped as libyaml wraps a flow sequence: after each comma,
+    a new line (indented) when the column is past YAML_WIDTH."""
     if not texts:
         return prefix + "[]"
-    lines = []
-    line = prefix + "[" + texts[0]
-    column = len(line)
-    for t in texts[1:]:
-        if column + 1 > YAML_WIDTH:  # the comma is written, then the column is tested
-            lines.append(line + ",")
-            line = YAML_INDENT + t
-            column = len(line)
-        else:
-            line += ", " + t
-            column += 2 + len(t)
-    lines.append(line + "]")
-    return "\n".join(lines)
+    ends = list(accumulate(len(t) + 2 for t in texts))  # ends[j]: after ", " + texts[j]
+    lines, start, column = [], 0, len(prefix) + 1  # the first line's "prefix["
+    while start < len(texts):
+        # the line's column after item j is column - 2 + ends[j] - ends[start - 1];
+        # it goes on while that plus the comma stays within YAML_WIDTH
+        base = ends[start - 1] if start else 0
+        stop = bisect_right(ends, YAML_WIDTH + 1 - column + base, lo=start) + 1
+        stop = min(stop, len(texts))
+        lines.append((prefix + "[" if start == 0 else YAML_INDENT) + ", ".join(texts[start:stop]))
+        start, column = stop, len(YAML_INDENT)
+    return ",\n".join(lines) + "]"
 
 
-def _yaml_array(key: str, value: np.ndarray) -> str:
-    texts = _texts(value, True)
+def _yaml_array(key: str, value: np.ndarray, text: str) -> str:
     if value.ndim == 1:
-        return _flow(f"{key}: ", texts) + "\n"
-    n = value.shape[1]
-    rows = [texts[i : i + n] for i in range(0, len(texts), n)] if n else [[]] * len(value)
-    if not rows:
+        inner = text[1:-1]
+        return _flow(f"{key}: ", inner.split(", ") if inner else []) + "\n"
+    if len(value) == 0:
         return f"{key}: []\n"
-    return f"{key}:\n" + "".join(_flow("- ", row) + "\n" for row in rows)
+    rows = text[2:-2]  # "a, b, c], [d, e, f"
+    lines = rows.split("], [") if value.shape[1] else [""] * len(value)
+    if max(map(len, lines)) + 3 <= YAML_WIDTH:  # no row reaches the wrapping column
+        return f"{key}:\n- [" + "]\n- [".join(lines) + "]\n"
+    return f"{key}:\n" + "".join(
+        _flow("- ", line.split(", ") if line else []) + "\n" for line in lines
+    )
 
 
 def yaml_text(doc: dict) -> str:
@@ -83,35 +140,35 @@ def yaml_text(doc: dict) -> str:
     arrays); each marker's lines are then replaced by the array's text.
     """
     arrays = {str(k): v for k, v in doc.items() if _bulk(v)}
+    texts = dict(zip(arrays, _joined_all(list(arrays.values()), True), strict=True))
     markers = {k: f"nurbs-bulk-{i}" for i, k in enumerate(arrays)}
     text = safe_dump({k: [[markers[str(k)]]] if str(k) in arrays else v for k, v in doc.items()})
     for key, value in arrays.items():
         marker = f"{key}:\n- [{markers[key]}]\n"
         assert text.count(marker) == 1, "a bulk array's marker must appear once"
-        text = text.replace(marker, _yaml_array(key, value))
+        text = text.replace(marker, _yaml_array(key, value, texts[key]))
     return text
 
 
-def _json_value(value) -> str:
+def _json_value(value, text: str | None) -> str:
     """A top-level value's JSON at indent 1 (its items at two spaces)."""
-    if not _bulk(value):
+    if text is None:
         return json.dumps(value, indent=1).replace("\n", "\n ")
-    texts = _texts(value, False)
-    if value.ndim == 1:
-        return "[\n  " + ",\n  ".join(texts) + "\n ]" if texts else "[]"
-    n = value.shape[1]
-    if len(value) == 0:
-        return "[]"
-    if n == 0:
+    if value.size == 0:
+        if value.ndim == 1 or len(value) == 0:
+            return "[]"
         return "[\n  " + ",\n  ".join(["[]"] * len(value)) + "\n ]"
-    inner = ",\n   "
-    rows = [inner.join(texts[i : i + n]) for i in range(0, len(texts), n)]
-    return "[\n  [\n   " + "\n  ],\n  [\n   ".join(rows) + "\n  ]\n ]"
+    if value.ndim == 1:
+        return "[\n  " + text[1:-1].replace(", ", ",\n  ") + "\n ]"
+    rows = text[2:-2].replace(", ", ",\n   ").replace("],\n   [", "\n  ],\n  [\n   ")
+    return "[\n  [\n   " + rows + "\n  ]\n ]"
 
 
 def json_text(doc: dict) -> str:
     """``json.dumps(doc, indent=1) + "\\n"``, with numeric arrays in bulk."""
     if not doc:
         return "{}\n"
-    items = [f"{json.dumps(str(k))}: {_json_value(v)}" for k, v in doc.items()]
+    arrays = {str(k): v for k, v in doc.items() if _bulk(v)}
+    texts = dict(zip(arrays, _joined_all(list(arrays.values()), False), strict=True))
+    items = [f"{json.dumps(str(k))}: {_json_value(v, texts.get(str(k)))}" for k, v in doc.items()]
     return "{\n " + ",\n ".join(items) + "\n}\n"

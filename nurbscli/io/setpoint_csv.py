@@ -8,12 +8,12 @@ from __future__ import annotations
 
 import io
 import json
-import os
 
 import numpy as np
 
 from nurbscli.errors import InputError
 from nurbscli.io.atomic import read_text, write_output
+from nurbscli.io.forked import in_two
 from nurbscli.io.numformat import format_pieces
 from nurbscli.plan.setpoints import SetpointMeta, Setpoints
 
@@ -76,44 +76,16 @@ def format_rows(data: np.ndarray, styles: list[tuple]) -> list[bytes]:
     """All rows, in bulk (nurbscli.io.numformat).
 
     Above PARALLEL_FORMAT_ROWS rows the second half is formatted in a forked
-    child (which inherits the data, so nothing is pickled) and sent back
-    through a pipe while this process does the first half (2 cores here).
+    child (:func:`nurbscli.io.forked.in_two`) while this process does the first
+    half (2 cores here).
     """
     n = len(data)
-    if n < PARALLEL_FORMAT_ROWS or (os.cpu_count() or 1) < 2 or not hasattr(os, "fork"):
+    if n < PARALLEL_FORMAT_ROWS:
         return format_pieces(data, styles)
     half = n // 2
-    try:
-        read_end, write_end = os.pipe()
-    except OSError:
-        return format_pieces(data, styles)
-    try:
-        pid = os.fork()
-    except OSError:  # no fork here: do it all in this process
-        os.close(read_end)
-        os.close(write_end)
-        return format_pieces(data, styles)
-    if pid == 0:  # the child: format, send, and leave without any cleanup of the parent's
-        status = 1
-        try:
-            os.close(read_end)
-            with os.fdopen(write_end, "wb") as out:
-                for piece in format_pieces(data[half:], styles):
-                    out.write(piece)
-            status = 0
-        finally:
-            os._exit(status)
-    os.close(write_end)
-    inp = os.fdopen(read_end, "rb")
-    try:
-        first = format_pieces(data[:half], styles)
-        second = inp.read()
-    finally:  # also when this half fails: never leave the child blocked on the pipe
-        inp.close()
-        _, status = os.waitpid(pid, 0)
-    if status != 0:  # the child failed: do its half here
-        return first + format_pieces(data[half:], styles)
-    return [*first, second]
+    return in_two(
+        lambda: format_pieces(data[:half], styles), lambda: format_pieces(data[half:], styles)
+    )
 
 
 def write_setpoints(path: str | None, sp: Setpoints, meta: SetpointMeta | dict) -> None:
