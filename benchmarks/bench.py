@@ -11,6 +11,9 @@ Cases
   the feed fluctuation of both schedulers.
 * A straight line against the analytic trapezoid and 7-phase S-curve times.
 * IK (benchmarks/bench_ik.py) when present.
+* The fit of taught programs (benchmarks/bench_fit.py): 1e5 and 1e6 waypoints
+  in-process (interpolating, with stops, approximating) and the whole process
+  ``nurbs fit pts.csv -o c.json``, time and peak RSS against the targets.
 """
 
 from __future__ import annotations
@@ -297,9 +300,16 @@ def bench_ik(results: dict) -> None:
     results["ik"] = bench_ik.run()
 
 
+def bench_fit(results: dict) -> None:
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    import bench_fit as fit_cases
+
+    results["fit"] = fit_cases.run()
+
+
 def main() -> None:
     results: dict = {}
-    for case in (bench_line, bench_samples, bench_long, bench_ik):
+    for case in (bench_line, bench_samples, bench_long, bench_ik, bench_fit):
         t0 = time.perf_counter()
         case(results)
         print(f"[{case.__name__} took {time.perf_counter() - t0:.1f} s]", file=sys.stderr)
@@ -352,6 +362,10 @@ def print_table(results: dict) -> None:
             print(f"  {k}: {v}")
     else:
         print(f"\nIK: {ik}")
+    if "fit" in results:
+        import bench_fit as fit_cases
+
+        fit_cases.print_table(results["fit"])
 
 
 if __name__ == "__main__":

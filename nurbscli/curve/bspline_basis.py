@@ -71,16 +71,19 @@ def basis_values(knots: np.ndarray, u, span: np.ndarray | None = None, nu: int =
         for n in range(1, j + 1):
             xb = np.take(knots, span + n)
             xa = np.take(knots, span + n - j)
-            same = xb == xa
-            width = np.where(same, 1.0, xb - xa)
+            width = xb - xa
+            same = width == 0.0
+            if same.any():  # a repeated knot: that term is skipped (h[n] = 0)
+                width[same] = 1.0
             if derivative:
                 w = j * old[n - 1] / width
-                h[n - 1] = np.where(same, h[n - 1], h[n - 1] - w)
-                h[n] = np.where(same, 0.0, w)
+                update, new = h[n - 1] - w, w
             else:
                 w = old[n - 1] / width
-                h[n - 1] = np.where(same, h[n - 1], h[n - 1] + w * (xb - u))
-                h[n] = np.where(same, 0.0, w * (u - xa))
+                update, new = h[n - 1] + w * (xb - u), w * (u - xa)
+            if same.any():
+                update[same], new[same] = h[n - 1][same], 0.0
+            h[n - 1], h[n] = update, new
     return h.T
 
 

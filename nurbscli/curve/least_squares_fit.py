@@ -190,10 +190,14 @@ def search_piece(
     start_vec=None,
     end_vec=None,
     after_trial=None,
+    first_count=None,
 ):
     """The fewest control points the doubling/bisection search finds within ``fit_tol``.
 
-    ``after_trial()``, when given, is called after each least-squares solve.
+    The search doubles the count from ``first_count`` (default: the least the
+    ends allow) until the tolerance is met (or halves it while it is met),
+    then bisects between the last count that failed and the first that
+    passed. ``after_trial()``, when given, is called after each solve.
 
     Returns
     -------
@@ -216,8 +220,16 @@ def search_piece(
 
     if n_min > n_max:
         return None, trials
-    lo, n = n_min - 1, n_min  # lo: the largest count known to fail
+    n = int(np.clip(first_count or n_min, n_min, n_max))
     best = trial(n)
+    lo = n_min - 1  # the largest count known to fail (or below the least)
+    while best is not None and n > n_min:  # a first count that passes: halve it
+        lower = max(n // 2, n_min)
+        fit = trial(lower)
+        if fit is None:
+            lo = lower
+            break
+        n, best = lower, fit
     while best is None and n < n_max:
         lo, n = n, min(2 * n, n_max)
         best = trial(n)
@@ -232,6 +244,22 @@ def search_piece(
         else:
             hi, best = mid, fit
     return best, trials
+
+
+FIRST_COUNT_SHARE = 1 / 16
+"""A piece's search starts at this share of its Douglas-Peucker vertices: a polyline
+within a tolerance needs a vertex every sqrt(8 tol / kappa), a cubic a knot far more
+seldom (its error goes as h^4), so the answer is above this in practice only for
+short pieces, where doubling from here costs a trial or two."""
+
+
+def first_counts(layout: Layout, vertices) -> np.ndarray:
+    """The count each piece's search starts from, (P,) int (0: the least)."""
+    if vertices is None:
+        return np.zeros(len(layout.first), dtype=int)
+    lo = np.searchsorted(vertices, layout.owner[layout.first], side="left")
+    hi = np.searchsorted(vertices, layout.owner[layout.last], side="right")
+    return ((hi - lo) * FIRST_COUNT_SHARE).astype(int)
 
 
 def _fixed_piece(layout, p: int, blend_no: int):
@@ -253,7 +281,7 @@ def _from_curve(curve, u_first: float, u_last: float):
 
 
 def approximate_layout(
-    layout: Layout, fit_tol: float, progress=None
+    layout: Layout, fit_tol: float, progress=None, vertices=None
 ) -> tuple[NurbsCurve, int, np.ndarray]:
     """The approximating cubic of a whole program: each FIT piece by
     :func:`search_piece`, LINE and BLEND pieces as in the interpolating fit,
@@ -261,6 +289,10 @@ def approximate_layout(
 
     ``progress(done, total)``, when given, is called after every least-squares
     trial with the points of the pieces searched so far and of all FIT pieces.
+    ``vertices``, the Douglas-Peucker polyline's vertices (kept-waypoint
+    indices) at ``fit_tol``, start each piece's search near its answer: a
+    cubic within the tolerance needs far fewer control points than the
+    polyline has vertices (FIRST_COUNT_SHARE of them to start with).
 
     Returns
     -------
@@ -277,6 +309,7 @@ def approximate_layout(
     blend_no = np.cumsum(layout.kind == BLEND_PIECE) - 1
     sizes = np.where(layout.kind == FIT, layout.last - layout.first, 0)
     total, done = int(sizes.sum()), 0
+    firsts = first_counts(layout, vertices)
     for p in range(len(layout.first)):
         f, l_ = layout.first[p], layout.last[p]
         if layout.kind[p] != FIT:
@@ -291,6 +324,7 @@ def approximate_layout(
                 layout.start_vec[p],
                 layout.end_vec[p],
                 after_trial=None if progress is None else partial(progress, done, total),
+                first_count=firsts[p],
             )
             done += int(sizes[p])
             trials += count

@@ -142,7 +142,10 @@ def fit_program(
         stage = "searching the control points"
         tell(stage, 0, 1)
         curve, trials, _ = approximate_layout(
-            layout, options.fit_tol, progress=lambda done, total: tell(stage, done, total)
+            layout,
+            options.fit_tol,
+            progress=lambda done, total: tell(stage, done, total),
+            vertices=cls.vertices,
         )
     tell("measuring the curve's deviations", 0, 1)
     params = waypoint_parameters(layout, len(merged.points))
