@@ -410,3 +410,28 @@ def test_blended_rectangle_is_faster_than_stopping_at_every_corner(repo):
     blended = run_job(job)
     stopped = run_job(job.with_overrides(corners="stop"))
     assert blended.summary.duration < stopped.summary.duration
+
+
+def test_progress_shows_on_a_terminal_only_and_after_its_delay(monkeypatch):
+    import io
+    import time
+
+    from nurbscli.job import fit_progress
+
+    with fit_progress(io.StringIO()) as progress:
+        assert progress is None  # not a terminal: silent
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    monkeypatch.setattr("nurbscli.job.progress_bar.PROGRESS_DELAY", 0.05)
+    with fit_progress(Terminal()) as progress:
+        progress("solving", 0, 1)
+        time.sleep(0.3)  # the bar appears (rich, on stderr) and follows the stages
+        assert progress.progress is not None
+        progress("searching", 5, 10)
+    assert progress.closed
+    with fit_progress(Terminal()) as quick:
+        quick("solving", 1, 1)  # a fit shorter than the delay never shows a bar
+    assert quick.progress is None

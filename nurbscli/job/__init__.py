@@ -11,7 +11,6 @@
 * :func:`parse_limits`, :func:`parse_value` (option values through the unit parser).
 """
 
-from nurbscli.job.fit_progress import fit_progress
 from nurbscli.job.fit_stage import fit_file, parse_fit_options, warning_lines, warning_text
 from nurbscli.job.interpolation import (
     Interpolation,
@@ -21,6 +20,7 @@ from nurbscli.job.interpolation import (
     setpoint_meta,
 )
 from nurbscli.job.options import parse_limits, parse_value
+from nurbscli.job.progress_bar import fit_progress
 from nurbscli.job.runner import RunResult, constant_feed_run, run_job
 from nurbscli.job.summary import (
     ConstantFeedSummary,

@@ -19,8 +19,8 @@ from nurbscli.curve.program_fit import FitOptions, fit_program
 from nurbscli.curve.taught_program import BLEND_DEFAULT, CORNER_ANGLE_DEFAULT
 from nurbscli.errors import InputError, WaypointError, warn
 from nurbscli.io.waypoint_file import WaypointFile, load_program
-from nurbscli.job.fit_progress import fit_progress
 from nurbscli.job.options import parse_value
+from nurbscli.job.progress_bar import fit_progress
 from nurbscli.modes import AngleUnits, Corners, EndCondition, Parametrization
 
 WARNINGS_PER_KIND = 20
@@ -90,7 +90,10 @@ def fit_file(
 
 
 def _mm(length: float) -> str:
-    return f"{length * 1e3:.3f}"
+    """A length in mm: three decimals (a micron), or two significant digits below
+    half a micron, so that a point taught twice 0.1 um apart does not read 0.000."""
+    mm = length * 1e3
+    return f"{mm:.3f}" if mm == 0.0 or abs(mm) >= 0.0005 else f"{mm:.1e}"
 
 
 def warning_text(record: FitWarning) -> tuple[int, str]:
