@@ -345,7 +345,7 @@ def test_curve_format_2_keys_and_values(tmp_path, run_nurbs):
 def test_curve_format_2_round_trips_bitwise_in_yaml_and_json(tmp_path, run_nurbs):
     doc = program_document(run_nurbs, tmp_path)
     fit = curve_from_document(doc, "mem")
-    assert [s.waypoint for s in fit.stops] == [None, None] and len(fit.feeds) == 2
+    assert [s.waypoint for s in fit.stops] == [2, 3] and [f.waypoint for f in fit.feeds] == [4, 5]
     assert fit.source.endswith("p.yaml") and fit.waypoint_lines == (5, 6, 7, 8, 9, 10, 11)
     for as_json in (False, True):
         text = dump_curve(fit, as_json)

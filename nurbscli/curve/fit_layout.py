@@ -30,7 +30,12 @@ from nurbscli.curve.corner_blend import (
 )
 from nurbscli.curve.program_preprocess import BLEND, SMOOTH, STOP, Classified, MergedProgram
 from nurbscli.curve.taught_program import MERGE_ABSOLUTE
-from nurbscli.curve.waypoint_parameters import bessel_end_tangents, unit_direction, waypoint_params
+from nurbscli.curve.waypoint_parameters import (
+    bessel_end_tangents,
+    check_tangent_options,
+    unit_direction,
+    waypoint_params,
+)
 from nurbscli.errors import InputError, WaypointError
 from nurbscli.modes import EndCondition, Parametrization
 
@@ -228,13 +233,8 @@ def program_tangents(points, u, first, last, kind, end: EndCondition, start_tang
     """Unit C' directions at the program's two ends (``end`` tangent): the
     given ones, or Bessel estimates from the first / last piece; (None, None)
     for natural ends."""
+    check_tangent_options(end, start_tangent, end_tangent)
     if end is not EndCondition.TANGENT:
-        if start_tangent is not None or end_tangent is not None:
-            raise InputError(
-                "{start_tangent}/{end_tangent} given without {end} tangent",
-                expected="{end} tangent",
-                fields=("start_tangent", "end_tangent", "end"),
-            )
         return None, None
     for given, piece, name in (
         (start_tangent, 0, "start_tangent"),

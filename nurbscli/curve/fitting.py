@@ -17,7 +17,12 @@ from nurbscli.curve.banded_fit import interpolate_layout
 from nurbscli.curve.fit_layout import build_layout, smooth_program
 from nurbscli.curve.fit_records import FitReport
 from nurbscli.curve.nurbs import NurbsCurve
-from nurbscli.curve.waypoint_parameters import bessel_end_tangents, unit_direction, waypoint_params
+from nurbscli.curve.waypoint_parameters import (
+    bessel_end_tangents,
+    check_tangent_options,
+    unit_direction,
+    waypoint_params,
+)
 from nurbscli.errors import InputError
 from nurbscli.modes import EndCondition, Parametrization
 
@@ -149,12 +154,7 @@ def fit_waypoints(
         )
     param = Parametrization.parse(param, "param")
     end = EndCondition.parse(end, "end")
-    if end is not EndCondition.TANGENT and (start_tangent is not None or end_tangent is not None):
-        raise InputError(
-            "{start_tangent}/{end_tangent} given without {end} tangent",
-            expected="{end} tangent",
-            fields=("start_tangent", "end_tangent", "end"),
-        )
+    check_tangent_options(end, start_tangent, end_tangent)
     chords = np.linalg.norm(np.diff(q, axis=0), axis=1)
     same = np.flatnonzero(chords <= 1e-12 * max(1.0, float(np.abs(q).max())))
     if same.size:
@@ -184,14 +184,8 @@ def line_fit(
     end_tangent=None,
 ) -> Fit:
     """The fit of two waypoints: the straight line between them, of degree 1."""
-    tangents_given = start_tangent is not None or end_tangent is not None
-    if end is not EndCondition.TANGENT and tangents_given:
-        raise InputError(
-            "{start_tangent}/{end_tangent} given without {end} tangent",
-            expected="{end} tangent",
-            fields=("start_tangent", "end_tangent", "end"),
-        )
-    if tangents_given:
+    check_tangent_options(end, start_tangent, end_tangent)
+    if start_tangent is not None or end_tangent is not None:
         raise InputError(
             "end tangents given for two waypoints, whose fit is the straight line between them",
             expected="at least 3 waypoints for {start_tangent}/{end_tangent}",

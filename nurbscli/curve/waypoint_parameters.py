@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from nurbscli.errors import InputError
-from nurbscli.modes import Parametrization
+from nurbscli.modes import EndCondition, Parametrization
 
 
 def waypoint_params(
@@ -60,3 +60,13 @@ def unit_direction(vec, field: str) -> np.ndarray:
             f"{{{field}}} is the zero vector", expected="a non-zero direction", fields=field
         )
     return v / norm
+
+
+def check_tangent_options(end: EndCondition, start_tangent, end_tangent) -> None:
+    """Directions belong to tangent ends: an InputError naming the fields otherwise."""
+    if end is not EndCondition.TANGENT and (start_tangent is not None or end_tangent is not None):
+        raise InputError(
+            "{start_tangent}/{end_tangent} given without {end} tangent",
+            expected="{end} tangent",
+            fields=("start_tangent", "end_tangent", "end"),
+        )

@@ -125,11 +125,21 @@ def read_program_keys(doc: dict, curve, name: str, n_waypoints: int, to_unit) ->
     if not isinstance(lines, list) or (lines and len(lines) != n_waypoints):
         raise _fail("waypoint_lines is not one line per waypoint", name, "a list of line numbers")
     numbers = _numbers(report, n_waypoints)
-    kept = [
-        Stop(u=float(to_unit(s.u)), dwell=s.dwell) for s in stops if lo < s.u < hi or s.dwell > 0
-    ]
+    params = to_unit(np.asarray(doc.get("waypoint_params") or [], dtype=float))
+    at = _waypoint_at(report, params, numbers)
+    kept = []
+    for s in stops:
+        if lo < s.u < hi or s.dwell > 0:
+            u = float(to_unit(s.u))
+            kept.append(Stop(u=u, dwell=s.dwell, waypoint=at.get(u)))
     feeds = [
-        SegmentFeed(u0=float(to_unit(f.u0)), u1=float(to_unit(f.u1)), vmax=f.vmax) for f in feeds
+        SegmentFeed(
+            u0=float(to_unit(f.u0)),
+            u1=float(to_unit(f.u1)),
+            vmax=f.vmax,
+            waypoint=at.get(float(to_unit(f.u1))),
+        )
+        for f in feeds
     ]
     return {
         "stops": tuple(kept),
@@ -211,6 +221,15 @@ def _report(value, name: str, approximating: bool, to_unit) -> FitReport:
         blends=Blends(**blends),
         approximating=approximating,
     )
+
+
+def _waypoint_at(report: FitReport, params: np.ndarray, numbers) -> dict[float, int]:
+    """The taught waypoint at each parameter of a waypoint (its number), and the fit
+    block's stops' waypoints: the file's stops and feeds name their waypoint again."""
+    numbers = numbers or range(1, len(params) + 1)
+    at = {float(u): int(n) for u, n in zip(params.tolist(), numbers, strict=False)}
+    at.update(zip(report.stops.u.tolist(), report.stops.waypoint.astype(int).tolist(), strict=True))
+    return at
 
 
 def _numbers(report: FitReport, n_waypoints: int) -> tuple[int, ...]:

@@ -13,6 +13,8 @@ import math
 from collections.abc import Callable
 from dataclasses import replace
 
+import numpy as np
+
 from nurbscli.curve.fit_records import BlendReduced, FitWarning, Merged, Reversal, Stray
 from nurbscli.curve.fitting import Fit
 from nurbscli.curve.program_fit import FitOptions, fit_program
@@ -84,9 +86,11 @@ def fit_file(
         raise exc.located(file=None if exc.fields else loaded.source) from None
     for line in warning_lines(fit.report.warnings if fit.report else (), loaded):
         warn(line)
-    numbers = fit.waypoint_numbers or range(1, len(fit.waypoints) + 1)
-    lines = tuple(loaded.line_of(n) for n in numbers)
-    return replace(fit, name=name, source=loaded.source, waypoint_lines=lines)
+    numbers = np.asarray(fit.waypoint_numbers or np.arange(1, len(fit.waypoints) + 1))
+    lines = loaded.lines[numbers - 1].tolist()
+    if 0 in lines:  # a line not known
+        lines = [v or None for v in lines]
+    return replace(fit, name=name, source=loaded.source, waypoint_lines=tuple(lines))
 
 
 def _mm(length: float) -> str:
