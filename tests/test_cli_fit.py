@@ -194,6 +194,7 @@ def test_start_tangent_needs_end_tangent(tmp_path, run_nurbs):
     assert not out.exists()
 
 
+@pytest.mark.floor
 @pytest.mark.parametrize(
     ("args", "needle"),
     [
@@ -239,6 +240,7 @@ def test_samples_fit(repo, tmp_path, run_nurbs):
 
 
 # -- startup -----------------------------------------------------------------------------
+@pytest.mark.floor
 def test_help_does_not_import_scipy_or_matplotlib():
     code = (
         "import sys\n"
@@ -261,8 +263,25 @@ def test_help_does_not_import_scipy_or_matplotlib():
     )
 
 
+@pytest.mark.floor
 def test_version():
     proc = nurbs_subprocess(["--version"])
     assert proc.returncode == 0
     assert proc.stdout.decode().strip() == f"nurbs {__version__}"
     assert proc.stderr == b""
+
+
+@pytest.mark.floor
+def test_unknown_option_through_the_console_script_is_one_line_exit_2():
+    """`nurbs fit --bogus`, the installed script as a user runs it: click's usage error
+    (reached without any private typer module) becomes one stderr line and exit 2."""
+    nurbs = Path(sys.executable).parent / "nurbs"
+    proc = subprocess.run(
+        [str(nurbs), "fit", "--bogus"], capture_output=True, text=True, timeout=60, check=False
+    )
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stdout == ""
+    lines = proc.stderr.splitlines()
+    assert len(lines) == 1, proc.stderr
+    assert lines[0].startswith("error: "), proc.stderr
+    assert "--bogus" in lines[0] and "nurbs fit" in lines[0], proc.stderr

@@ -35,6 +35,7 @@ def demo(tmp_path_factory):
     return out, proc
 
 
+@pytest.mark.floor
 def test_demo_writes_the_full_folder(demo):
     out, proc = demo
     assert (out / "curve.yaml").is_file()
@@ -56,6 +57,7 @@ def test_demo_writes_the_full_folder(demo):
     )
 
 
+@pytest.mark.floor
 def test_demo_summary_agrees_with_the_csv(demo):
     out, _ = demo
     cols, meta = read_setpoints(str(out / "setpoints.csv"))
@@ -236,8 +238,10 @@ def test_units_disagreeing_with_yaml_waypoints_is_exit_2(tmp_path):
     assert "units" in proc.stderr
 
 
-# Jobs whose taught program has interior stops: the planner on this branch does not honour
-# the fit's stops yet (the jerk filter meets the reversals at speed); its side adds them.
+# The planner cuts the UR5 program's pieces at its own turn-back estimate, 3e-17 before
+# the stop's knot, and the sliver of span left beside the knot breaks its grid (an
+# internal error): plan/stops.py should snap a detected turn-back to the knot (the fix
+# is in the taught-program work's report).
 NEEDS_STOPS = {"ur5_pick_place.yaml"}
 
 
@@ -247,7 +251,9 @@ NEEDS_STOPS = {"ur5_pick_place.yaml"}
         pytest.param(
             name,
             marks=pytest.mark.xfail(
-                name in NEEDS_STOPS, reason="the planner does not honour stops yet", strict=False
+                name in NEEDS_STOPS,
+                reason="the planner cuts its pieces 3e-17 before the stop's knot",
+                strict=False,
             ),
         )
         for name in sorted(

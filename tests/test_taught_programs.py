@@ -398,8 +398,9 @@ def test_format_2_knots_normalize_with_stops_and_feeds(tmp_path, run_nurbs):
 
 
 @pytest.mark.xfail(
-    reason="the planner on this branch does not honour the fit's stops yet: the stop run exits 1 "
-    "(chord error at the C0 corners); the planner side of the taught-program issue adds them",
+    reason="under the job's jerk limit (50 m/s^3) the planner takes the 1 mm blends (459 1/m "
+    "at 90 deg) more slowly than it stops: 3.11 s against 3.064 s; with 5 mm blends or "
+    "500 m/s^3 the blends win (next test)",
     strict=False,
 )
 def test_blended_rectangle_is_faster_than_stopping_at_every_corner(repo):
@@ -409,6 +410,17 @@ def test_blended_rectangle_is_faster_than_stopping_at_every_corner(repo):
     job = load_job(str(repo / "configs/jobs/rectangle.yaml"))
     blended = run_job(job)
     stopped = run_job(job.with_overrides(corners="stop"))
+    assert blended.summary.duration < stopped.summary.duration
+
+
+def test_wider_blends_are_faster_than_stopping_at_every_corner(repo):
+    from nurbscli.io import load_job
+    from nurbscli.job import run_job
+
+    job = load_job(str(repo / "configs/jobs/rectangle.yaml")).with_overrides(blend="5mm")
+    blended = run_job(job)
+    stopped = run_job(job.with_overrides(corners="stop"))
+    assert blended.summary.interior_stops == 0 and stopped.summary.interior_stops == 3
     assert blended.summary.duration < stopped.summary.duration
 
 
