@@ -104,7 +104,7 @@ class PlotFormat(Mode):
 class Corners(Mode):
     """What a taught corner (a turn above the corner angle) becomes."""
 
-    SMOOTH = "smooth"  # passed smoothly, as every waypoint today
+    SMOOTH = "smooth"  # passed smoothly, as any other waypoint
     STOP = "stop"  # an exact stop: the path is C0 there and the feed 0
     BLEND = "blend"  # a curvature-continuous blend within the blend tolerance
 

@@ -5,10 +5,10 @@ replaced by the triple (A, P, B) (the blend's ends and the corner) and, for
 an approximating fit, the points inside a blend's zone left out. Parameters
 come from the sequence by the chosen parametrization, so every piece's
 parameter sub-interval is its share of it, and with no blends the
-parameters are exactly today's. The sequence is cut into pieces at the
+parameters are exactly the plain fit's. The sequence is cut into pieces at the
 program's ends, at stops and at every blend end:
 
-* FIT pieces (three or more points) are fitted by today's rules: natural
+* FIT pieces (three or more points) are fitted by the plain fit's rules: natural
   ends at stops, the program's own end condition at its ends, and G2 ends
   (tangent along the taught segment, zero curvature) where they meet a blend;
 * LINE pieces (two points) are the straight line as a cubic;
