@@ -74,7 +74,7 @@ Blend = Annotated[
     _opt(
         "--blend",
         "LENGTH",
-        "Corner tolerance of --corners blend: how far the path may pass from the corner (default 1mm).",
+        "Corner tolerance of --corners blend: how far from the corner the path passes (default 1mm).",
     ),
 ]
 CornerAngle = Annotated[
