@@ -10,7 +10,7 @@ import threading
 import numpy as np
 import pytest
 import yaml
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
@@ -100,7 +100,10 @@ finite = st.floats(allow_nan=False, allow_infinity=False)
     as_json=st.booleans(),
 )
 def test_property_any_floats_round_trip_bitwise(cps, knots, weights, as_json):
-    curve = NurbsCurve(degree=3, knots=np.sort(knots), control_points=cps, weights=weights)
+    knots = np.sort(knots)
+    # a domain so short that normalizing its knots overflows is refused (exit 2), tested apart
+    assume(np.all(np.abs(knots) / (knots[5] - knots[3]) < 1e300))
+    curve = NurbsCurve(degree=3, knots=knots, control_points=cps, weights=weights)
     fit = Fit(
         curve=curve,
         waypoints=cps,
@@ -110,7 +113,36 @@ def test_property_any_floats_round_trip_bitwise(cps, knots, weights, as_json):
     )
     text = dump_curve(fit, as_json=as_json)
     doc = json.loads(text) if as_json else yaml.safe_load(text)
-    assert_bitwise_equal(fit, curve_from_document(doc, "mem"))
+    back = curve_from_document(doc, "mem")
+    # the knots come back normalized to [0, 1]: the same curve, an affine change of parameter
+    lo, hi = curve.domain
+    normalized = (curve.knots - lo) / (hi - lo)
+    normalized[3], normalized[-4] = 0.0, 1.0
+    assert back.curve.knots.tobytes() == normalized.tobytes()
+    assert back.curve.domain == (0.0, 1.0)
+    same = Fit(**{**vars(fit), "curve": NurbsCurve(**{**vars(curve), "knots": normalized})})
+    same = Fit(**{**vars(same), "params": (fit.params - lo) / (hi - lo)})
+    assert_bitwise_equal(same, back)
+
+
+def test_reading_normalizes_the_knots_to_the_unit_interval(tmp_path):
+    path = tmp_path / "c.yaml"
+    path.write_text(
+        "degree: 3\nknots: [2, 2, 2, 2, 3, 6, 6, 6, 6]\n"
+        "control_points: [[0, 0, 0], [1, 0, 0], [1, 1, 0], [2, 1, 0], [2, 2, 1]]\n"
+        "waypoints: [[0, 0, 0], [2, 2, 1]]\nwaypoint_params: [2, 6]\n"
+    )
+    fit = load_curve(str(path))
+    np.testing.assert_array_equal(fit.curve.knots, [0, 0, 0, 0, 0.25, 1, 1, 1, 1])
+    np.testing.assert_array_equal(fit.params, [0.0, 1.0])
+    ref = NurbsCurve(
+        degree=3,
+        knots=[2, 2, 2, 2, 3, 6, 6, 6, 6],
+        control_points=fit.curve.control_points,
+        weights=np.ones(5),
+    )
+    u = np.linspace(0, 1, 11)
+    np.testing.assert_allclose(fit.curve(u), ref(2 + 4 * u), rtol=0, atol=1e-15)
 
 
 def test_json_output_is_json_and_yaml_output_is_yaml(tmp_path):
@@ -308,3 +340,49 @@ def test_a_symlink_keeps_pointing_at_the_new_content(tmp_path):
     atomic.write_text(link, "new\n")
     assert link.is_symlink() and real.read_text() == "new\n"
     assert sorted(os.listdir(tmp_path)) == ["link.yaml", "real.yaml"]
+
+
+# -- the bulk text of curve files -----------------------------------------------------------
+def random_document(rng, n: int) -> dict:
+    """A curve-like document with floats that are easy to write wrongly, and other values."""
+    vals = rng.normal(size=n) * 10.0 ** rng.integers(-20, 20, size=n)
+    vals[: min(n, 9)] = [1e17, 1e-5, -0.0, 0.0, 5e-324, 1e16, 123.0, 1e22, 2.5e-10][: min(n, 9)]
+    m = int(rng.integers(0, 6))
+    return {
+        "format": "nurbs-curve/2",
+        "degree": 3,
+        "knots": vals,
+        "control_points": rng.normal(size=(m, 3)) * 10.0 ** rng.integers(-8, 8, size=(m, 1)),
+        "wide": rng.normal(size=(3, int(rng.integers(0, 9)))),
+        "weights": np.ones(n),
+        "signed_zeros": np.array([0.0, -0.0, 0.0][: int(rng.integers(0, 4))]),
+        "lines": np.arange(n, dtype=int) * 7,
+        "name": ["yes", "a: b", "1.5", "x"][int(rng.integers(0, 4))],
+        "stops": [{"u": 0.0, "dwell": 0.5}, {"u": 1.0, "dwell": 0.0}],
+        "fit": {"merged": [{"waypoint": 3, "into": 2, "distance": 6e-05}], "n": 5},
+    }
+
+
+def test_bulk_curve_text_is_the_libraries_text():
+    from nurbscli.io import curve_text_json, curve_text_yaml, safe_dump
+
+    rng = np.random.default_rng(8)
+    for _ in range(60):
+        doc = random_document(rng, int(rng.integers(0, 80)))
+        plain = {k: v.tolist() if isinstance(v, np.ndarray) else v for k, v in doc.items()}
+        assert curve_text_yaml(doc) == safe_dump(plain)
+        assert curve_text_json(doc) == json.dumps(plain, indent=1) + "\n"
+
+
+def test_a_domain_too_short_to_normalize_is_refused():
+    knots = np.array([-3, -2, -1, 0, 5e-324, 1.1e-308, 1, 2, 3], float)
+    curve = NurbsCurve(degree=3, knots=knots, control_points=np.zeros((5, 3)), weights=np.ones(5))
+    fit = Fit(
+        curve=curve,
+        waypoints=np.zeros((0, 3)),
+        params=np.zeros(0),
+        parametrization="chord",
+        end="natural",
+    )
+    with pytest.raises(InputError, match="too short"):
+        curve_from_document(yaml.safe_load(dump_curve(fit)), "mem")

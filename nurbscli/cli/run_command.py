@@ -9,8 +9,13 @@ import typer
 
 from nurbscli.cli.options import (
     Amax,
+    AngleUnitsOpt,
+    Blend,
+    CornerAngle,
+    CornersOpt,
     Dpi,
     End,
+    FitTol,
     Jmax,
     JointLimits,
     Param,
@@ -57,6 +62,11 @@ def run(
     end: End = None,
     param: Param = None,
     joint_limits: JointLimits = None,
+    corners: CornersOpt = None,
+    blend: Blend = None,
+    corner_angle: CornerAngle = None,
+    fit_tol: FitTol = None,
+    angle_units: AngleUnitsOpt = None,
     fmt: PlotFormatOpt = "png",
     dpi: Dpi = 100,
     no_plots: Annotated[bool, typer.Option("--no-plots", help="Skip the plots.")] = False,
@@ -87,6 +97,11 @@ def run(
         "end": end,
         "param": param,
         "joint_limits": joint_limits,
+        "corners": corners,
+        "blend": blend,
+        "corner_angle": corner_angle,
+        "fit_tol": fit_tol,
+        "angle_units": angle_units,
     }
     plots = {"plots": not no_plots, "fmt": fmt, "dpi": dpi}
     if len(jobs) == 1:

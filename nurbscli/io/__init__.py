@@ -2,7 +2,8 @@
 
 The contract of the package:
 
-* waypoints: :func:`load_waypoints`; curves: :func:`load_curve`,
+* waypoints: :func:`load_program` (a :class:`WaypointFile`: the taught program,
+  formats 1 and 2, and each waypoint's line), :func:`load_waypoints`; curves: :func:`load_curve`,
   :func:`write_curve`, :func:`dump_curve`, :func:`curve_document`,
   :func:`curve_from_document`; robots: :func:`load_robot`, :func:`parse_robot`;
   jobs: :func:`load_job`, :class:`Job`;
@@ -10,11 +11,13 @@ The contract of the package:
   :func:`parse_setpoints`, :func:`format_setpoints`, :func:`format_rows`;
 * the run folder: :func:`write_run_folder`, :func:`check_run_folder`;
 * atomic output: :func:`write_text`, :func:`write_output`, :func:`write_bytes`,
-  :func:`read_text`; safe YAML: :func:`load_yaml`, :func:`check_keys`;
-  numbers: :func:`format_table`.
+  :func:`read_text`, :func:`display_path`; safe YAML: :func:`load_yaml`, :func:`check_keys`;
+  numbers: :func:`format_table`; the curve file's bulk text:
+  :func:`curve_text_yaml`, :func:`curve_text_json` (what ``safe_dump`` and
+  ``json.dumps(indent=1)`` write, byte for byte).
 """
 
-from nurbscli.io.atomic import read_text, write_bytes, write_output, write_text
+from nurbscli.io.atomic import display_path, read_text, write_bytes, write_output, write_text
 from nurbscli.io.curve_file import (
     curve_document,
     curve_from_document,
@@ -22,6 +25,8 @@ from nurbscli.io.curve_file import (
     load_curve,
     write_curve,
 )
+from nurbscli.io.curve_text import json_text as curve_text_json
+from nurbscli.io.curve_text import yaml_text as curve_text_yaml
 from nurbscli.io.job_file import Job, load_job
 from nurbscli.io.numformat import format_table
 from nurbscli.io.robot_file import load_robot, parse_robot
@@ -33,21 +38,26 @@ from nurbscli.io.setpoint_csv import (
     read_setpoints,
     write_setpoints,
 )
-from nurbscli.io.waypoint_file import load_waypoints
-from nurbscli.io.yamlsafe import check_keys, load_yaml
+from nurbscli.io.waypoint_file import WaypointFile, load_program, load_waypoints
+from nurbscli.io.yamlsafe import check_keys, load_yaml, safe_dump
 
 __all__ = [
     "Job",
+    "WaypointFile",
     "format_rows",
     "check_keys",
     "check_run_folder",
     "curve_document",
     "curve_from_document",
+    "curve_text_json",
+    "curve_text_yaml",
+    "display_path",
     "dump_curve",
     "format_setpoints",
     "format_table",
     "load_curve",
     "load_job",
+    "load_program",
     "load_robot",
     "load_waypoints",
     "load_yaml",
@@ -55,6 +65,7 @@ __all__ = [
     "parse_setpoints",
     "read_setpoints",
     "read_text",
+    "safe_dump",
     "write_bytes",
     "write_curve",
     "write_output",

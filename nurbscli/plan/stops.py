@@ -91,6 +91,11 @@ def turn_backs(curve: NurbsCurve, window: float) -> np.ndarray:
     stops = _reversal(curve, u[first], u[last], tangent[first] - tangent[last])
     lo, hi = curve.domain
     span = hi - lo
+    # a reversal at a knot (a taught stop, a C0 corner) is that knot, not a point
+    # a rounding error beside it (which would leave a sliver of span)
+    k = np.clip(np.searchsorted(bp, stops), 1, len(bp) - 1)
+    nearest = np.where(bp[k] - stops < stops - bp[k - 1], bp[k], bp[k - 1])
+    stops = np.where(np.abs(nearest - stops) <= 1e-9 * span, nearest, stops)
     return stops[(stops > lo + 1e-12 * span) & (stops < hi - 1e-12 * span)]
 
 

@@ -47,21 +47,10 @@ CASES: tuple[Case, ...] = (
         ("run", "configs/jobs/taught_path.yaml", "-o", "{tmp}/taught", "--no-plots"),
     ),
     C("run_weld_seam", ("run", "configs/jobs/weld_seam.yaml", "-o", "{tmp}/weld", "--no-plots")),
+    C("run_rectangle", ("run", "configs/jobs/rectangle.yaml", "-o", "{tmp}/rect", "--no-plots")),
     C(
-        "run_waypoints_with_robot",
-        (
-            "run",
-            "samples/pick_place.yaml",
-            "--robot",
-            "configs/robots/puma560.yaml",
-            "--amax",
-            "2m/s^2",
-            "--vmax",
-            "250mm/s",
-            "-o",
-            "{tmp}/pp",
-            "--no-plots",
-        ),
+        "run_ur5_pick_place",
+        ("run", "configs/jobs/ur5_pick_place.yaml", "-o", "{tmp}/ur5pp", "--no-plots"),
     ),
     # fit
     C("fit_stdout", ("fit", "samples/pick_place.yaml")),
@@ -90,6 +79,32 @@ CASES: tuple[Case, ...] = (
         "fit_uniform",
         ("fit", "samples/figure_eight.yaml", "--param", "uniform", "-o", "{tmp}/fig8_uniform.yaml"),
     ),
+    # taught programs: stops, blends, feeds, reversals, an approximating fit
+    C(
+        "fit_rectangle_stop",
+        ("fit", "samples/rectangle.yaml", "--corners", "stop", "-o", "{tmp}/rect_stop.yaml"),
+    ),
+    C(
+        "fit_ur5_reversals",
+        ("fit", "samples/ur5_pick_place.csv", "--units", "mm", "-o", "{tmp}/ur5.json"),
+    ),
+    C("fit_taught_program", ("fit", "samples/taught_program.yaml", "-o", "{tmp}/program.yaml")),
+    C(
+        "fit_tol_taught_path",
+        (
+            "fit",
+            "samples/taught_path.csv",
+            "--units",
+            "mm",
+            "--fit-tol",
+            "0.2mm",
+            "--corners",
+            "blend",
+            "-o",
+            "{tmp}/taught_tol.yaml",
+        ),
+    ),
+    C("bad_attribute", ("fit", "tests/data/bad/dwell_unit.yaml")),
     # interpolate (needs fit_demo's curve)
     C(
         "interp_jerk",
@@ -194,7 +209,7 @@ CASES: tuple[Case, ...] = (
     C("bad_param", ("fit", "samples/pick_place.yaml", "--param", "spline")),
     C("bad_csv_text", ("fit", "tests/data/bad/text_cell.csv")),
     C("bad_yaml_tag", ("fit", "tests/data/bad/python_tag.yaml")),
-    C("bad_duplicate_points", ("fit", "tests/data/bad/duplicate_points.yaml")),
+    C("fit_doubled_points", ("fit", "tests/data/doubled_points.yaml")),
     C("bad_jmax_without_amax", ("interpolate", DEMO_CURVE, "--jmax", "200m/s^3")),
     C("bad_unit", ("interpolate", DEMO_CURVE, "--vmax", "5mm")),
     C("bad_robot", ("robot", "show", "tests/data/bad_robots/reversed_limits.yaml")),
