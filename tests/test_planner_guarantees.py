@@ -86,11 +86,6 @@ def test_a_near_reversal_without_amax_is_met(line):
     assert doc["max_chord_error"] <= 2e-6 and doc["feed_fluctuation"] <= 1e-6
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the moving-average jerk filter erodes a piece's limits over its whole length; "
-    "the near-optimal jerk-limited planner replaces it",
-)
 def test_a_near_reversal_with_jerk_takes_about_the_s_curve_more(line):
     code, err, out, summary = line("450.001", "--amax", "5m/s^2", "--jmax", "200m/s^3")
     assert code == 0, err
