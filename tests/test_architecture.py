@@ -15,8 +15,6 @@ MAX_MODULE_LINES = 400
 CONTRACTS = {"curve", "plan", "robot", "robot.ik", "job", "io", "plotting", "cli"}
 # Work in progress on another branch; emptied when it lands.
 PENDING = {"io/robot_file.py"}
-# The pose IK is being added to these (another branch): split when it lands.
-PENDING_SIZE = {"robot/ik/kkt.py", "robot/ik/newton.py"}
 # Modules (not packages) whose public names tests may import directly: the
 # kinematics' chain is the reference the IK's derivatives are tested against.
 PUBLIC_MODULES = {"nurbscli.robot.kinematics"}
@@ -48,9 +46,7 @@ def test_no_module_is_a_book():
     big = [
         f"{p.relative_to(ROOT)} ({n})"
         for p in _modules()
-        if (n := len(p.read_text().splitlines())) > MAX_MODULE_LINES
-        and not _pending(p)
-        and p.relative_to(PACKAGE).as_posix() not in PENDING_SIZE
+        if (n := len(p.read_text().splitlines())) > MAX_MODULE_LINES and not _pending(p)
     ]
     assert not big, big
 

@@ -80,8 +80,12 @@ Modules: :mod:`~nurbscli.robot.ik.settings` (:class:`IKSettings`),
 :mod:`~nurbscli.robot.ik.problem` (robot, criterion, task and settings as one
 value), :mod:`~nurbscli.robot.ik.orientation` (the orientation rows),
 :mod:`~nurbscli.robot.ik.targets` (per-point targets: position and
-commanded frame), :mod:`~nurbscli.robot.ik.kkt` (the KKT step's linear
-algebra), :mod:`~nurbscli.robot.ik.newton` (Newton over points),
+commanded frame), :mod:`~nurbscli.robot.ik.jacobian` (the task Jacobian,
+its sigma_min, the least-squares multiplier),
+:mod:`~nurbscli.robot.ik.symsolve` (small symmetric solves per point),
+:mod:`~nurbscli.robot.ik.kkt` (the KKT step's linear algebra),
+:mod:`~nurbscli.robot.ik.evaluation` (the chain and criterion at points),
+:mod:`~nurbscli.robot.ik.newton` (Newton over points),
 :mod:`~nurbscli.robot.ik.continuation` (from home, along lanes),
 :mod:`~nurbscli.robot.ik.path` (:func:`solve_path`: skeleton and lanes),
 :mod:`~nurbscli.robot.ik.polish` (the grid between skeleton points),
@@ -94,10 +98,11 @@ algebra), :mod:`~nurbscli.robot.ik.newton` (Newton over points),
 
 from nurbscli.robot.ik.criterion import Criterion
 from nurbscli.robot.ik.diagnose import PathPointError
+from nurbscli.robot.ik.evaluation import task_hessian, task_terms
 from nurbscli.robot.ik.feed import feed_limit_from_joints, singular_check
+from nurbscli.robot.ik.jacobian import jacobian_array, sigma_min
 from nurbscli.robot.ik.jointpath import JointPath
-from nurbscli.robot.ik.kkt import chain_hessian, jacobian_array, sigma_min
-from nurbscli.robot.ik.newton import task_hessian, task_terms
+from nurbscli.robot.ik.kkt import chain_hessian
 from nurbscli.robot.ik.path import solve_path
 from nurbscli.robot.ik.problem import Problem
 from nurbscli.robot.ik.setpoint_joints import joints_at

@@ -13,9 +13,9 @@ import numpy as np
 
 from nurbscli.errors import InfeasibleError
 from nurbscli.robot.ik.continuation import track_path
+from nurbscli.robot.ik.evaluation import task_terms
+from nurbscli.robot.ik.jacobian import jacobian_array, sigma_min
 from nurbscli.robot.ik.jointpath import PathPoints
-from nurbscli.robot.ik.kkt import jacobian_array, sigma_min
-from nurbscli.robot.ik.newton import task_terms
 from nurbscli.robot.ik.problem import Problem
 from nurbscli.robot.ik.singularity import describe_singularity
 from nurbscli.robot.kinematics import chain

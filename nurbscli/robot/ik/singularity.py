@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from nurbscli.robot.ik.newton import task_terms
+from nurbscli.robot.ik.evaluation import task_terms
 from nurbscli.robot.ik.problem import Problem
 from nurbscli.robot.kinematics import chain
 
