@@ -13,8 +13,6 @@ MAX_FUNCTION_LINES = 80
 MAX_MODULE_LINES = 400
 # The packages whose __init__ is their contract: tests import from these only.
 CONTRACTS = {"curve", "plan", "robot", "robot.ik", "job", "io", "plotting", "cli"}
-# Work in progress on another branch; emptied when it lands.
-PENDING = {"io/robot_file.py"}
 # Modules (not packages) whose public names tests may import directly: the
 # kinematics' chain is the reference the IK's derivatives are tested against.
 PUBLIC_MODULES = {"nurbscli.robot.kinematics"}
@@ -24,16 +22,9 @@ def _modules():
     return sorted(PACKAGE.rglob("*.py"))
 
 
-def _pending(path: Path) -> bool:
-    rel = path.relative_to(PACKAGE).as_posix()
-    return any(rel.startswith(p) for p in PENDING)
-
-
 def test_no_function_is_longer_than_a_reader_can_hold():
     long = []
     for path in _modules():
-        if _pending(path):
-            continue
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
                 lines = node.end_lineno - node.lineno + 1
@@ -46,7 +37,7 @@ def test_no_module_is_a_book():
     big = [
         f"{p.relative_to(ROOT)} ({n})"
         for p in _modules()
-        if (n := len(p.read_text().splitlines())) > MAX_MODULE_LINES and not _pending(p)
+        if (n := len(p.read_text().splitlines())) > MAX_MODULE_LINES
     ]
     assert not big, big
 
@@ -61,7 +52,6 @@ def test_no_underscore_name_crosses_a_module_boundary():
     crossing = [
         f"{path.relative_to(ROOT)}: from {module} import {name}"
         for path in _modules()
-        if not _pending(path)
         for module, names in _imports(path)
         if module.startswith("nurbscli")
         for name in names

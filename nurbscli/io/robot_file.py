@@ -73,8 +73,21 @@ def _frame(doc, name: str, what: str):
     return transform_from_xyz_rpy(xyz, rpy)
 
 
-def _joint(doc, i: int, name: str):
+def _joint(doc, i: int, name: str) -> Joint:
+    """One entry of 'joints' (1-based ``i``), in named steps."""
     where = f"joint {i}"
+    jtype = _joint_type(doc, where, name)
+    revolute = jtype == "revolute"
+    values = _table_values(doc, where, jtype, name)
+    var_kind = "angle" if revolute else "length"
+    limits = _joint_limits(doc["limits"], where, var_kind, name)
+    rates = _rate_limits(doc, where, revolute)
+    jname = _joint_name(doc.get("name"), where, name)
+    return Joint(type=jtype, limits=limits, name=jname, **rates, **values)
+
+
+def _joint_type(doc, where: str, name: str) -> str:
+    """The joint's 'type' (the entry must be a mapping that gives one)."""
     if not isinstance(doc, dict):
         raise InputError(
             f"{where} is a {type(doc).__name__}",
@@ -92,6 +105,11 @@ def _joint(doc, i: int, name: str):
             expected="revolute or prismatic",
             file=name,
         )
+    return jtype
+
+
+def _table_values(doc: dict, where: str, jtype: str, name: str) -> dict:
+    """The D-H row: a, alpha, the fixed entry (d or theta) and the offset, in SI."""
     revolute = jtype == "revolute"
     fixed, variable = ("d", "theta") if revolute else ("theta", "d")
     if variable in doc:
@@ -109,7 +127,7 @@ def _joint(doc, i: int, name: str):
                 file=name,
             )
     var_kind = "angle" if revolute else "length"
-    values = {
+    return {
         "a": parse_quantity(doc["a"], "length", what=f"{where}: field 'a'"),
         "alpha": parse_quantity(doc["alpha"], "angle", what=f"{where}: field 'alpha'"),
         fixed: parse_quantity(
@@ -117,7 +135,10 @@ def _joint(doc, i: int, name: str):
         ),
         "offset": parse_quantity(doc.get("offset", 0), var_kind, what=f"{where}: field 'offset'"),
     }
-    limits = doc["limits"]
+
+
+def _joint_limits(limits, where: str, var_kind: str, name: str) -> tuple[float, float]:
+    """The 'limits' pair [lo, hi], lo < hi, in SI."""
     if not isinstance(limits, list) or len(limits) != 2:
         raise InputError(
             f"{where}: field 'limits' = {limits!r} is not a pair",
@@ -132,21 +153,40 @@ def _joint(doc, i: int, name: str):
             expected="[lo, hi] with lo < hi",
             file=name,
         )
-    speed, accel = ("angular_speed", "angular_accel") if revolute else ("speed", "accel")
-    vmax = amax = None
-    if doc.get("vmax") is not None:
-        vmax = parse_quantity(doc["vmax"], speed, what=f"{where}: field 'vmax'", positive=True)
-    if doc.get("amax") is not None:
-        amax = parse_quantity(doc["amax"], accel, what=f"{where}: field 'amax'", positive=True)
-    jname = doc.get("name")
+    return lo, hi
+
+
+# The kinds of a joint's rate limits, revolute and prismatic.
+_RATE_KINDS = {
+    "vmax": ("angular_speed", "speed"),
+    "amax": ("angular_accel", "accel"),
+}
+
+
+def _rate_limits(doc: dict, where: str, revolute: bool) -> dict:
+    """vmax and amax in SI (None where absent or null)."""
+    out = {}
+    for key, kinds in _RATE_KINDS.items():
+        value = doc.get(key)
+        out[key] = (
+            None
+            if value is None
+            else parse_quantity(
+                value, kinds[0 if revolute else 1], what=f"{where}: field {key!r}", positive=True
+            )
+        )
+    return out
+
+
+def _joint_name(jname, where: str, name: str) -> str | None:
+    """The joint's 'name', stripped (None: absent)."""
     if jname is not None and not (isinstance(jname, str) and jname.strip()):
         raise InputError(
             f"{where}: field 'name' = {jname!r} is not a non-empty string",
             expected="a joint name",
             file=name,
         )
-    jname = None if jname is None else jname.strip()
-    return Joint(type=jtype, limits=(lo, hi), vmax=vmax, amax=amax, name=jname, **values)
+    return None if jname is None else jname.strip()
 
 
 def parse_robot(doc, name: str, default_name: str = "robot") -> Robot:
@@ -158,6 +198,33 @@ def parse_robot(doc, name: str, default_name: str = "robot") -> Robot:
     name : the source's display name, for messages
     default_name : the robot's name when the document has none
     """
+    _check_document(doc, name)
+    robot_name = _robot_name(doc.get("name", default_name), name)
+    convention = _convention(doc, name)
+    joints = _joints(doc.get("joints"), name)
+    try:
+        base = _frame(doc.get("base"), name, "base")
+        tool = _frame(doc.get("tool"), name, "tool")
+    except InputError as exc:
+        raise exc.located(file=name) from None
+    home = _home(doc, joints, name)
+    task = _task(doc.get("task"), len(joints), name)
+    try:
+        return Robot(
+            name=robot_name,
+            convention=convention,
+            joints=tuple(joints),
+            base=base,
+            tool=tool,
+            home=home,
+            task=task,
+        )
+    except InputError as exc:
+        raise exc.located(file=name) from None
+
+
+def _check_document(doc, name: str) -> None:
+    """A mapping of this format (unknown keys warned about)."""
     if not isinstance(doc, dict):
         raise InputError(
             f"the document is a {type(doc).__name__}, not a mapping",
@@ -168,13 +235,19 @@ def parse_robot(doc, name: str, default_name: str = "robot") -> Robot:
     fmt = doc.get("format", FORMAT)
     if fmt != FORMAT:
         raise InputError(f"format {fmt!r} is not supported", expected=FORMAT, file=name)
-    robot_name = doc.get("name", default_name)
+
+
+def _robot_name(robot_name, name: str) -> str:
     if not isinstance(robot_name, str) or not robot_name.strip():
         raise InputError(
             f"field 'name' = {robot_name!r} is not a non-empty string",
             expected="a robot name",
             file=name,
         )
+    return robot_name.strip()
+
+
+def _convention(doc: dict, name: str) -> str:
     if "convention" not in doc:
         raise InputError("missing field 'convention'", expected="standard or modified", file=name)
     convention = doc["convention"]
@@ -184,7 +257,11 @@ def parse_robot(doc, name: str, default_name: str = "robot") -> Robot:
             expected="standard or modified",
             file=name,
         )
-    joints_doc = doc.get("joints")
+    return convention
+
+
+def _joints(joints_doc, name: str) -> list[Joint]:
+    """The 'joints' list, base to tip, with distinct names."""
     if joints_doc is None or (isinstance(joints_doc, list) and not joints_doc):
         raise InputError("no joints", expected="a non-empty list 'joints', base to tip", file=name)
     if not isinstance(joints_doc, list):
@@ -205,11 +282,11 @@ def parse_robot(doc, name: str, default_name: str = "robot") -> Robot:
         raise InputError(
             f"joint name {dup!r} is given twice", expected="distinct joint names", file=name
         )
-    try:
-        base = _frame(doc.get("base"), name, "base")
-        tool = _frame(doc.get("tool"), name, "tool")
-    except InputError as exc:
-        raise exc.located(file=name) from None
+    return joints
+
+
+def _home(doc: dict, joints: list[Joint], name: str) -> list[float]:
+    """'home': one value per joint, strictly inside its limits, in SI."""
     if "home" not in doc:
         raise InputError(
             "missing field 'home'", expected=f"a list of {len(joints)} joint values", file=name
@@ -238,19 +315,7 @@ def parse_robot(doc, name: str, default_name: str = "robot") -> Robot:
                 file=name,
             )
         home.append(v)
-    task = _task(doc.get("task"), len(joints), name)
-    try:
-        return Robot(
-            name=robot_name.strip(),
-            convention=convention,
-            joints=tuple(joints),
-            base=base,
-            tool=tool,
-            home=home,
-            task=task,
-        )
-    except InputError as exc:
-        raise exc.located(file=name) from None
+    return home
 
 
 def _task(value, n: int, name: str) -> tuple[str, ...] | None:
