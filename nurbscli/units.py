@@ -39,6 +39,7 @@ KINDS: dict[str, tuple[int, int, int]] = {
     "angle": (0, 0, 1),
     "angular_speed": (0, -1, 1),
     "angular_accel": (0, -2, 1),
+    "angular_jerk": (0, -3, 1),
     "dimensionless": (0, 0, 0),
 }
 
@@ -51,6 +52,7 @@ _SI_NAMES = {
     "angle": "rad",
     "angular_speed": "rad/s",
     "angular_accel": "rad/s^2",
+    "angular_jerk": "rad/s^3",
     "dimensionless": "a plain number",
 }
 
@@ -63,6 +65,7 @@ _ARTICLE_NAMES = {
     "angle": "an angle",
     "angular_speed": "an angular speed",
     "angular_accel": "an angular acceleration",
+    "angular_jerk": "an angular jerk",
     "dimensionless": "a plain number",
 }
 
@@ -75,6 +78,7 @@ _EXAMPLES = {
     "angle": "e.g. 90deg, 1.2rad",
     "angular_speed": "e.g. 20deg/s",
     "angular_accel": "e.g. 200deg/s^2",
+    "angular_jerk": "e.g. 5000deg/s^3",
     "dimensionless": "e.g. 0.5",
 }
 

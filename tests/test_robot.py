@@ -473,7 +473,8 @@ def test_task_key_is_parsed_and_stored(tmp_path, task, rows):
 
 
 def test_task_defaults_to_position_below_six_joints_and_pose_from_six():
-    assert shipped("ffsr4").task == ("x", "y", "z") and shipped("scara").task == ("x", "y", "z")
+    assert replace(shipped("ffsr4"), task=None).task == ("x", "y", "z")
+    assert replace(shipped("scara"), task=None).task == ("x", "y", "z")
     assert shipped("ur5").task == ("x", "y", "z", "roll", "pitch", "yaw")
     assert shipped("puma560").task == ("x", "y", "z", "roll", "pitch", "yaw")
     assert load_robot(ROBOTS / "panda.yaml").task == ("x", "y", "z", "roll", "pitch", "yaw")
@@ -523,3 +524,40 @@ def test_robot_show_prints_table_limits_home_and_reach(run_nurbs):
     assert "xyz [30.000, 0.000, 80.000] mm" in out  # the tool
     code, out, err = run_nurbs(["robot", "show", BAD / "unknown_type.yaml"])
     assert code == 2 and out == "" and err.startswith("error: ") and len(err.splitlines()) == 1
+
+
+def test_shipped_tasks_names_and_jerk_limits():
+    """ffsr4 controls its pitch, the SCARA its yaw; the UR5 has UR's joint
+    names, the Panda Franka's names and jerk limits (rad/s^3)."""
+    assert shipped("ffsr4").task == ("x", "y", "z", "pitch")
+    assert shipped("scara").task == ("x", "y", "z", "yaw")
+    assert shipped("ur5").joint_names == (
+        "shoulder_pan_joint",
+        "shoulder_lift_joint",
+        "elbow_joint",
+        "wrist_1_joint",
+        "wrist_2_joint",
+        "wrist_3_joint",
+    )
+    assert shipped("ffsr4").joint_names == ("q1", "q2", "q3", "q4")
+    panda = load_robot(ROBOTS / "panda.yaml")
+    assert panda.jmax.tolist() == [7500, 3750, 5000, 6250, 7500, 10000, 10000]
+    assert np.all(np.isinf(shipped("ur5").jmax))
+
+
+@pytest.mark.parametrize(
+    "jmax, expected",
+    [("5000deg/s^3", 5000 * math.pi / 180), (12.5, 12.5), ("2m/s^3", None)],
+)
+def test_joint_jmax_is_parsed_in_its_units(tmp_path, jmax, expected):
+    f = tmp_path / "r.yaml"
+    f.write_text(
+        "convention: standard\njoints:\n"
+        f"  - {{type: revolute, a: 0.3, alpha: 0, d: 0, limits: [-1, 1], jmax: {jmax}}}\n"
+        "home: [0]\n"
+    )
+    if expected is None:
+        with pytest.raises(InputError, match="joint 1: field 'jmax'"):
+            load_robot(f)
+        return
+    assert load_robot(f).joints[0].jmax == pytest.approx(expected, rel=1e-15)

@@ -19,3 +19,6 @@ base: {xyz: [0, 0, 0], rpy: [0, 0, 0]}
 tool: {xyz: [0, 0, 0], rpy: [0, 0, 0]}
 # Elbow bent, wrist pitched: far from the stretched and the on-axis singularities.
 home: [0, 45deg, -90deg, 0]
+# The orientation it controls when a job commands one: the pitch of the
+# planar chain (joints 2-4). Position-only IK stays the default until then.
+task: [x, y, z, pitch]

@@ -14,3 +14,6 @@ joints:
 base: {xyz: [0, 0, 0], rpy: [0, 0, 0]}
 tool: {xyz: [30mm, 0, 80mm], rpy: [0, 0, 0]}
 home: [0, 60deg, 100mm, 0]
+# The orientation it controls when a job commands one: the yaw about the
+# base z. Position-only IK stays the default until then.
+task: [x, y, z, yaw]

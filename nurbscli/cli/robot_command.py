@@ -42,6 +42,7 @@ def describe_robot(robot) -> str:
     from nurbscli.robot.model import rpy_from_rotation
 
     deg = 180.0 / math.pi
+    width = max(4, *(len(n) for n in robot.joint_names))
     lines = [
         f"robot {robot.name}: {robot.n} joints, {robot.convention} D-H"
         + (
@@ -50,9 +51,9 @@ def describe_robot(robot) -> str:
             else " (A_i = Rx(alpha) Tx(a) Rz(theta) Tz(d), Craig)"
         ),
         "",
-        "  j  type       a [mm]    alpha [deg]  d [mm]     theta [deg]  offset      limits               vmax          amax",
+        f"  j  {'name':<{width}} type       a [mm]    alpha [deg]  d [mm]     theta [deg]  offset      limits               vmax          amax            jmax",
     ]
-    for i, j in enumerate(robot.joints, 1):
+    for i, (j, jname) in enumerate(zip(robot.joints, robot.joint_names, strict=True), 1):
         if j.revolute:
             d = f"{j.d * 1e3:<10.6g}"
             th = f"{'q':<12}"
@@ -60,6 +61,7 @@ def describe_robot(robot) -> str:
             lim = f"[{j.limits[0] * deg:.6g}, {j.limits[1] * deg:.6g}] deg"
             vm = "-" if j.vmax is None else f"{j.vmax * deg:.4g} deg/s"
             am = "-" if j.amax is None else f"{j.amax * deg:.4g} deg/s^2"
+            jm = "-" if j.jmax is None else f"{j.jmax * deg:.4g} deg/s^3"
         else:
             d = f"{'q':<10}"
             th = f"{j.theta * deg:<12.6g}"
@@ -67,8 +69,9 @@ def describe_robot(robot) -> str:
             lim = f"[{j.limits[0] * 1e3:.6g}, {j.limits[1] * 1e3:.6g}] mm"
             vm = "-" if j.vmax is None else f"{j.vmax * 1e3:.4g} mm/s"
             am = "-" if j.amax is None else f"{j.amax * 1e3:.4g} mm/s^2"
+            jm = "-" if j.jmax is None else f"{j.jmax * 1e3:.4g} mm/s^3"
         lines.append(
-            f"  {i:<2} {j.type:<10} {j.a * 1e3:<9.6g} {j.alpha * deg:<12.6g} {d} {th} {off:<11} {lim:<20} {vm:<13} {am}"
+            f"  {i:<2} {jname:<{width}} {j.type:<10} {j.a * 1e3:<9.6g} {j.alpha * deg:<12.6g} {d} {th} {off:<11} {lim:<20} {vm:<13} {am:<15} {jm}"
         )
 
     def pose(t) -> str:
@@ -91,6 +94,7 @@ def describe_robot(robot) -> str:
         f"base:  {pose(robot.base)}",
         f"tool:  {pose(robot.tool)}",
         f"home:  [{home}]",
+        f"task:  [{', '.join(robot.task)}]",
         f"pose at home (tool): {pose(t_home)}",
         f"reach: ~{reach * 1e3:.1f} mm (max distance of the tool point from the base origin over "
         f"{_REACH_SAMPLES} random configurations within the limits; bound {robot.reach_bound * 1e3:.1f} mm)",

@@ -6,7 +6,8 @@ name: ur5
 convention: standard            # standard | modified
 joints:                         # base to tip
   - {type: revolute, a: 0, alpha: 90deg, d: 89.159mm, offset: 0,
-     limits: [-360deg, 360deg], vmax: 180deg/s, amax: 400deg/s^2}
+     limits: [-360deg, 360deg], vmax: 180deg/s, amax: 400deg/s^2, jmax: 4000deg/s^3,
+     name: shoulder_pan_joint}
   - {type: prismatic, a: 0, alpha: 0, theta: 0, limits: [0, 0.3], vmax: 0.5, amax: 2}
 base: {xyz: [0, 0, 0], rpy: [0, 0, 0]}      # optional
 tool: {xyz: [0, 0, 0.1], rpy: [0, 0, 0]}    # optional: the tool point
@@ -40,7 +41,7 @@ from nurbscli.units import parse_quantity
 
 FORMAT = "nurbs-robot/1"
 _TOP_KEYS = {"format", "name", "convention", "joints", "base", "tool", "home", "task"}
-_COMMON_JOINT_KEYS = {"type", "a", "alpha", "offset", "limits", "vmax", "amax", "name"}
+_COMMON_JOINT_KEYS = {"type", "a", "alpha", "offset", "limits", "vmax", "amax", "jmax", "name"}
 _FRAME_KEYS = {"xyz", "rpy"}
 
 
@@ -160,11 +161,12 @@ def _joint_limits(limits, where: str, var_kind: str, name: str) -> tuple[float, 
 _RATE_KINDS = {
     "vmax": ("angular_speed", "speed"),
     "amax": ("angular_accel", "accel"),
+    "jmax": ("angular_jerk", "jerk"),
 }
 
 
 def _rate_limits(doc: dict, where: str, revolute: bool) -> dict:
-    """vmax and amax in SI (None where absent or null)."""
+    """vmax, amax and jmax in SI (None where absent or null)."""
     out = {}
     for key, kinds in _RATE_KINDS.items():
         value = doc.get(key)

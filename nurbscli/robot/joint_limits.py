@@ -118,8 +118,10 @@ def resampled(path: JointPath, s: np.ndarray) -> JointPath:
 
 
 def joint_names(robot: Robot) -> list[str]:
-    """The joints' names in the setpoint columns: q1..qn."""
-    return [f"q{j + 1}" for j in range(robot.n)]
+    """The joints' names (the robot file's, q<i> where a joint has none): the
+    setpoints' ``joint_names`` metadata, the ROS output's and the messages'
+    (the setpoint columns stay q1..qn)."""
+    return list(robot.joint_names)
 
 
 def joint_units(robot: Robot) -> list[str]:

@@ -68,6 +68,9 @@ class Joint:
         Joint-variable range, ``lo < hi``, on ``q`` (before the offset).
     vmax, amax : float or None [rad/s, rad/s^2 or m/s, m/s^2]
         Joint speed and acceleration limits; None when not limited.
+    jmax : float or None [rad/s^3 or m/s^3]
+        Joint jerk limit; None when not limited (the approach move then
+        takes 10 x amax per second, see :mod:`nurbscli.plan.approach`).
     name : str or None
         The joint's name (None: ``q<i>``, see :attr:`Robot.joint_names`).
     """
@@ -82,6 +85,7 @@ class Joint:
     vmax: float | None = None
     amax: float | None = None
     name: str | None = None
+    jmax: float | None = None
 
     def __post_init__(self) -> None:
         if self.name is not None and not (isinstance(self.name, str) and self.name.strip()):
@@ -106,7 +110,7 @@ class Joint:
                 f"joint limits [{lo!r}, {hi!r}] are reversed or empty", expected="lo < hi"
             )
         object.__setattr__(self, "limits", (lo, hi))
-        for name in ("vmax", "amax"):
+        for name in ("vmax", "amax", "jmax"):
             value = getattr(self, name)
             if value is not None:
                 x = _finite(value, f"joint {name}")
@@ -239,6 +243,11 @@ class Robot:
     def amax(self) -> np.ndarray:
         """(n,) joint acceleration limits [rad/s^2 or m/s^2]; inf where none."""
         return np.array([math.inf if j.amax is None else j.amax for j in self.joints])
+
+    @property
+    def jmax(self) -> np.ndarray:
+        """(n,) joint jerk limits [rad/s^3 or m/s^3]; inf where none."""
+        return np.array([math.inf if j.jmax is None else j.jmax for j in self.joints])
 
     @property
     def reach_bound(self) -> float:
