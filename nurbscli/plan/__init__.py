@@ -11,14 +11,18 @@ The contract of the package:
   :class:`PathConstraints`, :class:`Violations`;
 * schedulers: :func:`interpolate_lookahead` (time-optimal, every limit
   verified on the samples) and :func:`interpolate_paper` (the seed paper's
-  baseline); :func:`time_optimal_bound` (the summary's lower bound).
+  baseline); :func:`time_optimal_bound` (the summary's lower bound);
+* the approach move: :func:`plan_approach` (a synchronized, time-optimal,
+  jerk-limited joint-space line, :class:`JointMove`), :func:`double_s`
+  (:class:`DoubleS`), :func:`line_limits`.
 
 Modules: ``limits``, ``settings``, ``constraints``, ``grid`` (the grid and
 the s -> u map), ``topp`` (the phase-plane prefix scans), ``profile``
 (time profiles, the jerk filter), ``feed_profile``, ``chord_limit``,
-``sampler``, ``lookahead``, ``bound``, ``paper``, ``setpoints``.
+``sampler``, ``lookahead``, ``bound``, ``paper``, ``setpoints``, ``approach``.
 """
 
+from nurbscli.plan.approach import DoubleS, JointMove, double_s, line_limits, plan_approach
 from nurbscli.plan.bound import time_optimal_bound
 from nurbscli.plan.chord_limit import chord_limit_on_grid, chord_speed_limit, peak_curvature
 from nurbscli.plan.constraints import (
@@ -56,6 +60,8 @@ __all__ = [
     "DEFAULT_PLANNER",
     "AccelConstraint",
     "CirclePolygon",
+    "DoubleS",
+    "JointMove",
     "Limits",
     "LinearBounds",
     "PathConstraints",
@@ -87,4 +93,7 @@ __all__ = [
     "rest_to_rest_caps",
     "time_optimal_bound",
     "variable_min_filter",
+    "double_s",
+    "line_limits",
+    "plan_approach",
 ]
