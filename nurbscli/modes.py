@@ -99,3 +99,32 @@ class PlotFormat(Mode):
     @classmethod
     def noun(cls) -> str:
         return "a plot format"
+
+
+class SetpointFormat(Mode):
+    """The setpoint file's format (formats-2 section 5)."""
+
+    CSV = "csv"  # nurbs-setpoints, the default
+    NPZ = "npz"  # one float64 array per CSV column, unrounded, and the metadata
+    ROS2_YAML = "ros2-yaml"  # trajectory_msgs/msg/JointTrajectory as YAML
+    ROS2_JSON = "ros2-json"  # the same message as JSON
+
+    @classmethod
+    def noun(cls) -> str:
+        return "a setpoint format"
+
+    @property
+    def suffix(self) -> str:
+        """The file name's extension: ``.csv``, ``.npz``, ``.yaml``, ``.json``."""
+        return {"csv": ".csv", "npz": ".npz", "ros2-yaml": ".yaml", "ros2-json": ".json"}[self]
+
+    @property
+    def needs_robot(self) -> bool:
+        """A JointTrajectory holds joints: the ROS 2 formats need a robot."""
+        return self in (SetpointFormat.ROS2_YAML, SetpointFormat.ROS2_JSON)
+
+    @classmethod
+    def of_suffix(cls, suffix: str) -> SetpointFormat | None:
+        """The format an output file's extension names (``.yml`` too), or None."""
+        names = {".csv": cls.CSV, ".npz": cls.NPZ, ".yaml": cls.ROS2_YAML, ".yml": cls.ROS2_YAML}
+        return {**names, ".json": cls.ROS2_JSON}.get(suffix.lower())

@@ -12,6 +12,7 @@ from nurbscli.cli.options import (
     DEFAULT_TOL,
     DEFAULT_VMAX,
     Amax,
+    Approach,
     Jmax,
     JointLimits,
     Name,
@@ -20,6 +21,9 @@ from nurbscli.cli.options import (
     Quiet,
     RobotOpt,
     SchedulerOpt,
+    SetpointFormatOpt,
+    StartFrom,
+    StartQ,
     Tol,
     Vmax,
 )
@@ -56,10 +60,17 @@ def interpolate(
     ] = None,
     name: Name = None,
     quiet: Quiet = False,
+    setpoint_format: SetpointFormatOpt = None,
+    start_q: StartQ = None,
+    start_from: StartFrom = None,
+    approach: Approach = False,
 ) -> None:
     """Sample the curve at the servo period with an adaptive feed (paper sections 2.3, 3).
 
     Example: nurbs fit pts.csv | nurbs interpolate - --amax 5m/s^2 --jmax 200m/s^3 > sp.csv
+
+    The setpoint file is CSV, or by -o's extension npz (.npz) or a ROS 2
+    JointTrajectory (.yaml/.yml, .json; with --robot), or --setpoint-format.
     """
     from nurbscli.errors import InputError, option_label
     from nurbscli.job import SchedulerOptions, check_scheduler_options, parse_limits, parse_value
@@ -86,18 +97,46 @@ def interpolate(
         vstep=parse_value(vstep, "speed", "vstep", option_label),
     )
     check_scheduler_options(options, limits)
-    _run(curve, output, limits, options, robot, policy, summary, name, quiet)
+    fmt = output_format(output, setpoint_format, robot is not None)
+    start = (start_q, start_from, approach)
+    _run(curve, output, limits, options, robot, policy, summary, name, quiet, fmt, start)
 
 
-def _run(curve, output, limits, options, robot, policy, summary, name, quiet) -> None:
+def output_format(output, given, has_robot: bool):
+    """The setpoint format: --setpoint-format, else -o's extension (formats-2
+    section 5: an unknown one writes CSV with a warning); the ROS 2 formats
+    need a robot."""
+    from nurbscli.errors import InputError, warn
+    from nurbscli.io.setpoint_output import check_format_robot, format_of_output
+    from nurbscli.modes import SetpointFormat
+
+    if given is not None:
+        fmt = SetpointFormat.parse(given, "setpoint_format")
+        check_format_robot(fmt, has_robot)
+        return fmt
+    fmt = format_of_output(output)
+    if fmt is None:
+        warn(f"-o {output}: unknown extension, writing CSV (choose one with --setpoint-format)")
+        return SetpointFormat.CSV
+    if fmt.needs_robot and not has_robot:
+        raise InputError(
+            f"{{output}} {output}: a ROS 2 JointTrajectory ({fmt.value}) needs {{robot}}",
+            expected="{robot} ROBOT.yaml, or {setpoint_format} csv",
+            fields=("output", "robot", "setpoint_format"),
+        )
+    return fmt
+
+
+def _run(curve, output, limits, options, robot, policy, summary, name, quiet, fmt, start) -> None:
     import json
     from pathlib import Path
 
     from nurbscli.errors import warn
     from nurbscli.io.atomic import write_text
     from nurbscli.io.curve_file import load_curve
-    from nurbscli.io.setpoint_csv import write_setpoints
+    from nurbscli.io.setpoint_output import write_setpoint_file
     from nurbscli.job import human_line, interpolate
+    from nurbscli.job.start import resolve_start
     from nurbscli.modes import Scheduler
 
     fit = load_curve(curve)
@@ -106,6 +145,8 @@ def _run(curve, output, limits, options, robot, policy, summary, name, quiet) ->
         from nurbscli.io.robot_file import load_robot
 
         robot_model = load_robot(robot)
+    start_q, start_from, approach = start
+    begin = resolve_start(robot_model, start_q=start_q, start_from=start_from, approach=approach)
     job = name or fit.name or (Path(curve).stem if curve != "-" else "stdin")
     result = interpolate(
         fit,
@@ -115,10 +156,11 @@ def _run(curve, output, limits, options, robot, policy, summary, name, quiet) ->
         name=job,
         robot=robot_model,
         joint_limits=policy,
+        start=begin,
     )
     if summary is not None:
         write_text(summary, json.dumps(result.summary.to_dict(), indent=2) + "\n")
-    write_setpoints(output, result.setpoints, result.meta)
+    write_setpoint_file(output, fmt, result.setpoints, result.meta)
     if not quiet:
         print(human_line(result.summary), file=sys.stderr)
     over = result.summary.chord_error_over_tol

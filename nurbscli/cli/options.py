@@ -11,7 +11,14 @@ from typing import Annotated
 
 import typer
 
-from nurbscli.modes import EndCondition, JointLimitPolicy, Parametrization, PlotFormat, Scheduler
+from nurbscli.modes import (
+    EndCondition,
+    JointLimitPolicy,
+    Parametrization,
+    PlotFormat,
+    Scheduler,
+    SetpointFormat,
+)
 
 # The defaults of the limits, shared with the job file.
 DEFAULT_PERIOD = "2ms"
@@ -91,6 +98,40 @@ JointLimits = Annotated[
         "--joint-limits",
         JointLimitPolicy.metavar(),
         "slow (default: lower the feed where a joint needs it) or error (exit 1 at the first violation).",
+    ),
+]
+SetpointFormatOpt = Annotated[
+    str | None,
+    _opt(
+        "--setpoint-format",
+        SetpointFormat.metavar(),
+        "Setpoint file format: csv (default), npz, or a ROS 2 JointTrajectory as ros2-yaml or "
+        "ros2-json (with --robot).",
+    ),
+]
+StartQ = Annotated[
+    str | None,
+    _opt(
+        "--start-q",
+        "Q1,Q2,...",
+        "The robot's joints at the start, e.g. 0,-90deg,90deg (units allowed; bare numbers "
+        "rad or m): the IK follows the path from this branch (with --robot).",
+    ),
+]
+StartFrom = Annotated[
+    str | None,
+    _opt(
+        "--start-from",
+        "SUMMARY.json",
+        "Start where a previous run ended: its summary's end_q (with --robot).",
+    ),
+]
+Approach = Annotated[
+    bool,
+    typer.Option(
+        "--approach",
+        help="Begin with a jerk-limited joint-space move from the start (--start-q or "
+        "--start-from) to the first waypoint, at rest at both ends.",
     ),
 ]
 Name = Annotated[

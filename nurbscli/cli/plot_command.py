@@ -14,7 +14,8 @@ def plot(
     setpoints: Annotated[
         str,
         typer.Argument(
-            metavar="SETPOINTS", help="Setpoint CSV from 'nurbs interpolate', or '-' for stdin."
+            metavar="SETPOINTS",
+            help="Setpoint CSV or npz from 'nurbs interpolate', or '-' for stdin.",
         ),
     ],
     output: Annotated[
@@ -33,7 +34,7 @@ def plot(
         typer.Option(
             "--compare",
             metavar="CSV",
-            help="A constant-feed setpoint CSV to draw beside the chord error (Fig. 7).",
+            help="A constant-feed setpoint CSV or npz to draw beside the chord error (Fig. 7).",
         ),
     ] = None,
 ) -> None:
@@ -41,11 +42,11 @@ def plot(
 
     Example: nurbs fit w.csv | nurbs interpolate - --robot r.yaml | nurbs plot - -o plots/
     """
-    from nurbscli.io.setpoint_csv import read_setpoints
+    from nurbscli.io.setpoint_output import load_setpoints
     from nurbscli.plotting import default_plot_dir, render_plots
 
-    columns, meta = read_setpoints(setpoints)
-    comparison = read_setpoints(compare)[0] if compare is not None else None
+    columns, meta = load_setpoints(setpoints)
+    comparison = load_setpoints(compare)[0] if compare is not None else None
     out = output if output is not None else default_plot_dir(setpoints)
     for path in render_plots(columns, meta, out, fmt=fmt, dpi=dpi, comparison=comparison):
         print(path, file=sys.stderr)

@@ -9,6 +9,7 @@ import typer
 
 from nurbscli.cli.options import (
     Amax,
+    Approach,
     End,
     Jmax,
     JointLimits,
@@ -17,6 +18,9 @@ from nurbscli.cli.options import (
     PlotFormatOpt,
     RobotOpt,
     SchedulerOpt,
+    SetpointFormatOpt,
+    StartFrom,
+    StartQ,
     Tol,
     Units,
     Vmax,
@@ -49,12 +53,17 @@ def run(
     end: End = None,
     param: Param = None,
     joint_limits: JointLimits = None,
+    setpoint_format: SetpointFormatOpt = None,
+    start_q: StartQ = None,
+    start_from: StartFrom = None,
+    approach: Approach = False,
     fmt: PlotFormatOpt = "png",
     no_plots: Annotated[bool, typer.Option("--no-plots", help="Skip the plots.")] = False,
 ) -> None:
     """Run a whole job: fit, interpolate, IK, a constant-feed comparison and plots.
 
-    Writes DIR/curve.yaml, DIR/setpoints.csv, DIR/summary.json and DIR/plots/*.png.
+    Writes DIR/curve.yaml, DIR/setpoints.csv (or .npz, .yaml, .json with
+    --setpoint-format), DIR/summary.json and DIR/plots/*.png.
     Example: nurbs run configs/jobs/ffsr_demo.yaml -o out/ffsr_demo
     """
     from pathlib import Path
@@ -75,6 +84,10 @@ def run(
         end=end,
         param=param,
         joint_limits=joint_limits,
+        setpoint_format=setpoint_format,
+        start_q=start_q,
+        start_from=start_from,
+        approach=True if approach else None,
     )
     out = output if output is not None else str(Path("out") / spec.name)
     check_run_folder(out)  # before any work: refuse to clobber what is there

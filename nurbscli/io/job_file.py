@@ -8,7 +8,13 @@ from pathlib import Path
 from nurbscli.errors import InputError, key_label, option_label, warn
 from nurbscli.io.atomic import read_text
 from nurbscli.io.yamlsafe import check_keys, key_lines, load_yaml, require_kind
-from nurbscli.modes import EndCondition, JointLimitPolicy, Parametrization, Scheduler
+from nurbscli.modes import (
+    EndCondition,
+    JointLimitPolicy,
+    Parametrization,
+    Scheduler,
+    SetpointFormat,
+)
 from nurbscli.units import QUANTITY_FIELDS, parse_quantity
 
 # the job keys whose values are modes, and their vocabularies
@@ -17,6 +23,7 @@ MODE_KEYS = {
     "end": EndCondition,
     "param": Parametrization,
     "joint_limits": JointLimitPolicy,
+    "setpoint_format": SetpointFormat,
 }
 
 JOB_FORMAT = "nurbs-job/1"
@@ -38,6 +45,10 @@ JOB_KEYS = {
     "end_tangent",
     "vstep",
     "joint_limits",
+    "setpoint_format",
+    "start_q",
+    "start_from",
+    "approach",
 }
 
 
@@ -61,6 +72,10 @@ class Job:
     end_tangent: object = None
     vstep: object = None
     joint_limits: JointLimitPolicy = JointLimitPolicy.SLOW
+    setpoint_format: SetpointFormat = SetpointFormat.CSV
+    start_q: object = None  # 'Q1,Q2,...' or a list; checked against the robot by the job layer
+    start_from: str | None = None  # a previous run's summary.json
+    approach: bool = False
     source: str | None = None
     overrides: dict = field(default_factory=dict)  # keys given on the command line
     lines: dict = field(default_factory=dict)  # key -> line in the job file
@@ -127,6 +142,7 @@ def _job_from_document(doc: dict, path: str, name: str) -> Job:
     for key in ("start_tangent", "end_tangent"):
         if doc.get(key) is not None:
             values[key] = _vector(doc[key], key, name)
+    values.update(_start_keys(doc, name))
     if doc.get("units") is not None:
         if not isinstance(doc["units"], str):
             raise InputError(
@@ -148,7 +164,7 @@ def _paths(doc: dict, path: str, name: str) -> dict:
     """The job's file keys, resolved relative to the job file and checked to exist."""
     base = Path(path).resolve().parent
     values = {}
-    for key in ("waypoints", "robot"):
+    for key in ("waypoints", "robot", "start_from"):
         if doc.get(key) is None:
             continue
         if not isinstance(doc[key], str) or not doc[key]:
@@ -182,3 +198,28 @@ def _vector(value, key: str, name: str) -> list[float]:
             f"{{{key}}} has {len(out)} components", expected="[x, y, z]", file=name, fields=key
         )
     return out
+
+
+def _start_keys(doc: dict, name: str) -> dict:
+    """start_q as written (a list or 'Q1,Q2,...'; the job layer parses it
+    against the robot) and approach, a boolean."""
+    values = {}
+    if doc.get("start_q") is not None:
+        if not isinstance(doc["start_q"], list | str):
+            raise InputError(
+                f"{{start_q}} is {doc['start_q']!r}",
+                expected="[Q1, Q2, ...] or 'Q1,Q2,...', one joint value each",
+                file=name,
+                fields="start_q",
+            )
+        values["start_q"] = doc["start_q"]
+    if doc.get("approach") is not None:
+        if not isinstance(doc["approach"], bool):
+            raise InputError(
+                f"{{approach}} is {doc['approach']!r}",
+                expected="true or false",
+                file=name,
+                fields="approach",
+            )
+        values["approach"] = doc["approach"]
+    return values

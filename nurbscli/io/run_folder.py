@@ -10,6 +10,8 @@ from nurbscli.errors import InputError
 from nurbscli.io.atomic import replace_folder, temp_folder_beside
 
 RUN_FOLDER_ENTRIES = {"curve.yaml", "setpoints.csv", "summary.json", "plots"}
+# the setpoint file in the other formats (formats-2 section 5)
+RUN_FOLDER_ENTRIES |= {"setpoints.npz", "setpoints.yaml", "setpoints.json"}
 
 
 def check_run_folder(target) -> None:
@@ -44,7 +46,7 @@ def write_run_folder(result, out_dir, *, plots: bool = True, fmt: str = "png", d
     an earlier one untouched).
     """
     from nurbscli.io.curve_file import write_curve
-    from nurbscli.io.setpoint_csv import write_setpoints
+    from nurbscli.io.setpoint_output import run_setpoints_name, write_setpoint_file
 
     target = Path(out_dir)
     check_run_folder(target)
@@ -52,7 +54,10 @@ def write_run_folder(result, out_dir, *, plots: bool = True, fmt: str = "png", d
     try:
         interp = result.interpolation
         write_curve(result.fit, str(tmp / "curve.yaml"))
-        write_setpoints(str(tmp / "setpoints.csv"), interp.setpoints, interp.meta)
+        kind = result.job.setpoint_format
+        write_setpoint_file(
+            str(tmp / run_setpoints_name(kind)), kind, interp.setpoints, interp.meta
+        )
         text = json.dumps(result.summary.to_dict(), indent=2) + "\n"
         (tmp / "summary.json").write_text(text)
         if plots:

@@ -18,6 +18,9 @@ from nurbscli.io.numformat import format_pieces
 from nurbscli.plan.setpoints import SetpointMeta, Setpoints
 
 SETPOINTS_FORMAT = "nurbs-setpoints/1"
+# formats-2 section 4: written when something new is in the job (approach rows)
+SETPOINTS_FORMAT_2 = "nurbs-setpoints/2"
+READ_FORMATS = (SETPOINTS_FORMAT, SETPOINTS_FORMAT_2)
 ROUNDTRIP = ("roundtrip",)
 POSITION = ("fixed", 11)
 DERIVED = ("sig", 9)
@@ -58,18 +61,29 @@ def format_setpoints(sp: Setpoints, meta: SetpointMeta | dict) -> bytes:
 def setpoint_pieces(sp: Setpoints, meta: SetpointMeta | dict) -> list[bytes]:
     """The CSV as consecutive pieces of UTF-8 (header first)."""
     names, styles, data = setpoint_table(sp)
-    if isinstance(meta, SetpointMeta):
-        meta = meta.to_dict()
-    head = [f"# format: {SETPOINTS_FORMAT}"]
-    for key, value in meta.items():
-        if key == "format":
-            continue
-        head.append(f"# {key}: {json.dumps(value, separators=(',', ':'))}")
-    if sp.q is not None:
-        head.append(f"# joint_names: {json.dumps(list(sp.joint_names))}")
-        head.append(f"# joint_units: {json.dumps(list(sp.joint_units))}")
+    doc = metadata_document(sp, meta)
+    head = [f"# format: {doc.pop('format')}"]
+    for key, value in doc.items():
+        if key in ("joint_names", "joint_units"):
+            head.append(f"# {key}: {json.dumps(value)}")
+        else:
+            head.append(f"# {key}: {json.dumps(value, separators=(',', ':'))}")
     text = "".join(["\n".join(head), "\n", ",".join(names), "\n"])
     return [text.encode("utf-8"), *format_rows(data, styles)]
+
+
+def metadata_document(sp: Setpoints, meta: SetpointMeta | dict) -> dict:
+    """The metadata lines as one mapping, in the file's order: ``format``
+    first (/2 with approach rows, else /1), the metadata's keys, then the
+    joints' names and units with joints. The npz holds it as JSON."""
+    if isinstance(meta, SetpointMeta):
+        meta = meta.to_dict()
+    fmt = SETPOINTS_FORMAT_2 if meta.get("approach_rows") is not None else SETPOINTS_FORMAT
+    doc = {"format": fmt, **{k: v for k, v in meta.items() if k != "format"}}
+    if sp.q is not None:
+        doc["joint_names"] = list(sp.joint_names)
+        doc["joint_units"] = list(sp.joint_units)
+    return doc
 
 
 def format_rows(data: np.ndarray, styles: list[tuple]) -> list[bytes]:
@@ -135,6 +149,13 @@ def parse_metadata(lines: list[str]) -> dict:
     return meta
 
 
+def check_setpoint_format(meta: dict, name: str) -> None:
+    """The metadata's format is one this reader knows (/1 or /2)."""
+    fmt = meta.get("format", SETPOINTS_FORMAT)
+    if fmt not in READ_FORMATS:
+        raise InputError(f"format {fmt!r}", expected=" or ".join(READ_FORMATS), file=name)
+
+
 def read_setpoints(path: str) -> tuple[dict[str, np.ndarray], dict]:
     """Read a setpoint CSV: ({column: (N,) array}, metadata)."""
     text, name = read_text(path)
@@ -155,9 +176,7 @@ def parse_setpoints(text: str, name: str) -> tuple[dict[str, np.ndarray], dict]:
         )
     header = [h.strip() for h in lines[i].split(",")]
     meta = parse_metadata([c for c in comments if c.strip()])
-    fmt = meta.get("format", SETPOINTS_FORMAT)
-    if fmt != SETPOINTS_FORMAT:
-        raise InputError(f"format {fmt!r}", expected=SETPOINTS_FORMAT, file=name)
+    check_setpoint_format(meta, name)
     for col in ("t", "x", "y", "z"):
         if col not in header:
             raise InputError(

@@ -80,14 +80,21 @@ def interpolate(
     joint_limits: JointLimitPolicy = JointLimitPolicy.SLOW,
     bound: bool = True,
     settings: PlannerSettings = DEFAULT_PLANNER,
+    start=None,
 ) -> Interpolation:
-    """Run the interpolation stage, and IK when a robot is given."""
+    """Run the interpolation stage, and IK when a robot is given.
+
+    ``start`` (a :class:`nurbscli.job.start.Start`, with a robot) is where
+    the robot starts: the IK follows the path from its branch, and with its
+    ``approach`` the setpoints begin with the approach move from it.
+    """
     check_scheduler_options(options, limits)
+    start_q = None if start is None else start.q
     if options.scheduler is Scheduler.PAPER:
         _paper_allowed(fit)
-        result = _paper(fit, limits, options, robot, bound, settings)
+        result = _paper(fit, limits, options, robot, bound, settings, start_q)
     else:
-        result = _lookahead(fit, limits, robot, joint_limits, bound, settings)
+        result = _lookahead(fit, limits, robot, joint_limits, bound, settings, start_q)
     sp, fluct, masks, label, path_plan, lower, joints = result
     joint_summary = joint_masks = None
     if robot is not None:
@@ -115,6 +122,13 @@ def interpolate(
     if limits.amax is None and stops:
         _warn_steps(sp, path_plan, limits.period)
     meta = setpoint_meta(fit, limits, label, source, name, robot, stops)
+    if robot is not None:
+        from nurbscli.job.approach_stage import finish_joints
+
+        at_rest = limits.amax is not None and options.scheduler is Scheduler.LOOKAHEAD
+        sp, summary, meta = finish_joints(
+            robot, sp, summary, meta, start, limits.period, starts_at_rest=at_rest
+        )
     return Interpolation(setpoints=sp, summary=summary, meta=meta, plan=path_plan)
 
 
@@ -127,7 +141,7 @@ def _paper_allowed(fit: Fit) -> None:
         )
 
 
-def _paper(fit, limits, options, robot, bound, settings):
+def _paper(fit, limits, options, robot, bound, settings, start_q=None):
     from nurbscli.curve.chord import segment_arc_lengths
     from nurbscli.plan.paper import interpolate_paper
 
@@ -144,28 +158,28 @@ def _paper(fit, limits, options, robot, bound, settings):
         lower = time_optimal_bound(fit.curve, limits, settings=settings)
     joints = None
     if robot is not None:
-        sp, joints = _paper_joints(fit, limits, robot, sp, settings)
+        sp, joints = _paper_joints(fit, limits, robot, sp, settings, start_q)
     return sp, fluct, binding_masks(sp, limits), label, None, lower, joints
 
 
-def _paper_joints(fit, limits, robot, sp, settings):
+def _paper_joints(fit, limits, robot, sp, settings, start_q=None):
     from nurbscli.job.joint_stage import joint_columns, piece_joints
     from nurbscli.plan.grid import build_grid
     from nurbscli.robot.ik import solve_path
 
     curve = fit.curve
     grid = build_grid(curve, max(limits.vmax * limits.period, curve.length / 2000), settings)
-    path = solve_path(robot, grid.s, grid.point)
+    path = solve_path(robot, grid.s, grid.point, start_q=start_q)
     q, residual = piece_joints(robot, path, None, sp)
     q_all, dq_all, ddq_all = joint_columns(robot, [path], [sp], [(q, residual)])
     sp = _with_joint_columns(sp, robot, q_all[0], dq_all[0], ddq_all[0])
     return sp, ([path], residual)
 
 
-def _lookahead(fit, limits, robot, policy, bound, settings):
+def _lookahead(fit, limits, robot, policy, bound, settings, start_q=None):
     from nurbscli.curve.chord import segment_arc_lengths
 
-    path_plan, paths, sources = _plan_pieces(fit, limits, robot, policy, settings)
+    path_plan, paths, sources = _plan_pieces(fit, limits, robot, policy, settings, start_q)
     sp = path_plan.setpoints
     arc = segment_arc_lengths(fit.curve, sp.u)
     fluct = feed_fluctuation(arc, np.diff(sp.s), limits.vmax * limits.period)
@@ -177,8 +191,9 @@ def _lookahead(fit, limits, robot, policy, bound, settings):
     return sp, fluct, masks, "lookahead", path_plan, lower, joints
 
 
-def _plan_pieces(fit, limits, robot, policy, settings):
-    """Plan the path piece by piece between its stops (the IK continued across them)."""
+def _plan_pieces(fit, limits, robot, policy, settings, start_q=None):
+    """Plan the path piece by piece between its stops (the IK continued across
+    them, the first piece from ``start_q``'s branch when given)."""
     from nurbscli.plan.grid import build_grid
     from nurbscli.plan.lookahead import grid_spacing, interpolate_lookahead
     from nurbscli.plan.path_plan import join_pieces
@@ -188,7 +203,7 @@ def _plan_pieces(fit, limits, robot, policy, settings):
     spacing = grid_spacing(curve.length, limits, settings)
     detected = np.union1d(corner_knots(curve), turn_backs(curve, spacing))
     pieces, start_dwell = path_pieces(curve, fit.stops, detected)
-    plans, paths, all_sources, start = [], [], [], None
+    plans, paths, all_sources, start = [], [], [], start_q
     for piece in pieces:
         grid = build_grid(curve, spacing, settings, (piece.u0, piece.u1))
         sources = ()

@@ -12,6 +12,7 @@ import numpy as np
 from nurbscli.curve.fitting import Fit
 from nurbscli.errors import InputError
 from nurbscli.io.job_file import Job
+from nurbscli.io.setpoint_output import check_format_robot
 from nurbscli.job.interpolation import (
     Interpolation,
     SchedulerOptions,
@@ -19,6 +20,7 @@ from nurbscli.job.interpolation import (
     interpolate,
 )
 from nurbscli.job.options import parse_limits, parse_value
+from nurbscli.job.start import resolve_start
 from nurbscli.job.summary import ConstantFeedSummary, Summary
 from nurbscli.plan.limits import Limits
 from nurbscli.plan.setpoints import Setpoints
@@ -53,6 +55,7 @@ def run_job(job: Job) -> RunResult:
             scheduler=job.scheduler, vstep=parse_value(job.vstep, "speed", "vstep", job.label)
         )
         check_scheduler_options(options, limits)
+        check_format_robot(job.setpoint_format, job.robot is not None)
     except InputError as exc:
         raise job.locate(exc) from None
     points, wp_name = load_waypoints(job.waypoints, job.units)
@@ -72,6 +75,12 @@ def run_job(job: Job) -> RunResult:
         from nurbscli.io.robot_file import load_robot
 
         robot = load_robot(job.robot)
+    try:
+        start = resolve_start(
+            robot, start_q=job.start_q, start_from=job.start_from, approach=job.approach
+        )
+    except InputError as exc:
+        raise job.locate(exc) from None
     result = interpolate(
         fit,
         limits,
@@ -80,6 +89,7 @@ def run_job(job: Job) -> RunResult:
         name=job.name,
         robot=robot,
         joint_limits=job.joint_limits,
+        start=start,
     )
     constant = constant_feed_run(fit, limits)
     summary = result.summary.named(job.name, constant_feed_summary(constant, limits))

@@ -39,6 +39,7 @@ class JointSummary:
     start_distance: float
     joint_extremes: dict[str, JointExtreme]
     joint_binding_share: dict[str, float]
+    start: str = "home"  # where the robot starts: 'home' or 'the start' (not in to_dict)
 
     def to_dict(self) -> dict:
         return {
@@ -61,6 +62,22 @@ class ConstantFeedSummary:
     s_of_max_chord_error: float
     duration: float
     chord_error_over_tol: int
+
+
+@dataclass(frozen=True, kw_only=True)
+class EndPose:
+    """The tool's pose at the last setpoint (world frame): xyz [m] and the
+    orientation as a unit quaternion [w, x, y, z] (scalar first, w >= 0)."""
+
+    xyz: list[float]
+    quat: list[float]
+
+    def to_dict(self) -> dict:
+        return {"xyz": list(self.xyz), "quat": list(self.quat)}
+
+
+# Summary keys written only when known (a robot's): formats-2 section 10.
+OPTIONAL_KEYS = ("end_q", "end_pose", "approach_duration")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -97,6 +114,9 @@ class Summary:
     joints: JointSummary | None = None
     name: str | None = None
     constant_feed: ConstantFeedSummary | None = field(default=None)
+    end_q: list[float] | None = None  # [rad or m] the joints at the last setpoint
+    end_pose: EndPose | None = None
+    approach_duration: float | None = None  # [s] of the approach move before the path
 
     def to_dict(self) -> dict:
         """The ``summary.json`` document (JSON-ready, SI units)."""
@@ -104,7 +124,10 @@ class Summary:
             k: getattr(self, k)
             for k in self.__dataclass_fields__
             if k not in ("joints", "name", "constant_feed")
+            and not (k in OPTIONAL_KEYS and getattr(self, k) is None)
         }
+        if self.end_pose is not None:
+            out["end_pose"] = self.end_pose.to_dict()
         out["binding_share"] = dict(self.binding_share)
         out["binding_spans"] = {k: [list(s) for s in v] for k, v in self.binding_spans.items()}
         if self.joints is not None:
@@ -283,10 +306,12 @@ def run_line(summary: Summary) -> str:
 
 
 def start_note(summary: Summary) -> str:
-    """'; the robot at home is ... from the first waypoint' when it is far enough to matter."""
+    """'; the robot at home is ... from the first waypoint' when it is far enough
+    to matter, or '; approach T s' when the setpoints begin with the approach."""
+    if summary.approach_duration:
+        return f"; approach {summary.approach_duration:.3f} s"
     start = None if summary.joints is None else summary.joints.start_distance
     if start is None or not start > START_DISTANCE_NOTE:
         return ""
-    return (
-        f"; the robot at home is {start * 1e3:.1f} mm from the first waypoint: move it there first"
-    )
+    where = summary.joints.start
+    return f"; the robot at {where} is {start * 1e3:.1f} mm from the first waypoint: move it there first"

@@ -202,10 +202,16 @@ def plan_approach(q0, q1, *, vmax, amax, jmax, period: float) -> JointMove:
     if not (math.isfinite(period) and period > 0):
         raise InputError(f"approach: period {period!r}", expected="a period > 0")
     delta = q1 - q0
-    v, a, j = (lim * (1.0 - LIMIT_MARGIN) for lim in line_limits(delta, *limits))
-    if not math.isfinite(v):
+    if not delta.any():  # nothing to move: no period
         rest = np.zeros((1, q0.size))
         return JointMove(q=q0[None].copy(), dq=rest, ddq=rest.copy(), period=period, profile=None)
+    v, a, j = (lim * (1.0 - LIMIT_MARGIN) for lim in line_limits(delta, *limits))
+    if not (math.isfinite(v) and math.isfinite(a) and math.isfinite(j)):
+        # a move below round-off of the limits (|dq| ~ 1e-300): one period to q1
+        rest = np.zeros((2, q0.size))
+        return JointMove(
+            q=np.stack([q0, q1]), dq=rest, ddq=rest.copy(), period=period, profile=None
+        )
     profile = double_s(1.0, v, a, j)
     n = max(1, math.ceil(profile.duration / period * (1.0 - 1e-12)))
     stretch = n * period / profile.duration

@@ -106,6 +106,7 @@ class SetpointMeta:
     waypoints, control_points : lists of [x, y, z] [m]
     stops : [[t, u], ...] of the interior stops, or None (none)
     robot : the robot's name, or None; joint_vmax .. joint_upper its limits (None: unlimited)
+    approach_rows : the number of approach rows at the start, or None (no approach asked for)
     """
 
     name: str | None
@@ -124,6 +125,7 @@ class SetpointMeta:
     joint_amax: list | None = None
     joint_lower: list | None = None
     joint_upper: list | None = None
+    approach_rows: int | None = None
 
     def to_dict(self) -> dict:
         """The metadata lines' keys and values, in the file's order (robot keys only with one)."""
@@ -133,4 +135,6 @@ class SetpointMeta:
         if self.robot is None:
             for key in ("robot", "joint_vmax", "joint_amax", "joint_lower", "joint_upper"):
                 out.pop(key)
+        if self.approach_rows is None:
+            out.pop("approach_rows")
         return out

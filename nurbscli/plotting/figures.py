@@ -4,7 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from nurbscli.plotting.metadata import finite_or_none, meta_list, meta_points, positive_limit
+from nurbscli.plotting.metadata import (
+    approach_rows,
+    finite_or_none,
+    meta_list,
+    meta_points,
+    positive_limit,
+)
 from nurbscli.plotting.style import (
     COLORS,
     JOINT_COLORS,
@@ -16,6 +22,7 @@ from nurbscli.plotting.style import (
     draw_line,
     fmt_g,
     new_figure,
+    shade_approach,
 )
 
 
@@ -24,6 +31,12 @@ def path_figure(cols: dict, meta: dict, job: str):
     ax = fig.add_subplot(projection="3d")
     ax.computed_zorder = False  # markers stay on top of the line they sit on
     xyz = np.column_stack([cols["x"], cols["y"], cols["z"]]) * 1e3
+    extent = [xyz]
+    rows = approach_rows(meta, len(xyz))
+    if rows:  # the tool point during the approach, then the path from its end
+        label = f"approach (joint space, {rows} setpoints)"
+        ax.plot(*xyz[: rows + 1].T, color=COLORS["approach"], ls=":", lw=1.6, label=label)
+        start, xyz = xyz[0], xyz[rows:]
     n = len(xyz)
     drawn = xyz
     if n > PATH_MAX_POINTS:
@@ -34,7 +47,6 @@ def path_figure(cols: dict, meta: dict, job: str):
     ax.plot(
         *drawn.T, color=COLORS["main"], lw=1.8, zorder=2, label=f"interpolated path ({n} setpoints)"
     )
-    extent = [xyz]
     ctrl = meta_points(meta, "control_points")
     if ctrl is not None:
         ctrl = ctrl * 1e3
@@ -62,7 +74,7 @@ def path_figure(cols: dict, meta: dict, job: str):
         )
         extent.append(wp)
     ax.scatter(
-        *xyz[0],
+        *(start if rows else xyz[0]),
         facecolor="none",
         edgecolor=COLORS["start"],
         linewidth=2.0,
@@ -201,6 +213,7 @@ def feedrate_figure(cols: dict, meta: dict, job: str, n_columns: int):
             jmax = positive_limit(meta, "jmax")
             draw_limits(ax, jmax, "±jmax {v} m/s³", symmetric=True)
             ax.set_ylabel("jerk [m/s³]")
+        shade_approach(ax, t, approach_rows(meta, len(t)))
         add_legend(ax)
     axes[-1].set_xlabel("time t [s]")
     axes[-1].set_xlim(t[0], t[-1])
@@ -291,6 +304,7 @@ def joints_figure(
                 )
         kind = {"deg": "revolute", "mm": "prismatic"}.get(group[0].unit, "joint")
         ax.set_ylabel(f"{kind} position [{group[0].unit}]")
+        shade_approach(ax, t, approach_rows(meta, len(t)))
         add_legend(ax)
     axes[-1].set_xlabel("time t [s]")
     axes[-1].set_xlim(t[0], t[-1])
@@ -335,6 +349,7 @@ def joint_velocity_figure(cols: dict, meta: dict, joints: list[_Joint], job: str
             )
         kind = {"deg": "revolute", "mm": "prismatic"}.get(group[0].unit, "joint")
         ax.set_ylabel(f"{kind} velocity [{unit}]")
+        shade_approach(ax, t, approach_rows(meta, len(t)))
         add_legend(ax)
     axes[-1].set_xlabel("time t [s]")
     axes[-1].set_xlim(t[0], t[-1])

@@ -103,3 +103,12 @@ def meta_points(meta: dict, key: str) -> np.ndarray | None:
 def meta_list(meta: dict, key: str, n: int) -> list | None:
     value = meta.get(key)
     return value if isinstance(value, list) and len(value) == n else None
+
+
+def approach_rows(meta: dict, n: int) -> int:
+    """The number of approach rows at the start (metadata ``approach_rows``;
+    0 when absent or not a count below n)."""
+    value = meta.get("approach_rows")
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 < value < n:
+        return 0
+    return value

@@ -31,6 +31,7 @@ COLORS = {
     "polygon": "#7f7f7f",  # control polygon
     "start": "#2ca02c",
     "end": "#000000",
+    "approach": "#9467bd",  # the approach move (joint space) before the path
 }
 # Joint j always has the same colour, in joints.png and joint_velocity.png.
 JOINT_COLORS = (
@@ -193,3 +194,16 @@ def draw_limits(
 
 def add_legend(ax, loc="upper left") -> None:
     ax.legend(loc=loc, bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+
+
+def shade_approach(ax, t, rows: int) -> None:
+    """Shade the approach move, rows 0..rows (t[0] to t[rows]), on a time axis."""
+    if rows > 0:
+        ax.axvspan(
+            t[0],
+            t[rows],
+            color=COLORS["approach"],
+            alpha=0.12,
+            lw=0,
+            label="approach (joint space)",
+        )
