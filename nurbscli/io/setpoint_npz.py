@@ -25,17 +25,27 @@ from nurbscli.plan.setpoints import SetpointMeta, Setpoints
 
 METADATA_KEY = "metadata"
 NPZ_MAGIC = b"PK\x03\x04"  # a zip archive's first bytes
+_ZIP_DATE = (1980, 1, 1, 0, 0, 0)  # the zip format's earliest date: reproducible bytes
 
 
 def npz_bytes(sp: Setpoints, meta: SetpointMeta | dict) -> bytes:
-    """The ``.npz`` archive of the setpoints and their metadata (uncompressed)."""
+    """The ``.npz`` archive of the setpoints and their metadata (uncompressed).
+
+    Written as ``np.savez`` writes it (a zip of ``<name>.npy`` members in the
+    ``.npy`` format) but with a fixed member date, so that the same setpoints
+    give the same bytes.
+    """
     arrays = {
         name: np.ascontiguousarray(col, dtype=np.float64) for name, col in sp.columns().items()
     }
     doc = json.dumps(metadata_document(sp, meta), separators=(",", ":"))
     arrays[METADATA_KEY] = np.array(doc)
     buf = io.BytesIO()
-    np.savez(buf, **arrays)
+    with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_STORED, allowZip64=True) as zf:
+        for name, arr in arrays.items():
+            info = zipfile.ZipInfo(f"{name}.npy", date_time=_ZIP_DATE)
+            with zf.open(info, "w", force_zip64=True) as member:
+                np.lib.format.write_array(member, arr, allow_pickle=False)
     return buf.getvalue()
 
 

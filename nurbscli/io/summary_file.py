@@ -13,7 +13,7 @@ import math
 from nurbscli.errors import InputError
 from nurbscli.io.atomic import read_text
 
-_EXPECTED = "a summary.json from nurbs run or nurbs interpolate --summary with a robot (end_q)"
+_EXPECTED = "a summary.json with end_q, from nurbs run or interpolate --summary with a robot"
 
 
 def read_end_q(path: str) -> list[float]:
