@@ -9,7 +9,9 @@ recorded (tests/golden/record.py) and checked (tests/test_golden.py):
   header lines, its row count, 24 evenly spaced rows, and per-column sums),
   so that a difference in the last bit of a float on another CPU is told
   apart from a change of behaviour (the fingerprint is compared to 1e-9);
-* every PNG by its size in pixels and the share of non-white pixels.
+* every PNG by its size in pixels and the share of non-white pixels;
+* every npz by its SHA-256 and its arrays' fingerprint (names, metadata,
+  rows, per-array sums and 24 evenly spaced rows, compared to 1e-9).
 
 A change that alters an output on purpose re-records its golden in the same
 commit and says why (``python tests/golden/record.py``).
@@ -168,8 +170,77 @@ CASES: tuple[Case, ...] = (
         "interp_stdout_name",
         ("interpolate", DEMO_CURVE, "--period", "4ms", "--name", "demo4", "--quiet"),
     ),
+    # setpoint formats (formats-2 section 5)
+    C(
+        "interp_npz",
+        (
+            "interpolate",
+            DEMO_CURVE,
+            "--robot",
+            "configs/robots/ffsr4.yaml",
+            "--amax",
+            "5m/s^2",
+            "-o",
+            "{tmp}/sp_robot.npz",
+            "-q",
+        ),
+    ),
+    C(
+        "interp_ros2_yaml_start_approach",
+        (
+            "interpolate",
+            DEMO_CURVE,
+            "--robot",
+            "configs/robots/ffsr4.yaml",
+            "--amax",
+            "5m/s^2",
+            "--start-q",
+            "0,30deg,-60deg,10deg",
+            "--approach",
+            "-o",
+            "{tmp}/traj.yaml",
+            "--summary",
+            "{tmp}/traj_summary.json",
+        ),
+    ),
+    C(
+        "interp_ros2_json_option",
+        (
+            "interpolate",
+            DEMO_CURVE,
+            "--robot",
+            "configs/robots/ffsr4.yaml",
+            "--setpoint-format",
+            "ros2-json",
+            "-o",
+            "{tmp}/traj.out",
+            "-q",
+        ),
+    ),
+    C("interp_unknown_extension", ("interpolate", DEMO_CURVE, "-o", "{tmp}/sp.dat", "-q")),
+    # chained: starts where run_ffsr_demo ended, with the approach, as npz
+    C(
+        "run_chained_approach_npz",
+        (
+            "run",
+            "samples/ffsr_demo.yaml",
+            "--robot",
+            "configs/robots/ffsr4.yaml",
+            "--amax",
+            "5m/s^2",
+            "--start-from",
+            "{tmp}/ffsr_demo/summary.json",
+            "--approach",
+            "--setpoint-format",
+            "npz",
+            "-o",
+            "{tmp}/chained",
+            "--no-plots",
+        ),
+    ),
     # plot
     C("plot", ("plot", "{tmp}/sp_robot.csv", "-o", "{tmp}/plots_robot")),
+    C("plot_npz_approach", ("plot", "{tmp}/chained/setpoints.npz", "-o", "{tmp}/plots_chained")),
     C(
         "plot_compare_dpi",
         (
@@ -199,6 +270,26 @@ CASES: tuple[Case, ...] = (
     C("bad_unit", ("interpolate", DEMO_CURVE, "--vmax", "5mm")),
     C("bad_robot", ("robot", "show", "tests/data/bad_robots/reversed_limits.yaml")),
     C("bad_missing_file", ("interpolate", "{tmp}/no_such_curve.yaml")),
+    C("bad_ros_without_robot", ("interpolate", DEMO_CURVE, "-o", "{tmp}/traj.json")),
+    C(
+        "bad_start_q_count",
+        ("interpolate", DEMO_CURVE, "--robot", "configs/robots/ffsr4.yaml", "--start-q", "0,1"),
+    ),
+    C(
+        "bad_approach_without_start",
+        ("interpolate", DEMO_CURVE, "--robot", "configs/robots/ffsr4.yaml", "--approach"),
+    ),
+    C(
+        "bad_start_from_missing",
+        (
+            "run",
+            "configs/jobs/ffsr_demo.yaml",
+            "--start-from",
+            "{tmp}/no_such/summary.json",
+            "-o",
+            "{tmp}/never",
+        ),
+    ),
     C(
         "implausible_bare_vmax",
         ("interpolate", DEMO_CURVE, "--vmax", "500", "-o", "{tmp}/sp_500.csv"),

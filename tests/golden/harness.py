@@ -90,6 +90,8 @@ def _column_sums(rows: list[str]) -> list[float] | None:
 
 
 def describe_file(path: Path, tmp: Path) -> dict:
+    if path.suffix == ".npz":
+        return describe_npz(path, tmp)
     if path.suffix == ".png":
         import matplotlib.image as mpimg
 
@@ -97,6 +99,29 @@ def describe_file(path: Path, tmp: Path) -> dict:
         ink = float(np.mean(np.any(img[..., :3] < 0.98, axis=-1)))
         return {"png": [int(img.shape[1]), int(img.shape[0])], "ink": round(ink, 4)}
     return describe_text(path.read_text(encoding="utf-8"), tmp)
+
+
+def describe_npz(path: Path, tmp: Path) -> dict:
+    """An npz of setpoints by its arrays: a SHA-256 of their names, values and
+    metadata (the scratch folder written ``{tmp}``), and a fingerprint: the
+    names (in order), the metadata, the row count, per-array sums and
+    FINGERPRINT_ROWS evenly spaced rows (every array but 'metadata' is (N,))."""
+    with np.load(path, allow_pickle=False) as z:
+        arrays = {k: z[k] for k in z.files}
+    meta = arrays.pop("metadata", None)
+    meta = None if meta is None else str(meta[()]).replace(str(tmp), "{tmp}")
+    names = list(arrays)
+    table = np.column_stack([arrays[k] for k in names]) if names else np.zeros((0, 0))
+    digest = hashlib.sha256(json.dumps([names, meta]).encode() + table.tobytes())
+    pick = np.unique(np.linspace(0, len(table) - 1, FINGERPRINT_ROWS).astype(int))
+    return {
+        "sha256": digest.hexdigest(),
+        "npz": names,
+        "metadata": meta,
+        "rows": len(table),
+        "column_sums": table.sum(axis=0).tolist(),
+        "sample": table[pick].tolist() if len(table) else [],
+    }
 
 
 def run_corpus(tmp: Path) -> dict:
@@ -129,6 +154,8 @@ def compare(expected: dict, actual: dict, where: str = "") -> list[str]:
 
 def _near(e: dict, a: dict, here: str) -> list[str]:
     """Texts that differ in bytes may still agree to NUMERIC_RTOL number by number."""
+    if "npz" in e or "npz" in a:
+        return _near_npz(e, a, here)
     if "text" in e or "text" in a:
         if not _numbers_close(e.get("text", ""), a.get("text", "")):
             return [f"{here}: text differs:\n--- golden\n{e.get('text')}\n--- now\n{a.get('text')}"]
@@ -147,6 +174,24 @@ def _near(e: dict, a: dict, here: str) -> list[str]:
         and (len(es) != len(as_) or not np.allclose(es, as_, rtol=NUMERIC_RTOL, atol=1e-9))
     ):
         out.append(f"{here}.column_sums differ")
+    return out
+
+
+def _near_npz(e: dict, a: dict, here: str) -> list[str]:
+    """Two npz fingerprints that agree to NUMERIC_RTOL array by array."""
+    out = [
+        f"{here}.{key}: {e.get(key)} != {a.get(key)}"
+        for key in ("npz", "rows")
+        if e.get(key) != a.get(key)
+    ]
+    if not _numbers_close(e.get("metadata") or "", a.get("metadata") or ""):
+        out.append(f"{here}.metadata differs")
+    for key in ("column_sums", "sample"):
+        ev, av = np.array(e.get(key, []), float), np.array(a.get(key, []), float)
+        if ev.shape != av.shape or not np.allclose(
+            ev, av, rtol=NUMERIC_RTOL, atol=NUMERIC_ATOL * 1e3
+        ):
+            out.append(f"{here}.{key} differ")
     return out
 
 
