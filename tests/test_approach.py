@@ -36,8 +36,7 @@ def test_double_s_is_the_time_optimal_rest_to_rest_move(h, vmax, amax, jmax):
     np.testing.assert_allclose(np.diff(v) / dt, 0.5 * (a[1:] + a[:-1]), atol=jmax * dt)
 
 
-def random_move(seed: int):
-    rng = np.random.default_rng(seed)
+def random_move(rng):
     n = int(rng.integers(2, 8))
     q0 = rng.uniform(-2.0, 2.0, n)
     q1 = q0 + rng.uniform(-1.5, 1.5, n) * rng.choice([1e-3, 0.1, 1.0])
@@ -47,9 +46,13 @@ def random_move(seed: int):
     return q0, q1, vmax, amax, jmax
 
 
-@pytest.mark.parametrize("seed", range(12))
-def test_approach_is_the_synchronized_time_optimal_line_within_the_limits(seed):
-    q0, q1, vmax, amax, jmax = random_move(seed)
+_RNG = np.random.default_rng(20240611)
+MOVES = [random_move(_RNG) for _ in range(12)]
+
+
+@pytest.mark.parametrize("move_index", range(len(MOVES)))
+def test_approach_is_the_synchronized_time_optimal_line_within_the_limits(move_index):
+    q0, q1, vmax, amax, jmax = MOVES[move_index]
     move = plan_approach(q0, q1, vmax=vmax, amax=amax, jmax=jmax, period=T)
     q = move.q
     # exactly from the start to the target, at rest at both ends, a whole number of periods

@@ -270,3 +270,16 @@ def test_without_a_robot_the_summary_has_no_end_state(run_nurbs, curve, tmp_path
     assert code == 0, err
     keys = set(json.loads((tmp_path / "s.json").read_text()))
     assert not keys & {"end_q", "end_pose", "approach_duration"}
+
+
+def test_a_start_on_the_command_line_replaces_the_job_files_other_start(run_nurbs, tmp_path):
+    summary = tmp_path / "prev.json"
+    summary.write_text(json.dumps({"end_q": [0.0, 0.7, -1.5, 0.1]}))
+    job = tmp_path / "job.yaml"
+    job.write_text(f"waypoints: {DEMO}\nrobot: {FFSR4}\namax: 5m/s^2\nstart_q: [0, 1, 2]\n")
+    code, _, err = run_nurbs(
+        ["run", job, "--start-from", summary, "-o", tmp_path / "o", "--no-plots"]
+    )
+    assert code == 0, err
+    code, _, err = run_nurbs(["run", job, "-o", tmp_path / "o2", "--no-plots"])
+    assert code == 2 and "key 'start_q' has 3 values" in err

@@ -51,8 +51,8 @@ def finish_joints(
         meta = replace(meta, approach_rows=move.periods, stops=_shifted(meta.stops, move))
         if not starts_at_rest and move.periods:
             warn(
-                "the approach ends at rest but the path starts at full feed "
-                "(no --amax): the joints step from rest there"
+                "the approach ends at rest but the path starts at full feed (it starts "
+                "from rest with --amax and the look-ahead scheduler): the joints step there"
             )
     summary = replace(
         summary,

@@ -76,9 +76,7 @@ def run_job(job: Job) -> RunResult:
 
         robot = load_robot(job.robot)
     try:
-        start = resolve_start(
-            robot, start_q=job.start_q, start_from=job.start_from, approach=job.approach
-        )
+        start = resolve_start(robot, approach=job.approach, **start_of(job))
     except InputError as exc:
         raise job.locate(exc) from None
     result = interpolate(
@@ -96,6 +94,16 @@ def run_job(job: Job) -> RunResult:
     return RunResult(
         job=job, fit=fit, interpolation=result, constant_feed=constant, summary=summary
     )
+
+
+def start_of(job: Job) -> dict:
+    """start_q and start_from of the job; a start given on the command line
+    replaces the job file's other one."""
+    start = {"start_q": job.start_q, "start_from": job.start_from}
+    given = [k for k in start if k in job.overrides]
+    if len(given) == 1:
+        start = {k: (v if k in given else None) for k, v in start.items()}
+    return start
 
 
 def constant_feed_run(fit: Fit, limits: Limits) -> Setpoints:

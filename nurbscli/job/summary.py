@@ -72,6 +72,10 @@ class EndPose:
     xyz: list[float]
     quat: list[float]
 
+    def __post_init__(self) -> None:
+        if len(self.xyz) != 3 or len(self.quat) != 4:
+            raise ValueError(f"EndPose: xyz {self.xyz!r}, quat {self.quat!r}")
+
     def to_dict(self) -> dict:
         return {"xyz": list(self.xyz), "quat": list(self.quat)}
 

@@ -155,6 +155,20 @@ class JointMove:
     profile: DoubleS | None
     stretch: float = 1.0
 
+    def __post_init__(self) -> None:
+        q = np.asarray(self.q, dtype=float)
+        if q.ndim != 2 or len(q) < 1:
+            raise ValueError(f"JointMove.q has shape {q.shape}, expected (N + 1, n)")
+        for name in ("dq", "ddq"):
+            if np.shape(getattr(self, name)) != q.shape:
+                raise ValueError(f"JointMove.{name} has shape {np.shape(getattr(self, name))}")
+        if not (math.isfinite(self.period) and self.period > 0 and self.stretch >= 1.0):
+            raise ValueError(f"JointMove: period {self.period!r}, stretch {self.stretch!r}")
+        for name in ("q", "dq", "ddq"):
+            arr = np.array(getattr(self, name), dtype=float)
+            arr.setflags(write=False)
+            object.__setattr__(self, name, arr)
+
     @property
     def periods(self) -> int:
         """N, the whole number of periods the move takes."""
