@@ -18,9 +18,18 @@ from nurbscli.io.numformat import format_pieces
 from nurbscli.plan.setpoints import SetpointMeta, Setpoints
 
 SETPOINTS_FORMAT = "nurbs-setpoints/1"
-# formats-2 section 4: written when something new is in the job (approach rows)
+# Written when the run holds something format 1 cannot say: stops (with their
+# dwell rows), approach rows or orientation columns; format 1 stays byte-identical.
 SETPOINTS_FORMAT_2 = "nurbs-setpoints/2"
-READ_FORMATS = (SETPOINTS_FORMAT, SETPOINTS_FORMAT_2)
+FORMATS = (SETPOINTS_FORMAT, SETPOINTS_FORMAT_2)
+FORMAT_2_KEYS = ("stops", "approach_rows", "orientation")
+
+
+def setpoints_format(meta: dict) -> str:
+    """The format a run's metadata asks for."""
+    return SETPOINTS_FORMAT_2 if any(meta.get(k) for k in FORMAT_2_KEYS) else SETPOINTS_FORMAT
+
+
 ROUNDTRIP = ("roundtrip",)
 POSITION = ("fixed", 11)
 DERIVED = ("sig", 9)
@@ -74,12 +83,11 @@ def setpoint_pieces(sp: Setpoints, meta: SetpointMeta | dict) -> list[bytes]:
 
 def metadata_document(sp: Setpoints, meta: SetpointMeta | dict) -> dict:
     """The metadata lines as one mapping, in the file's order: ``format``
-    first (/2 with approach rows, else /1), the metadata's keys, then the
+    first (:func:`setpoints_format`), the metadata's keys, then the
     joints' names and units with joints. The npz holds it as JSON."""
     if isinstance(meta, SetpointMeta):
         meta = meta.to_dict()
-    fmt = SETPOINTS_FORMAT_2 if meta.get("approach_rows") is not None else SETPOINTS_FORMAT
-    doc = {"format": fmt, **{k: v for k, v in meta.items() if k != "format"}}
+    doc = {"format": setpoints_format(meta), **{k: v for k, v in meta.items() if k != "format"}}
     if sp.q is not None:
         doc["joint_names"] = list(sp.joint_names)
         doc["joint_units"] = list(sp.joint_units)
@@ -152,8 +160,8 @@ def parse_metadata(lines: list[str]) -> dict:
 def check_setpoint_format(meta: dict, name: str) -> None:
     """The metadata's format is one this reader knows (/1 or /2)."""
     fmt = meta.get("format", SETPOINTS_FORMAT)
-    if fmt not in READ_FORMATS:
-        raise InputError(f"format {fmt!r}", expected=" or ".join(READ_FORMATS), file=name)
+    if fmt not in FORMATS:
+        raise InputError(f"format {fmt!r}", expected=" or ".join(FORMATS), file=name)
 
 
 def read_setpoints(path: str) -> tuple[dict[str, np.ndarray], dict]:
