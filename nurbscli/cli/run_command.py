@@ -10,6 +10,7 @@ import typer
 from nurbscli.cli.options import (
     Amax,
     AngleUnitsOpt,
+    Approach,
     Blend,
     CornerAngle,
     CornersOpt,
@@ -24,9 +25,36 @@ from nurbscli.cli.options import (
     Quiet,
     RobotOpt,
     SchedulerOpt,
+    SetpointFormatOpt,
+    StartFrom,
+    StartQ,
     Tol,
     Units,
     Vmax,
+)
+
+# The options that override a job file's keys of the same name.
+JOB_OVERRIDES = (
+    "robot",
+    "name",
+    "period",
+    "tol",
+    "vmax",
+    "amax",
+    "jmax",
+    "scheduler",
+    "units",
+    "end",
+    "param",
+    "joint_limits",
+    "corners",
+    "blend",
+    "corner_angle",
+    "fit_tol",
+    "angle_units",
+    "setpoint_format",
+    "start_q",
+    "start_from",
 )
 
 
@@ -67,6 +95,10 @@ def run(
     corner_angle: CornerAngle = None,
     fit_tol: FitTol = None,
     angle_units: AngleUnitsOpt = None,
+    setpoint_format: SetpointFormatOpt = None,
+    start_q: StartQ = None,
+    start_from: StartFrom = None,
+    approach: Approach = False,
     fmt: PlotFormatOpt = "png",
     dpi: Dpi = 100,
     no_plots: Annotated[bool, typer.Option("--no-plots", help="Skip the plots.")] = False,
@@ -80,29 +112,14 @@ def run(
 ) -> None:
     """Run whole jobs: fit, interpolate, IK, a constant-feed comparison and plots.
 
-    Writes DIR/curve.yaml, DIR/setpoints.csv, DIR/summary.json and DIR/plots/*.png.
+    Writes DIR/curve.yaml, DIR/setpoints.csv (or .npz, .yaml, .json with
+    --setpoint-format), DIR/summary.json and DIR/plots/*.png.
     Several jobs run side by side, each into DIR/<name>/, with a table at the end.
     Example: nurbs run configs/jobs/ffsr_demo.yaml -o out/ffsr_demo
     """
-    overrides = {
-        "robot": robot,
-        "name": name,
-        "period": period,
-        "tol": tol,
-        "vmax": vmax,
-        "amax": amax,
-        "jmax": jmax,
-        "scheduler": scheduler,
-        "units": units,
-        "end": end,
-        "param": param,
-        "joint_limits": joint_limits,
-        "corners": corners,
-        "blend": blend,
-        "corner_angle": corner_angle,
-        "fit_tol": fit_tol,
-        "angle_units": angle_units,
-    }
+    given = dict(locals())
+    overrides = {key: given[key] for key in JOB_OVERRIDES}
+    overrides["approach"] = True if approach else None
     plots = {"plots": not no_plots, "fmt": fmt, "dpi": dpi}
     if len(jobs) == 1:
         _run_single(jobs[0], output, overrides, plots, quiet)

@@ -15,6 +15,7 @@ from nurbscli.modes import (
     JointLimitPolicy,
     Parametrization,
     Scheduler,
+    SetpointFormat,
 )
 from nurbscli.units import QUANTITY_FIELDS, parse_quantity
 
@@ -26,6 +27,7 @@ MODE_KEYS = {
     "joint_limits": JointLimitPolicy,
     "corners": Corners,
     "angle_units": AngleUnits,
+    "setpoint_format": SetpointFormat,
 }
 
 JOB_FORMAT = "nurbs-job/1"
@@ -52,6 +54,10 @@ JOB_KEYS = {
     "corner_angle",
     "fit_tol",
     "angle_units",
+    "setpoint_format",
+    "start_q",
+    "start_from",
+    "approach",
 }
 
 
@@ -80,6 +86,10 @@ class Job:
     corner_angle: object = None
     fit_tol: object = None
     angle_units: AngleUnits = AngleUnits.RAD
+    setpoint_format: SetpointFormat = SetpointFormat.CSV
+    start_q: object = None  # 'Q1,Q2,...' or a list; checked against the robot by the job layer
+    start_from: str | None = None  # a previous run's summary.json
+    approach: bool = False
     source: str | None = None
     overrides: dict = field(default_factory=dict)  # keys given on the command line
     lines: dict = field(default_factory=dict)  # key -> line in the job file
@@ -146,6 +156,7 @@ def _job_from_document(doc: dict, path: str, name: str) -> Job:
     for key in ("start_tangent", "end_tangent"):
         if doc.get(key) is not None:
             values[key] = _vector(doc[key], key, name)
+    values.update(_start_keys(doc, name))
     if doc.get("units") is not None:
         if not isinstance(doc["units"], str):
             raise InputError(
@@ -167,7 +178,7 @@ def _paths(doc: dict, path: str, name: str) -> dict:
     """The job's file keys, resolved relative to the job file and checked to exist."""
     base = Path(path).resolve().parent
     values = {}
-    for key in ("waypoints", "robot"):
+    for key in ("waypoints", "robot", "start_from"):
         if doc.get(key) is None:
             continue
         if not isinstance(doc[key], str) or not doc[key]:
@@ -232,3 +243,28 @@ def _is_job_file(path: str) -> bool:
         and "points" not in doc
         and any(k in doc for k in JOB_KEYS - {"format", "name", "units"})
     )
+
+
+def _start_keys(doc: dict, name: str) -> dict:
+    """start_q as written (a list or 'Q1,Q2,...'; the job layer parses it
+    against the robot) and approach, a boolean."""
+    values = {}
+    if doc.get("start_q") is not None:
+        if not isinstance(doc["start_q"], list | str):
+            raise InputError(
+                f"{{start_q}} is {doc['start_q']!r}",
+                expected="[Q1, Q2, ...] or 'Q1,Q2,...', one joint value each",
+                file=name,
+                fields="start_q",
+            )
+        values["start_q"] = doc["start_q"]
+    if doc.get("approach") is not None:
+        if not isinstance(doc["approach"], bool):
+            raise InputError(
+                f"{{approach}} is {doc['approach']!r}",
+                expected="true or false",
+                file=name,
+                fields="approach",
+            )
+        values["approach"] = doc["approach"]
+    return values

@@ -68,18 +68,28 @@ def format_setpoints(sp: Setpoints, meta: SetpointMeta | dict) -> bytes:
 def setpoint_pieces(sp: Setpoints, meta: SetpointMeta | dict) -> list[bytes]:
     """The CSV as consecutive pieces of UTF-8 (header first)."""
     names, styles, data = setpoint_table(sp)
-    if isinstance(meta, SetpointMeta):
-        meta = meta.to_dict()
-    head = [f"# format: {setpoints_format(meta)}"]
-    for key, value in meta.items():
-        if key == "format":
-            continue
-        head.append(f"# {key}: {json.dumps(value, separators=(',', ':'))}")
-    if sp.q is not None:
-        head.append(f"# joint_names: {json.dumps(list(sp.joint_names))}")
-        head.append(f"# joint_units: {json.dumps(list(sp.joint_units))}")
+    doc = metadata_document(sp, meta)
+    head = [f"# format: {doc.pop('format')}"]
+    for key, value in doc.items():
+        if key in ("joint_names", "joint_units"):
+            head.append(f"# {key}: {json.dumps(value)}")
+        else:
+            head.append(f"# {key}: {json.dumps(value, separators=(',', ':'))}")
     text = "".join(["\n".join(head), "\n", ",".join(names), "\n"])
     return [text.encode("utf-8"), *format_rows(data, styles)]
+
+
+def metadata_document(sp: Setpoints, meta: SetpointMeta | dict) -> dict:
+    """The metadata lines as one mapping, in the file's order: ``format``
+    first (:func:`setpoints_format`), the metadata's keys, then the
+    joints' names and units with joints. The npz holds it as JSON."""
+    if isinstance(meta, SetpointMeta):
+        meta = meta.to_dict()
+    doc = {"format": setpoints_format(meta), **{k: v for k, v in meta.items() if k != "format"}}
+    if sp.q is not None:
+        doc["joint_names"] = list(sp.joint_names)
+        doc["joint_units"] = list(sp.joint_units)
+    return doc
 
 
 def format_rows(data: np.ndarray, styles: list[tuple]) -> list[bytes]:
@@ -111,6 +121,13 @@ def parse_metadata(lines: list[str]) -> dict:
     return meta
 
 
+def check_setpoint_format(meta: dict, name: str) -> None:
+    """The metadata's format is one this reader knows (/1 or /2)."""
+    fmt = meta.get("format", SETPOINTS_FORMAT)
+    if fmt not in FORMATS:
+        raise InputError(f"format {fmt!r}", expected=" or ".join(FORMATS), file=name)
+
+
 def read_setpoints(path: str) -> tuple[dict[str, np.ndarray], dict]:
     """Read a setpoint CSV: ({column: (N,) array}, metadata)."""
     text, name = read_text(path)
@@ -131,9 +148,7 @@ def parse_setpoints(text: str, name: str) -> tuple[dict[str, np.ndarray], dict]:
         )
     header = [h.strip() for h in lines[i].split(",")]
     meta = parse_metadata([c for c in comments if c.strip()])
-    fmt = meta.get("format", SETPOINTS_FORMAT)
-    if fmt not in FORMATS:
-        raise InputError(f"format {fmt!r}", expected=" or ".join(FORMATS), file=name)
+    check_setpoint_format(meta, name)
     for col in ("t", "x", "y", "z"):
         if col not in header:
             raise InputError(
