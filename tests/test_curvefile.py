@@ -262,9 +262,11 @@ def test_failed_write_leaves_nothing(tmp_path, monkeypatch):
         raise OSError(28, "No space left on device")
 
     monkeypatch.setattr(atomic.os, "replace", boom)
-    with pytest.raises(InputError, match="cannot write: No space left on device") as info:
+    with pytest.raises(
+        atomic.OutputError, match="could not write: no space left on device"
+    ) as info:
         atomic.write_text(target, "new\n")
-    assert info.value.file == str(target)
+    assert info.value.file == str(target) and info.value.exit_code == 1  # a full disk: exit 1
     assert target.read_text() == "previous\n"  # untouched
     assert sorted(os.listdir(tmp_path)) == ["out.yaml"]  # and the temporary file is gone
 

@@ -1,32 +1,250 @@
-"""Atomic output: build a temporary file (or folder) beside the target, then rename.
+"""Output that cannot lie: every byte checked, every temporary known, nothing half-written left.
 
-A failed command leaves nothing at the output path; ``-`` means stdout.
-Files (:func:`write_bytes`) and folders (:func:`temp_folder_beside`,
-:func:`replace_folder`) share the temporary naming and the permissions a
-plain ``open``/``mkdir`` would give.
+* Files (:func:`write_bytes`) are built in a temporary file beside the target,
+  flushed and fsynced, then renamed over it: a failure leaves the earlier file
+  untouched. ``-`` (or None) is stdout (:func:`write_output`), written to its
+  file descriptor with every byte checked.
+* A short write or ENOSPC/EFBIG/EIO/EDQUOT is an :class:`OutputError` (exit 1,
+  ``FILE: could not write: no space left on device`` or the OS's reason;
+  stdout is named ``<stdout>``). A broken pipe on stdout stays a
+  BrokenPipeError: the reader went away, and ``cli.main`` ends the command
+  quietly (exit 0).
+* Temporaries are named ``.NAME.nurbs-PID-XXXXXXXX.tmp`` (``.old`` for a
+  folder being replaced) and registered while they live
+  (:func:`track`): the signal handler removes them (:func:`remove_temporaries`),
+  and a later write beside them removes those whose process is gone
+  (:func:`remove_leftovers`), as after a kill -9.
+
+Test-only fault injection (read at the named points; never set them otherwise):
+``NURBS_TEST_CRASH_AT=rename|swap`` ends the process there with ``os._exit(99)``
+(as a crash or kill -9 would); ``NURBS_TEST_PAUSE_AT=rename|swap`` sleeps there
+(``NURBS_TEST_PAUSE_SECONDS``, default 30) after creating the file
+``NURBS_TEST_PAUSE_MARK`` if set, so a test can signal the process meanwhile;
+``NURBS_TEST_EIO_AT=swap`` makes the folder swap's rename fail with EIO;
+``NURBS_TEST_NO_EXCHANGE=1`` swaps folders without renameat2. ``rename`` is a
+file's temporary just before its rename, ``swap`` the middle of a run folder's swap.
 """
 
 from __future__ import annotations
 
+import errno
 import os
+import re
+import shutil
+import signal
+import stat
 import sys
-import tempfile
+import time
+from contextlib import contextmanager
 from pathlib import Path
 
-from nurbscli.errors import InputError
+from nurbscli.errors import InputError, NurbsError
+
+STDOUT_NAME = "<stdout>"
+# The errors of an output that ran out of room or broke: exit 1, not bad usage.
+FULL = frozenset(
+    e for e in (errno.ENOSPC, errno.EFBIG, errno.EIO, getattr(errno, "EDQUOT", None)) if e
+)
+TEMP_NAME = re.compile(r"^\.(?P<name>.+)\.nurbs-(?P<pid>\d+)-[0-9a-f]{8}\.(?P<kind>tmp|old)$")
+
+
+class OutputError(NurbsError):
+    """An output that could not be written whole (disk full, file too large, I/O error): exit 1."""
+
+    exit_code = 1
 
 
 def is_stdio(path: str | os.PathLike | None) -> bool:
     return path is None or str(path) == "-"
 
 
+def write_error(exc: OSError, name: str, expected: str = "a writable file") -> NurbsError:
+    """The error of a failed write: a full disk or I/O error is exit 1, the rest exit 2."""
+    if exc.errno in FULL:
+        reason = os.strerror(exc.errno)
+        return OutputError(f"could not write: {reason[:1].lower()}{reason[1:]}", file=name)
+    return InputError(f"cannot write: {exc.strerror}", expected=expected, file=name)
+
+
+# --- the registry of live temporaries -------------------------------------------------
+
+_LIVE: dict[Path, int] = {}  # temporary -> the pid that made it (a forked child is not it)
+
+
+def track(path: Path) -> None:
+    """Register a temporary file or folder until :func:`untrack`."""
+    _LIVE[Path(path)] = os.getpid()
+
+
+def untrack(path: Path) -> None:
+    _LIVE.pop(Path(path), None)
+
+
+def discard(path: Path) -> None:
+    """Remove a file or a folder tree, whatever is (still) there."""
+    path = Path(path)
+    try:
+        if path.is_dir() and not path.is_symlink():
+            shutil.rmtree(path, ignore_errors=True)
+        else:
+            path.unlink(missing_ok=True)
+    except OSError:
+        pass
+
+
+def remove_temporaries() -> None:
+    """Remove every live temporary of this process (the signal handler's cleanup)."""
+    me = os.getpid()
+    for path, owner in list(_LIVE.items()):
+        if owner == me:
+            discard(path)
+            _LIVE.pop(path, None)
+
+
+_HELD: dict = {"depth": 0, "pending": None}  # signals held back by deferred_signals
+
+
+@contextmanager
+def deferred_signals():
+    """Hold SIGINT, SIGTERM and SIGHUP back for a few system calls that must not be split.
+
+    The handler asks :func:`hold_signal` first; a signal that came meanwhile is
+    raised again when the block ends. (Blocking the signal in this thread would
+    not do: another thread, e.g. a BLAS worker, would take it and Python would
+    run the handler here all the same.)
+    """
+    _HELD["depth"] += 1
+    try:
+        yield
+    finally:
+        _HELD["depth"] -= 1
+        pending = _HELD["pending"]
+        if _HELD["depth"] == 0 and pending is not None:
+            _HELD["pending"] = None
+            signal.raise_signal(pending)
+
+
+def hold_signal(signum: int) -> bool:
+    """For the signal handler: True (and the signal kept for later) inside deferred_signals."""
+    if _HELD["depth"] > 0:
+        _HELD["pending"] = signum
+        return True
+    return False
+
+
+def temp_path(target: Path, kind: str = "tmp") -> Path:
+    """A fresh temporary name beside ``target`` that a later run recognizes."""
+    target = Path(target)
+    token = os.urandom(4).hex()
+    return target.parent / f".{target.name}.nurbs-{os.getpid()}-{token}.{kind}"
+
+
+def _alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    if os.name != "posix":  # no safe probe: keep everything
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (OSError, OverflowError):  # another user's process, or not a pid: keep it
+        return True
+    return True
+
+
+def leftovers(folder: Path, kind: str = "tmp", name: str | None = None) -> list[Path]:
+    """The temporaries in ``folder`` whose process is gone (of ``kind``, for target ``name``)."""
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return []
+    found = []
+    for entry in entries:
+        m = TEMP_NAME.match(entry.name)
+        if m and m["kind"] == kind and name in (None, m["name"]) and not _alive(int(m["pid"])):
+            found.append(Path(folder) / entry.name)
+    return found
+
+
+def remove_leftovers(folder: Path) -> None:
+    """Remove the temporaries that dead nurbs processes left in ``folder``.
+
+    A ``.old`` folder is removed only where its target exists again: one whose
+    target is missing is a run folder's swap cut short, for
+    :func:`nurbscli.io.folder_swap.recover_folder` to put back.
+    """
+    for path in leftovers(folder, "tmp"):
+        discard(path)
+    for path in leftovers(folder, "old"):
+        target = path.parent / TEMP_NAME.match(path.name)["name"]
+        if target.exists() or target.is_symlink():
+            discard(path)
+
+
+def fault_point(point: str) -> None:
+    """Test-only: crash or pause here when the environment asks (see the module docstring)."""
+    env = os.environ
+    if env.get("NURBS_TEST_CRASH_AT") == point:
+        os._exit(99)
+    if env.get("NURBS_TEST_PAUSE_AT") == point:
+        mark = env.get("NURBS_TEST_PAUSE_MARK")
+        if mark:
+            Path(mark).touch()
+        time.sleep(float(env.get("NURBS_TEST_PAUSE_SECONDS", "30")))
+
+
+def injected_eio(point: str) -> None:
+    """Test-only: fail with EIO here when ``NURBS_TEST_EIO_AT`` names the point."""
+    if os.environ.get("NURBS_TEST_EIO_AT") == point:
+        raise OSError(errno.EIO, os.strerror(errno.EIO))
+
+
+# --- writing --------------------------------------------------------------------------
+
+
+def write_all(fd: int, data: bytes, name: str) -> None:
+    """Write every byte of ``data`` to ``fd``; a short write that cannot go on is an error."""
+    view = memoryview(data)
+    while view:
+        try:
+            n = os.write(fd, view)
+        except BrokenPipeError:
+            raise
+        except OSError as exc:
+            raise write_error(exc, name) from None
+        if n <= 0:  # nothing went out and no error said why: the device is full
+            raise write_error(OSError(errno.ENOSPC, os.strerror(errno.ENOSPC)), name)
+        view = view[n:]
+
+
+def sync(fd: int, name: str) -> None:
+    """fsync a regular file: a delayed allocation or I/O error shows here, not later."""
+    try:
+        if stat.S_ISREG(os.fstat(fd).st_mode):
+            os.fsync(fd)
+    except OSError as exc:
+        raise write_error(exc, name) from None
+
+
+def sync_folder(folder: Path) -> None:
+    """fsync a folder, so the renames in it survive a crash (best effort: some
+    file systems cannot, and the file is already in place)."""
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
 def write_text(path: str | os.PathLike | None, text: str) -> None:
     """Write ``text`` to ``path`` atomically, or to stdout for ``-``/None."""
-    if is_stdio(path):
-        sys.stdout.write(text)
-        sys.stdout.flush()
-        return
-    write_bytes(path, text.encode("utf-8"))
+    write_output(path, text.encode("utf-8"))
 
 
 def write_output(path: str | os.PathLike | None, data: bytes | list[bytes]) -> None:
@@ -34,19 +252,43 @@ def write_output(path: str | os.PathLike | None, data: bytes | list[bytes]) -> N
     or to stdout for ``-``/None."""
     pieces = [data] if isinstance(data, bytes) else data
     if is_stdio(path):
-        sys.stdout.flush()
-        out = getattr(sys.stdout, "buffer", None)
-        for piece in pieces:
-            if out is None:  # a text-only stream (e.g. captured in tests)
-                sys.stdout.write(piece.decode("utf-8"))
-            else:
-                out.write(piece)
-        sys.stdout.flush()
+        _write_stdout(pieces)
         return
     write_bytes(path, pieces)
 
 
+def _stream_fd(stream) -> int | None:
+    try:
+        return stream.fileno()
+    except (AttributeError, OSError, ValueError):  # no file under it (captured in tests)
+        return None
+
+
+def _write_stdout(pieces: list[bytes]) -> None:
+    stream = sys.stdout
+    fd = _stream_fd(stream)
+    try:
+        stream.flush()
+        if fd is None:
+            out = getattr(stream, "buffer", None)
+            for piece in pieces:
+                if out is None:
+                    stream.write(piece.decode("utf-8"))
+                else:
+                    out.write(piece)
+            stream.flush()
+            return
+        for piece in pieces:
+            write_all(fd, piece, STDOUT_NAME)
+    except BrokenPipeError:
+        raise  # the reader went away: cli.main ends the command quietly
+    except OSError as exc:
+        raise write_error(exc, STDOUT_NAME) from None
+    sync(fd, STDOUT_NAME)
+
+
 def write_bytes(path: str | os.PathLike, data: bytes | list[bytes]) -> None:
+    """Write ``data`` to the file ``path``: a temporary beside it, fsynced, renamed over it."""
     name = str(path)
     pieces = [data] if isinstance(data, bytes) else data
     target = Path(path)
@@ -55,14 +297,7 @@ def write_bytes(path: str | os.PathLike, data: bytes | list[bytes]) -> None:
     if target.exists() and not target.is_file():
         # A device or pipe (/dev/null, /dev/stdout, a FIFO): write through it.
         # Renaming over it would replace e.g. /dev/null with a regular file.
-        try:
-            with open(target, "wb") as fh:
-                for piece in pieces:
-                    fh.write(piece)
-        except OSError as exc:
-            raise InputError(
-                f"cannot write: {exc.strerror}", expected="a writable output", file=name
-            ) from None
+        _write_through(target, pieces, name)
         return
     if target.is_symlink():  # replace the file the link points to, not the link
         target = Path(os.path.realpath(target))
@@ -71,58 +306,52 @@ def write_bytes(path: str | os.PathLike, data: bytes | list[bytes]) -> None:
         raise InputError(
             f"folder {str(folder)!r} does not exist", expected="an existing folder", file=name
         )
+    remove_leftovers(folder)
+    tmp = temp_path(target)
+    track(tmp)
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
-    except OSError as exc:
-        raise InputError(
-            f"cannot write: {exc.strerror}", expected="a writable folder", file=name
-        ) from None
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            for piece in pieces:
-                fh.write(piece)
-        # mkstemp makes the file 0600; give it the mode open() would (0666 & ~umask).
-        os.chmod(tmp, 0o666 & ~current_umask())
+        _write_new(tmp, pieces, name)
+        fault_point("rename")
         os.replace(tmp, target)
     except BaseException as exc:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
+        discard(tmp)
         if isinstance(exc, OSError):
-            raise InputError(
-                f"cannot write: {exc.strerror}", expected="a writable file", file=name
-            ) from None
+            raise write_error(exc, name) from None
         raise
+    finally:
+        untrack(tmp)
+    sync_folder(folder)
 
 
-def current_umask() -> int:
-    """The process's umask (read by setting it and putting it back)."""
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
+def _write_new(tmp: Path, pieces: list[bytes], name: str) -> None:
+    """Create ``tmp`` (the mode open() would give: 0666 & ~umask) with every byte, fsynced."""
+    try:
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0), 0o666)
+    except OSError as exc:
+        raise write_error(exc, name, "a writable folder") from None
+    try:
+        for piece in pieces:
+            write_all(fd, piece, name)
+        sync(fd, name)
+    finally:
+        os.close(fd)
 
 
-def temp_folder_beside(target: Path) -> Path:
-    """A new private temporary folder beside ``target`` (its parents created),
-    with the mode ``mkdir`` would give."""
-    target.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
-    os.chmod(tmp, 0o777 & ~current_umask())  # mkdtemp makes it private; a result is not
-    return tmp
+def _write_through(target: Path, pieces: list[bytes], name: str) -> None:
+    try:
+        fd = os.open(target, os.O_WRONLY | getattr(os, "O_CLOEXEC", 0))
+    except OSError as exc:
+        raise write_error(exc, name, "a writable output") from None
+    try:
+        for piece in pieces:
+            write_all(fd, piece, name)
+    except BrokenPipeError:
+        raise write_error(OSError(errno.EPIPE, os.strerror(errno.EPIPE)), name) from None
+    finally:
+        os.close(fd)
 
 
-def replace_folder(tmp: Path, target: Path) -> None:
-    """Move the finished folder ``tmp`` into place at ``target``, replacing an older one."""
-    import shutil
-
-    old = None
-    if target.exists():
-        old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old.", dir=target.parent))
-        target.rename(old / target.name)
-    tmp.rename(target)
-    if old is not None:
-        shutil.rmtree(old, ignore_errors=True)
+# --- reading --------------------------------------------------------------------------
 
 
 def read_text(path: str | os.PathLike) -> tuple[str, str]:

@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import json
-import shutil
+from contextlib import contextmanager
 from pathlib import Path
 
-from nurbscli.errors import InputError
-from nurbscli.io.atomic import replace_folder, temp_folder_beside
+from nurbscli.errors import InputError, NurbsError
+from nurbscli.io.atomic import write_bytes
+from nurbscli.io.folder_swap import folder_replacement, recover_folder
 
 RUN_FOLDER_ENTRIES = {"curve.yaml", "setpoints.csv", "summary.json", "plots"}
 
@@ -17,8 +18,11 @@ def check_run_folder(target) -> None:
 
     A run replaces its folder as a whole; anything else at that path (a
     file, a device, a folder with other files) is refused rather than lost.
+    First it repairs what an interrupted earlier run left beside the folder
+    (:func:`~nurbscli.io.folder_swap.recover_folder`).
     """
     target = Path(target)
+    recover_folder(target)
     if not target.exists() and not target.is_symlink():
         return
     if target.is_symlink() or not target.is_dir():
@@ -27,7 +31,13 @@ def check_run_folder(target) -> None:
             expected="a new folder, or one written by nurbs run",
             file=str(target),
         )
-    extra = sorted(p.name for p in target.iterdir() if p.name not in RUN_FOLDER_ENTRIES)
+    try:
+        names = [p.name for p in target.iterdir()]
+    except OSError as exc:
+        raise InputError(
+            f"cannot read: {exc.strerror}", expected="a readable folder", file=str(target)
+        ) from None
+    extra = sorted(name for name in names if name not in RUN_FOLDER_ENTRIES)
     if extra:
         raise InputError(
             f"exists and holds other files ({', '.join(extra[:3])}{', ...' if len(extra) > 3 else ''})",
@@ -39,22 +49,22 @@ def check_run_folder(target) -> None:
 def write_run_folder(result, out_dir, *, plots: bool = True, fmt: str = "png", dpi: int = 100):
     """Write a :class:`~nurbscli.job.RunResult` into ``out_dir``.
 
-    Everything is built in a temporary folder beside it and renamed into
-    place at the end, so a failure at any stage leaves no output folder (and
-    an earlier one untouched).
+    Everything is built in a temporary folder beside it and swapped into
+    place at the end (:mod:`nurbscli.io.folder_swap`), so a failure or a
+    signal at any stage leaves no output folder (and an earlier one
+    untouched), and DIR is the old or the new folder throughout the swap.
     """
     from nurbscli.io.curve_file import write_curve
     from nurbscli.io.setpoint_csv import write_setpoints
 
     target = Path(out_dir)
     check_run_folder(target)
-    tmp = temp_folder_beside(target)
-    try:
+    with folder_replacement(target) as tmp, _named_as(tmp, target):
         interp = result.interpolation
         write_curve(result.fit, str(tmp / "curve.yaml"))
         write_setpoints(str(tmp / "setpoints.csv"), interp.setpoints, interp.meta)
         text = json.dumps(result.summary.to_dict(), indent=2) + "\n"
-        (tmp / "summary.json").write_text(text)
+        write_bytes(tmp / "summary.json", text.encode("utf-8"))
         if plots:
             from nurbscli.plotting import render_plots
 
@@ -68,7 +78,14 @@ def write_run_folder(result, out_dir, *, plots: bool = True, fmt: str = "png", d
                 job=result.job.name,
             )
         check_run_folder(target)
-        replace_folder(tmp, target)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
+
+
+@contextmanager
+def _named_as(tmp: Path, target: Path):
+    """Errors about a file in the temporary folder name it as it will be named in ``target``."""
+    try:
+        yield
+    except NurbsError as exc:
+        if exc.file is not None and str(exc.file).startswith(str(tmp)):
+            exc.file = str(target) + str(exc.file)[len(str(tmp)) :]
         raise

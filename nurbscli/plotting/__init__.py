@@ -21,6 +21,7 @@ from pathlib import Path
 
 from nurbscli.errors import InputError
 from nurbscli.io.atomic import write_bytes
+from nurbscli.io.folder_swap import new_folder
 from nurbscli.plotting.figures import (
     chord_error_figure,
     feedrate_figure,
@@ -114,14 +115,9 @@ def render_plots(
         for name, build in _figure_builders(cols, meta, comp, title, n_columns):
             fig = build()
             rendered.append((out / f"{name}.{fmt}", figure_bytes(fig, fmt, dpi)))
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(
-            f"cannot create folder: {exc.strerror}", expected="a writable folder", file=str(out)
-        ) from None
-    for path, data in rendered:
-        write_bytes(path, data)
+    with new_folder(out):  # a folder made here goes again if a write fails
+        for path, data in rendered:
+            write_bytes(path, data)
     return [path for path, _ in rendered]
 
 
