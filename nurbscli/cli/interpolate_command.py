@@ -14,6 +14,7 @@ from nurbscli.cli.options import (
     Amax,
     Jmax,
     JointLimits,
+    MaxSetpoints,
     Name,
     Output,
     Period,
@@ -56,13 +57,20 @@ def interpolate(
     ] = None,
     name: Name = None,
     quiet: Quiet = False,
+    max_setpoints: MaxSetpoints = None,
 ) -> None:
     """Sample the curve at the servo period with an adaptive feed (paper sections 2.3, 3).
 
     Example: nurbs fit pts.csv | nurbs interpolate - --amax 5m/s^2 --jmax 200m/s^3 > sp.csv
     """
     from nurbscli.errors import InputError, option_label
-    from nurbscli.job import SchedulerOptions, check_scheduler_options, parse_limits, parse_value
+    from nurbscli.job import (
+        SchedulerOptions,
+        check_scheduler_options,
+        parse_limits,
+        parse_value,
+        planner_settings,
+    )
     from nurbscli.modes import JointLimitPolicy, Scheduler
 
     limits = parse_limits(
@@ -86,10 +94,11 @@ def interpolate(
         vstep=parse_value(vstep, "speed", "vstep", option_label),
     )
     check_scheduler_options(options, limits)
-    _run(curve, output, limits, options, robot, policy, summary, name, quiet)
+    settings = planner_settings(max_setpoints)
+    _run(curve, output, limits, options, robot, policy, summary, name, quiet, settings)
 
 
-def _run(curve, output, limits, options, robot, policy, summary, name, quiet) -> None:
+def _run(curve, output, limits, options, robot, policy, summary, name, quiet, settings) -> None:
     import json
     from pathlib import Path
 
@@ -115,6 +124,7 @@ def _run(curve, output, limits, options, robot, policy, summary, name, quiet) ->
         name=job,
         robot=robot_model,
         joint_limits=policy,
+        settings=settings,
     )
     if summary is not None:
         write_text(summary, json.dumps(result.summary.to_dict(), indent=2) + "\n")

@@ -93,6 +93,14 @@ JointLimits = Annotated[
         "slow (default: lower the feed where a joint needs it) or error (exit 1 at the first violation).",
     ),
 ]
+MaxSetpoints = Annotated[
+    str | None,
+    _opt(
+        "--max-setpoints",
+        "N",
+        "Refuse a schedule of more setpoints than this (default 2e7), before any work.",
+    ),
+]
 Name = Annotated[
     str | None,
     _opt("--name", "NAME", "Job name written into the metadata (titles of plots)."),

@@ -12,6 +12,7 @@ from nurbscli.cli.options import (
     End,
     Jmax,
     JointLimits,
+    MaxSetpoints,
     Param,
     Period,
     PlotFormatOpt,
@@ -51,6 +52,7 @@ def run(
     joint_limits: JointLimits = None,
     fmt: PlotFormatOpt = "png",
     no_plots: Annotated[bool, typer.Option("--no-plots", help="Skip the plots.")] = False,
+    max_setpoints: MaxSetpoints = None,
 ) -> None:
     """Run a whole job: fit, interpolate, IK, a constant-feed comparison and plots.
 
@@ -75,6 +77,7 @@ def run(
         end=end,
         param=param,
         joint_limits=joint_limits,
+        max_setpoints=max_setpoints,
     )
     out = output if output is not None else str(Path("out") / spec.name)
     check_run_folder(out)  # before any work: refuse to clobber what is there

@@ -38,6 +38,7 @@ JOB_KEYS = {
     "end_tangent",
     "vstep",
     "joint_limits",
+    "max_setpoints",
 }
 
 
@@ -61,6 +62,7 @@ class Job:
     end_tangent: object = None
     vstep: object = None
     joint_limits: JointLimitPolicy = JointLimitPolicy.SLOW
+    max_setpoints: object = None
     source: str | None = None
     overrides: dict = field(default_factory=dict)  # keys given on the command line
     lines: dict = field(default_factory=dict)  # key -> line in the job file
@@ -127,6 +129,8 @@ def _job_from_document(doc: dict, path: str, name: str) -> Job:
     for key in ("start_tangent", "end_tangent"):
         if doc.get(key) is not None:
             values[key] = _vector(doc[key], key, name)
+    if doc.get("max_setpoints") is not None:  # a count, checked with the limits
+        values["max_setpoints"] = doc["max_setpoints"]
     if doc.get("units") is not None:
         if not isinstance(doc["units"], str):
             raise InputError(

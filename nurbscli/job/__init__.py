@@ -5,7 +5,9 @@
 * :func:`run_job` (a job file's whole run -> :class:`RunResult`);
 * :class:`Summary`, :class:`JointSummary`, :class:`ConstantFeedSummary`,
   :func:`human_line`, :func:`run_line` (the figures of merit and their lines);
-* :func:`parse_limits`, :func:`parse_value` (option values through the unit parser).
+* :func:`parse_limits`, :func:`parse_value` (option values through the unit parser,
+  inside the limits' physical :data:`RANGES`), :func:`parse_count`,
+  :func:`planner_settings` (``max_setpoints``).
 """
 
 from nurbscli.job.interpolation import (
@@ -15,7 +17,7 @@ from nurbscli.job.interpolation import (
     interpolate,
     setpoint_meta,
 )
-from nurbscli.job.options import parse_limits, parse_value
+from nurbscli.job.options import RANGES, parse_count, parse_limits, parse_value, planner_settings
 from nurbscli.job.runner import RunResult, constant_feed_run, run_job
 from nurbscli.job.summary import (
     ConstantFeedSummary,
@@ -33,6 +35,7 @@ from nurbscli.job.summary import (
 )
 
 __all__ = [
+    "RANGES",
     "ConstantFeedSummary",
     "Interpolation",
     "JointExtreme",
@@ -48,8 +51,10 @@ __all__ = [
     "feed_fluctuation",
     "human_line",
     "interpolate",
+    "parse_count",
     "parse_limits",
     "parse_value",
+    "planner_settings",
     "run_job",
     "run_line",
     "servo_differences",

@@ -18,6 +18,7 @@ from nurbscli.job.summary import (
     summarize,
 )
 from nurbscli.modes import JointLimitPolicy, Scheduler
+from nurbscli.plan.guards import check_schedule
 from nurbscli.plan.limits import Limits
 from nurbscli.plan.path_plan import PathPlan
 from nurbscli.plan.setpoints import SetpointMeta, Setpoints
@@ -83,6 +84,8 @@ def interpolate(
 ) -> Interpolation:
     """Run the interpolation stage, and IK when a robot is given."""
     check_scheduler_options(options, limits)
+    lookahead = options.scheduler is Scheduler.LOOKAHEAD
+    check_schedule(fit.curve.length, limits, settings, grid=lookahead or bound, bound=bound)
     if options.scheduler is Scheduler.PAPER:
         _paper_allowed(fit)
         result = _paper(fit, limits, options, robot, bound, settings)
@@ -131,7 +134,9 @@ def _paper(fit, limits, options, robot, bound, settings):
     from nurbscli.curve.chord import segment_arc_lengths
     from nurbscli.plan.paper import interpolate_paper
 
-    sp = interpolate_paper(fit.curve, limits, adapt=options.adapt, vstep=options.vstep)
+    sp = interpolate_paper(
+        fit.curve, limits, adapt=options.adapt, vstep=options.vstep, settings=settings
+    )
     scheduled = sp.feed[1:] * limits.period
     arc = segment_arc_lengths(fit.curve, sp.u)
     # the final step is cut short to land on the end; it has no schedule

@@ -18,10 +18,12 @@ from nurbscli.job.interpolation import (
     check_scheduler_options,
     interpolate,
 )
-from nurbscli.job.options import parse_limits, parse_value
+from nurbscli.job.options import parse_limits, parse_value, planner_settings
 from nurbscli.job.summary import ConstantFeedSummary, Summary
+from nurbscli.plan.guards import ScheduleTooLarge
 from nurbscli.plan.limits import Limits
 from nurbscli.plan.setpoints import Setpoints
+from nurbscli.plan.settings import DEFAULT_PLANNER, PlannerSettings
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -53,6 +55,7 @@ def run_job(job: Job) -> RunResult:
             scheduler=job.scheduler, vstep=parse_value(job.vstep, "speed", "vstep", job.label)
         )
         check_scheduler_options(options, limits)
+        settings = planner_settings(job.max_setpoints)
     except InputError as exc:
         raise job.locate(exc) from None
     points, wp_name = load_waypoints(job.waypoints, job.units)
@@ -72,28 +75,34 @@ def run_job(job: Job) -> RunResult:
         from nurbscli.io.robot_file import load_robot
 
         robot = load_robot(job.robot)
-    result = interpolate(
-        fit,
-        limits,
-        options=options,
-        source="curve.yaml",
-        name=job.name,
-        robot=robot,
-        joint_limits=job.joint_limits,
-    )
-    constant = constant_feed_run(fit, limits)
+    try:  # the guards name the limits as the job gave them
+        result = interpolate(
+            fit,
+            limits,
+            options=options,
+            source="curve.yaml",
+            name=job.name,
+            robot=robot,
+            joint_limits=job.joint_limits,
+            settings=settings,
+        )
+        constant = constant_feed_run(fit, limits, settings)
+    except ScheduleTooLarge as exc:
+        raise job.locate(exc) from None
     summary = result.summary.named(job.name, constant_feed_summary(constant, limits))
     return RunResult(
         job=job, fit=fit, interpolation=result, constant_feed=constant, summary=summary
     )
 
 
-def constant_feed_run(fit: Fit, limits: Limits) -> Setpoints:
+def constant_feed_run(
+    fit: Fit, limits: Limits, settings: PlannerSettings = DEFAULT_PLANNER
+) -> Setpoints:
     """The paper's Fig. 7 comparison: the same path at constant feed vmax."""
     from nurbscli.plan.paper import interpolate_paper
 
     plain = Limits(period=limits.period, tol=limits.tol, vmax=limits.vmax)
-    return interpolate_paper(fit.curve, plain, adapt=False)
+    return interpolate_paper(fit.curve, plain, adapt=False, settings=settings)
 
 
 def constant_feed_summary(constant: Setpoints, limits: Limits) -> ConstantFeedSummary:

@@ -11,12 +11,15 @@ The contract of the package:
   :class:`PathConstraints`, :class:`Violations`;
 * schedulers: :func:`interpolate_lookahead` (time-optimal, every limit
   verified on the samples) and :func:`interpolate_paper` (the seed paper's
-  baseline); :func:`time_optimal_bound` (the summary's lower bound).
+  baseline); :func:`time_optimal_bound` (the summary's lower bound);
+* guards: :func:`check_schedule` (refuse a schedule too large before any
+  work: :class:`ScheduleTooLarge`), :func:`setpoint_estimate`,
+  :func:`node_estimate`, :func:`shortest_duration`.
 
 Modules: ``limits``, ``settings``, ``constraints``, ``grid`` (the grid and
 the s -> u map), ``topp`` (the phase-plane prefix scans), ``profile``
 (time profiles, the jerk filter), ``feed_profile``, ``chord_limit``,
-``sampler``, ``lookahead``, ``bound``, ``paper``, ``setpoints``.
+``sampler``, ``lookahead``, ``bound``, ``paper``, ``setpoints``, ``guards``.
 """
 
 from nurbscli.plan.bound import time_optimal_bound
@@ -33,6 +36,13 @@ from nurbscli.plan.constraints import (
     accel_polygon,
 )
 from nurbscli.plan.grid import PathGrid, build_grid, param_derivatives
+from nurbscli.plan.guards import (
+    ScheduleTooLarge,
+    check_schedule,
+    node_estimate,
+    setpoint_estimate,
+    shortest_duration,
+)
 from nurbscli.plan.limits import Limits
 from nurbscli.plan.lookahead import (
     Plan,
@@ -64,6 +74,7 @@ __all__ = [
     "Plan",
     "PlannerSettings",
     "Profile",
+    "ScheduleTooLarge",
     "Setpoints",
     "SpeedLimit",
     "Violations",
@@ -73,18 +84,22 @@ __all__ = [
     "build_grid",
     "cartesian_violations",
     "chord_limit_on_grid",
+    "check_schedule",
     "chord_speed_limit",
     "grid_spacing",
     "interpolate_lookahead",
     "interpolate_paper",
     "max_velocity_curve",
     "min_plus_scan",
+    "node_estimate",
     "paper_chord_estimate",
     "param_derivatives",
     "peak_curvature",
     "plan_speed",
     "profile_from_speed",
     "rest_to_rest_caps",
+    "setpoint_estimate",
+    "shortest_duration",
     "time_optimal_bound",
     "variable_min_filter",
 ]

@@ -19,6 +19,7 @@ from nurbscli.plan.chord_limit import chord_limit_on_grid
 from nurbscli.plan.constraints import PathConstraints, PathLimit, SpeedLimit, Violations
 from nurbscli.plan.feed_profile import plan_profile
 from nurbscli.plan.grid import PathGrid, build_grid
+from nurbscli.plan.guards import check_setpoints
 from nurbscli.plan.limits import Limits
 from nurbscli.plan.profile import Profile
 from nurbscli.plan.sampler import sample_profile
@@ -114,6 +115,7 @@ def interpolate_lookahead(
     cap = np.full(len(grid.s), np.inf)  # re-planning caps on the speed limit [m/s]
     for rounds in range(1, settings.replan_rounds + 1):
         profile = plan_profile(grid, np.minimum(speed, cap), limits, cons.bounds, settings, stops)
+        check_setpoints(profile.duration, limits, settings, "the planned feed")
         sp, lam = sample_profile(curve, grid, profile, limits, stops)
         checks = tuple(source.check(sp) for source in sources)
         over, ratio = _violations(sp, limits, checks, rounds, settings)

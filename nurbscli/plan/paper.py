@@ -17,11 +17,10 @@ import numpy as np
 
 from nurbscli.curve.chord import chord_errors
 from nurbscli.curve.nurbs import NurbsCurve, curvature_from_derivatives
+from nurbscli.plan.guards import check_paper, paper_min_speed, too_many_setpoints
 from nurbscli.plan.limits import Limits
 from nurbscli.plan.setpoints import Setpoints
-
-# The loop can't stall: a cycle whose u does not advance raises.
-_MAX_CYCLES = 50_000_000
+from nurbscli.plan.settings import DEFAULT_PLANNER, PlannerSettings
 
 
 def paper_chord_estimate(rho: float, step: float) -> float:
@@ -35,7 +34,12 @@ def paper_chord_estimate(rho: float, step: float) -> float:
 
 
 def interpolate_paper(
-    curve: NurbsCurve, limits: Limits, *, adapt: bool = True, vstep: float | None = None
+    curve: NurbsCurve,
+    limits: Limits,
+    *,
+    adapt: bool = True,
+    vstep: float | None = None,
+    settings: PlannerSettings = DEFAULT_PLANNER,
 ) -> Setpoints:
     """Run the paper's interpolator.
 
@@ -49,6 +53,9 @@ def interpolate_paper(
         adjustment" curve of the paper's Fig. 7.
     vstep : float [m/s], optional
         The fixed velocity decrement (default 1 % of vmax).
+    settings : PlannerSettings
+        Its ``max_setpoints``: the guard before the loop and the loop's cap
+        (:mod:`nurbscli.plan.guards`).
 
     Returns
     -------
@@ -58,6 +65,8 @@ def interpolate_paper(
     """
     T, tol, vcmd = limits.period, limits.tol, limits.vmax
     dv = 0.01 * vcmd if vstep is None else vstep
+    check_paper(curve.length, limits, dv, adapt, settings)
+    v_min = paper_min_speed(vcmd, dv)
     lo, hi = curve.domain
     spline = curve._spline
     weights_ok = curve.derivatives  # bound method, used per cycle below
@@ -65,7 +74,7 @@ def interpolate_paper(
     vs = [vcmd]
     u = lo
     v_prev = vcmd
-    for _ in range(_MAX_CYCLES):
+    for _ in range(settings.max_setpoints):
         _, d1, d2 = (x[0] for x in weights_ok(np.array([u]), 2))
         speed2 = float(d1 @ d1)
         speed = math.sqrt(speed2)
@@ -75,6 +84,7 @@ def interpolate_paper(
         if adapt:
             while v > dv and paper_chord_estimate(rho, v * T) > tol:  # step 5, eq. (17)
                 v -= dv
+            v = max(v, v_min)  # a cycle always moves on
         dvdt = (v - v_prev) / T
         # Eq. (13) in full; the paper's eq. (14) drops the dV/dt term.
         u_dot = v / speed  # eq. (12)
@@ -90,11 +100,14 @@ def interpolate_paper(
         us.append(u_next)
         vs.append(v)
         u = u_next
-    else:  # pragma: no cover - guarded by _MAX_CYCLES
-        raise RuntimeError("paper interpolator did not reach the end")
+    else:
+        raise too_many_setpoints(limits, settings, "the paper scheduler")
     del spline
-    u_arr = np.array(us)
-    feed = np.array(vs)
+    return _samples(curve, np.array(us), np.array(vs), T)
+
+
+def _samples(curve: NurbsCurve, u_arr: np.ndarray, feed: np.ndarray, T: float) -> Setpoints:
+    """The cycles' parameters and feeds as setpoints, the TRUE chord error measured."""
     xyz, d1, d2 = curve.derivatives(u_arr, 2)
     kappa = curvature_from_derivatives(d1, d2)
     accel = np.concatenate([[0.0], np.diff(feed) / T])

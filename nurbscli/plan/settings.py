@@ -45,6 +45,10 @@ class PlannerSettings:
     grid_gauss_nodes: int = 3
     # Memory guard: the grid and its constraint rows grow linearly with nodes.
     grid_max_nodes: int = 4_000_000
+    # Memory and time guard on the output: every scheduler refuses a schedule
+    # of more setpoints than this (estimated before any work, checked again
+    # before the samples are allocated); 2e7 is 11 h at 2 ms, about 3 GB of CSV.
+    max_setpoints: int = 20_000_000
     # Fixed-point rounds of the vectorized forward/backward scans when the
     # acceleration bounds depend on the speed (centripetal, joint terms).
     scan_rounds: int = 12
