@@ -100,13 +100,13 @@ class NurbsCurve:
         if drops.size:
             i = int(drops[0])
             raise InputError(
-                f"knots[{i + 1}] = {knots[i + 1]!r} < knots[{i}] = {knots[i]!r}",
+                f"knots[{i + 1}] = {float(knots[i + 1])!r} < knots[{i}] = {float(knots[i])!r}",
                 expected="a non-decreasing knot vector",
             )
         bad_w = np.flatnonzero(weights <= 0)
         if bad_w.size:
             i = int(bad_w[0])
-            raise InputError(f"weights[{i}] = {weights[i]!r}", expected="weights > 0")
+            raise InputError(f"weights[{i}] = {float(weights[i])!r}", expected="weights > 0")
         if not knots[p] < knots[-p - 1]:
             raise InputError(
                 "the knot vector spans an empty domain", expected="knots[degree] < knots[-degree-1]"

@@ -167,6 +167,10 @@ def parse_setpoints(text: str, name: str) -> tuple[dict[str, np.ndarray], dict]:
                 line=i + 1,
             )
     body = "\n".join(lines[i + 1 :])
+    if not body.strip():  # (numpy's loadtxt would warn on it)
+        raise InputError(
+            "no rows after the header", expected=f"at least 2 rows of {len(header)}", file=name
+        )
     try:
         data = np.loadtxt(io.StringIO(body), delimiter=",", ndmin=2, comments="#")
     except ValueError as exc:

@@ -34,8 +34,11 @@ class Limits:
             if value is None and name in ("amax", "jmax"):
                 continue
             if not (isinstance(value, int | float) and np.isfinite(value) and value > 0):
+                shown = (
+                    float(value) if isinstance(value, np.floating) else value
+                )  # not np.float64(…)
                 raise InputError(
-                    f"{{{name}}} is {value!r}", expected="a finite value > 0", fields=name
+                    f"{{{name}}} is {shown!r}", expected="a finite value > 0", fields=name
                 )
         if self.jmax is not None and self.amax is None:
             raise InputError(

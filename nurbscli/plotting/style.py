@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import io
+import logging
 import math
 import re
+import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
 
@@ -145,10 +147,18 @@ def fmt_g(value: float) -> str:
 
 @contextmanager
 def plot_style() -> Iterator[None]:
-    import matplotlib
+    """The project's rc settings, and matplotlib's (and numpy's) warnings kept
+    from the user while the figures are built and rendered: identical axis
+    limits of a one-row run, mplot3d's notes on a flat path, a cache folder
+    it cannot write. The plots are the output; a warning about how they were
+    drawn is noise on stderr."""
+    logging.getLogger("matplotlib").setLevel(logging.ERROR)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        import matplotlib
 
-    with matplotlib.rc_context(STYLE):
-        yield
+        with matplotlib.rc_context(STYLE):
+            yield
 
 
 def new_figure(dpi: float = 100):

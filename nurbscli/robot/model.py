@@ -42,7 +42,7 @@ def _finite(value: object, what: str) -> float:
             f"{what} = {value!r} is not a number", expected="a finite number"
         ) from None
     if not math.isfinite(x):
-        raise InputError(f"{what} = {value!r} is not finite", expected="a finite number")
+        raise InputError(f"{what} = {x!r} is not finite", expected="a finite number")
     return x
 
 
@@ -198,7 +198,7 @@ class Robot:
             lo, hi = j.limits
             if not (math.isfinite(h) and lo < h < hi):
                 raise InputError(
-                    f"home of joint {i} = {h!r} is not strictly inside its limits [{lo!r}, {hi!r}]",
+                    f"home of joint {i} = {float(h)!r} is not strictly inside its limits [{lo!r}, {hi!r}]",
                     expected="lo < home < hi",
                 )
         home.setflags(write=False)
