@@ -9,12 +9,15 @@ import shutil
 import subprocess
 import sys
 import time
+import zlib
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 NURBS = [sys.executable, "-m", "nurbscli"]
 DEMO_JOB = ROOT / "configs/jobs/ffsr_demo.yaml"
-TEMPORARY = re.compile(r"^\..+\.nurbs-\d+-[0-9a-f]{8}\.(tmp|old)$")
+TEMPORARY = re.compile(r"^\..+\.nurbs-\d+-[0-9a-f]{8}-[0-9a-f]{8}\.(tmp|old)$")
+# the hash of this machine's name in a temporary's name (nurbscli/io/atomic.py)
+HOST = f"{zlib.crc32(os.uname().nodename.encode()):08x}"
 
 
 def env(**extra: str) -> dict:

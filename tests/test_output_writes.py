@@ -8,6 +8,7 @@ import subprocess
 import pytest
 from reliability_helpers import (
     DEMO_JOB,
+    HOST,
     NURBS,
     ROOT,
     hidden,
@@ -69,12 +70,15 @@ def test_a_crash_at_the_rename_leaves_a_temporary_that_the_next_write_removes(tm
     (left,) = temporaries(tmp_path)
     assert left.startswith(".sp.csv.nurbs-")
     assert target.read_text() == "previous\n"
-    # a temporary of a process that is alive (this one) is not touched
-    alive = tmp_path / f".other.csv.nurbs-{os.getpid()}-0123abcd.tmp"
+    # a temporary of a process that is alive (this one), or of another
+    # machine's (whose processes cannot be seen from here), is not touched
+    alive = tmp_path / f".other.csv.nurbs-{os.getpid()}-{HOST}-0123abcd.tmp"
     alive.write_text("in the works\n")
+    remote = tmp_path / ".other.csv.nurbs-999999999-0000beef-0123abcd.tmp"
+    remote.write_text("in the works elsewhere\n")
     proc = nurbs(["interpolate", curve, "-o", target, "--quiet"])
     assert proc.returncode == 0, proc.stderr
-    assert temporaries(tmp_path) == [alive.name]
+    assert temporaries(tmp_path) == sorted([alive.name, remote.name])
     assert target.read_text().startswith("# format: nurbs-setpoints/1")
 
 
@@ -123,7 +127,7 @@ def test_run_into_a_folder_nobody_may_write_is_exit_2(tmp_path):
 
 
 def test_the_run_folder_check_puts_back_an_old_folder_a_cut_short_swap_left(tmp_path):
-    old = tmp_path / ".out.nurbs-999999999-0123abcd.old"  # no such process
+    old = tmp_path / f".out.nurbs-999999999-{HOST}-0123abcd.old"  # no such process
     old.mkdir()
     write_text(old / "summary.json", "{}\n")
     check_run_folder(tmp_path / "out")

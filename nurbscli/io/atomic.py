@@ -9,11 +9,13 @@
   stdout is named ``<stdout>``). A broken pipe on stdout stays a
   BrokenPipeError: the reader went away, and ``cli.main`` ends the command
   quietly (exit 0).
-* Temporaries are named ``.NAME.nurbs-PID-XXXXXXXX.tmp`` (``.old`` for a
-  folder being replaced) and registered while they live
-  (:func:`track`): the signal handler removes them (:func:`remove_temporaries`),
-  and a later write beside them removes those whose process is gone
-  (:func:`remove_leftovers`), as after a kill -9.
+* Temporaries are named ``.NAME.nurbs-PID-HOST-XXXXXXXX.tmp`` (``.old`` for a
+  folder being replaced; HOST a hash of this machine's name) and registered
+  while they live (:func:`track`): the signal handler removes them
+  (:func:`remove_temporaries`), and a later write beside them removes those
+  of this machine whose process is gone (:func:`remove_leftovers`), as after
+  a kill -9. Another machine's (a shared folder) are left alone: whether
+  their process lives cannot be told from here.
 
 Test-only fault injection (read at the named points; never set them otherwise):
 ``NURBS_TEST_CRASH_AT=rename|swap`` ends the process there with ``os._exit(99)``
@@ -35,6 +37,7 @@ import signal
 import stat
 import sys
 import time
+import zlib
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -45,7 +48,11 @@ STDOUT_NAME = "<stdout>"
 FULL = frozenset(
     e for e in (errno.ENOSPC, errno.EFBIG, errno.EIO, getattr(errno, "EDQUOT", None)) if e
 )
-TEMP_NAME = re.compile(r"^\.(?P<name>.+)\.nurbs-(?P<pid>\d+)-[0-9a-f]{8}\.(?P<kind>tmp|old)$")
+TEMP_NAME = re.compile(
+    r"^\.(?P<name>.+)\.nurbs-(?P<pid>\d+)-(?P<host>[0-9a-f]{8})-[0-9a-f]{8}\.(?P<kind>tmp|old)$"
+)
+_NODE = os.uname().nodename if hasattr(os, "uname") else os.environ.get("COMPUTERNAME", "")
+HOST = f"{zlib.crc32(_NODE.encode()):08x}"  # whose temporaries this process may judge
 
 
 class OutputError(NurbsError):
@@ -136,7 +143,7 @@ def temp_path(target: Path, kind: str = "tmp") -> Path:
     """A fresh temporary name beside ``target`` that a later run recognizes."""
     target = Path(target)
     token = os.urandom(4).hex()
-    return target.parent / f".{target.name}.nurbs-{os.getpid()}-{token}.{kind}"
+    return target.parent / f".{target.name}.nurbs-{os.getpid()}-{HOST}-{token}.{kind}"
 
 
 def _alive(pid: int) -> bool:
@@ -162,7 +169,9 @@ def leftovers(folder: Path, kind: str = "tmp", name: str | None = None) -> list[
     found = []
     for entry in entries:
         m = TEMP_NAME.match(entry.name)
-        if m and m["kind"] == kind and name in (None, m["name"]) and not _alive(int(m["pid"])):
+        if not m or m["kind"] != kind or name not in (None, m["name"]) or m["host"] != HOST:
+            continue
+        if not _alive(int(m["pid"])):
             found.append(Path(folder) / entry.name)
     return found
 
