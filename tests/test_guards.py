@@ -8,6 +8,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+import yaml
 from interp_helpers import circle_curve
 from reliability_helpers import DEMO_JOB, ROOT, hidden, nurbs
 
@@ -61,6 +62,20 @@ def test_run_refuses_the_demo_at_0_02_mm_s_before_planning(tmp_path):
     assert proc.returncode == 1
     assert "needs at least 4323265 planning nodes" in one_error(proc)
     assert not out.exists() and hidden(tmp_path) == []
+
+
+def test_a_grid_denser_than_its_limit_is_refused_before_its_nodes_exist(tmp_path, curve):
+    # a weight of 1e-12 bends the curve into a near-cusp whose density asks for
+    # 5e11 nodes: "out of memory" before, after the allocation failed
+    doc = yaml.safe_load(curve.read_text())
+    doc["weights"][0] = 1e-12
+    bent = tmp_path / "bent.yaml"
+    bent.write_text(yaml.safe_dump(doc))
+    proc = nurbs(["interpolate", bent, "-o", tmp_path / "sp.csv"])
+    assert proc.returncode == 1
+    line = one_error(proc)
+    assert line.startswith("error: the path needs ") and "planning nodes (expected at most" in line
+    assert not (tmp_path / "sp.csv").exists()
 
 
 def test_the_paper_schedulers_decrement_search_is_guarded(curve):

@@ -174,12 +174,7 @@ def build_grid(
     u_range : (u0, u1), the stretch of the curve (default its whole domain)
     """
     bp = _stretch_breakpoints(curve, u_range)
-    u = _node_parameters(curve, bp, spacing, settings)
-    if len(u) > settings.grid_max_nodes:
-        raise InfeasibleError(
-            f"the path needs {len(u)} planning nodes",
-            expected=f"at most {settings.grid_max_nodes}: a shorter path, a larger period or fewer sharp corners",
-        )
+    u = _node_parameters(curve, bp, spacing, settings)  # refuses too many before allocating
     ds = gauss_arc_lengths(curve, u[:-1], u[1:], nodes=settings.grid_gauss_nodes)
     s = np.concatenate([[0.0], np.cumsum(ds)])
     point, d1, d2 = curve.derivatives(u, 2)
@@ -252,7 +247,16 @@ def _node_parameters(curve, bp: np.ndarray, spacing: float, settings: PlannerSet
     density = _node_density(curve, bp, u_probe, spacing, settings)
     du = np.diff(u_probe.reshape(len(bp) - 1, -1), axis=1)
     cells = 0.5 * (density[:, 1:] + density[:, :-1]) * du  # trapezoids, (spans, probes-1)
-    per_span = np.maximum(np.ceil(cells.sum(axis=1)), settings.grid_per_span).astype(np.int64)
+    need = np.maximum(np.ceil(cells.sum(axis=1)), settings.grid_per_span)
+    count = need.sum() + 1
+    if count > settings.grid_max_nodes:  # before the nodes are allocated
+        raise InfeasibleError(
+            f"the path needs {count:.0f} planning nodes"
+            if np.isfinite(count)
+            else "the path needs more planning nodes than can be counted",
+            expected=f"at most {settings.grid_max_nodes}: a shorter path, a larger period or fewer sharp corners",
+        )
+    per_span = need.astype(np.int64)
     # cumulative density on each span's probes, scaled so the span holds per_span units
     cum = np.concatenate([np.zeros((len(bp) - 1, 1)), np.cumsum(cells, axis=1)], axis=1)
     total = np.maximum(cum[:, -1:], 1e-300)
