@@ -36,15 +36,33 @@ def file_size_limit(nbytes: int):
     return limit
 
 
-def nurbs(args, *, cwd=ROOT, extra_env=None, fsize=None, stdout=subprocess.PIPE, timeout=300):
-    """Run ``nurbs ARGS`` to the end; stdout and stderr as bytes."""
+def nurbs(
+    args,
+    *,
+    cwd=ROOT,
+    extra_env=None,
+    fsize=None,
+    stdout=subprocess.PIPE,
+    close_stdout=False,
+    timeout=300,
+):
+    """Run ``nurbs ARGS`` to the end; stdout and stderr as bytes. ``fsize``: the
+    largest file it may write (ulimit -f); ``close_stdout``: started with fd 1
+    closed (>&-)."""
+
+    def prepare() -> None:
+        if fsize is not None:
+            file_size_limit(fsize)()
+        if close_stdout:
+            os.close(1)
+
     return subprocess.run(
         NURBS + [str(a) for a in args],
         cwd=cwd,
         env=env(**(extra_env or {})),
         stdout=stdout,
         stderr=subprocess.PIPE,
-        preexec_fn=None if fsize is None else file_size_limit(fsize),
+        preexec_fn=prepare if (fsize is not None or close_stdout) else None,
         timeout=timeout,
         check=False,
     )

@@ -54,6 +54,14 @@ def test_dev_full_as_stdout_is_exit_1_no_space_left(curve, command):
     assert proc.stderr.decode() == "error: <stdout>: could not write: no space left on device\n"
 
 
+def test_a_closed_stdout_is_one_error_line(curve):
+    proc = nurbs(["interpolate", curve, "--quiet"], stdout=None, close_stdout=True)
+    assert proc.returncode == 2
+    assert proc.stderr.decode() == (
+        "error: <stdout>: cannot write: stdout is closed (expected an open stdout)\n"
+    )
+
+
 def test_dev_full_as_the_output_file_is_exit_1(curve):
     proc = nurbs(["interpolate", curve, "-o", "/dev/full", "--quiet"])
     assert proc.returncode == 1

@@ -97,8 +97,9 @@ def test_a_signal_during_the_swap_leaves_the_old_or_the_new_folder(tmp_path, mod
     assert hidden(tmp_path) == []
 
 
-def test_a_broken_pipe_on_a_large_output_is_a_quiet_exit_0(curve):
-    proc = start(["interpolate", curve, *LARGE, "--quiet"], stdout=subprocess.PIPE)
+@pytest.mark.parametrize("output", [[], ["-o", "/dev/stdout"]], ids=["stdout", "-o /dev/stdout"])
+def test_a_broken_pipe_on_a_large_output_is_a_quiet_exit_0(curve, output):
+    proc = start(["interpolate", curve, *LARGE, "--quiet", *output], stdout=subprocess.PIPE)
     assert proc.stdout.readline().startswith(b"# format:")
     proc.stdout.close()  # as `| head -1` does
     assert proc.wait(timeout=300) == 0

@@ -48,7 +48,8 @@ def _invoke(command, args: list[str]) -> int:
         code = exc.exit_code
     except EOFError:
         raise typer.Abort() from None
-    sys.stdout.flush()
+    if sys.stdout is not None:  # None: started with stdout closed (>&-)
+        sys.stdout.flush()
     return code if isinstance(code, int) else 0
 
 

@@ -275,6 +275,8 @@ def _stream_fd(stream) -> int | None:
 
 def _write_stdout(pieces: list[bytes]) -> None:
     stream = sys.stdout
+    if stream is None:  # started with stdout closed (>&-)
+        raise write_error(OSError(errno.EBADF, "stdout is closed"), STDOUT_NAME, "an open stdout")
     fd = _stream_fd(stream)
     try:
         stream.flush()
@@ -353,9 +355,7 @@ def _write_through(target: Path, pieces: list[bytes], name: str) -> None:
         raise write_error(exc, name, "a writable output") from None
     try:
         for piece in pieces:
-            write_all(fd, piece, name)
-    except BrokenPipeError:
-        raise write_error(OSError(errno.EPIPE, os.strerror(errno.EPIPE)), name) from None
+            write_all(fd, piece, name)  # a BrokenPipeError (-o /dev/stdout | head) ends quietly
     finally:
         os.close(fd)
 
