@@ -1,6 +1,6 @@
 """The run folder's swap (issue 15): DIR whole at every instant, a crash repaired by the next run.
 
-The faults come through test-only hooks of nurbscli/io/atomic.py:
+The faults come through the test-only hooks of nurbscli/io/faults.py:
 NURBS_TEST_CRASH_AT=swap (os._exit between the swap's steps),
 NURBS_TEST_EIO_AT=swap (the swap's rename fails with EIO) and
 NURBS_TEST_NO_EXCHANGE=1 (the two-rename fallback instead of renameat2).

@@ -4,7 +4,7 @@ SIGINT, SIGTERM and SIGHUP remove every temporary and exit 130, 143 and 129
 with one error line; during a run folder's swap DIR is the old or the new
 folder; a broken pipe on stdout is a quiet exit 0 whatever the output's size.
 The process is held where it matters through the test-only hook
-NURBS_TEST_PAUSE_AT (nurbscli/io/atomic.py).
+NURBS_TEST_PAUSE_AT (nurbscli/io/faults.py).
 """
 
 from __future__ import annotations

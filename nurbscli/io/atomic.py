@@ -17,14 +17,8 @@
   a kill -9. Another machine's (a shared folder) are left alone: whether
   their process lives cannot be told from here.
 
-Test-only fault injection (read at the named points; never set them otherwise):
-``NURBS_TEST_CRASH_AT=rename|swap`` ends the process there with ``os._exit(99)``
-(as a crash or kill -9 would); ``NURBS_TEST_PAUSE_AT=rename|swap`` sleeps there
-(``NURBS_TEST_PAUSE_SECONDS``, default 30) after creating the file
-``NURBS_TEST_PAUSE_MARK`` if set, so a test can signal the process meanwhile;
-``NURBS_TEST_EIO_AT=swap`` makes the folder swap's rename fail with EIO;
-``NURBS_TEST_NO_EXCHANGE=1`` swaps folders without renameat2. ``rename`` is a
-file's temporary just before its rename, ``swap`` the middle of a run folder's swap.
+Test-only fault injection: :mod:`nurbscli.io.faults` (``fault_point`` at a
+file's finished temporary, just before its rename).
 """
 
 from __future__ import annotations
@@ -36,12 +30,12 @@ import shutil
 import signal
 import stat
 import sys
-import time
 import zlib
 from contextlib import contextmanager
 from pathlib import Path
 
 from nurbscli.errors import InputError, NurbsError
+from nurbscli.io.faults import fault_point
 
 STDOUT_NAME = "<stdout>"
 # The errors of an output that ran out of room or broke: exit 1, not bad usage.
@@ -189,24 +183,6 @@ def remove_leftovers(folder: Path) -> None:
         target = path.parent / TEMP_NAME.match(path.name)["name"]
         if target.exists() or target.is_symlink():
             discard(path)
-
-
-def fault_point(point: str) -> None:
-    """Test-only: crash or pause here when the environment asks (see the module docstring)."""
-    env = os.environ
-    if env.get("NURBS_TEST_CRASH_AT") == point:
-        os._exit(99)
-    if env.get("NURBS_TEST_PAUSE_AT") == point:
-        mark = env.get("NURBS_TEST_PAUSE_MARK")
-        if mark:
-            Path(mark).touch()
-        time.sleep(float(env.get("NURBS_TEST_PAUSE_SECONDS", "30")))
-
-
-def injected_eio(point: str) -> None:
-    """Test-only: fail with EIO here when ``NURBS_TEST_EIO_AT`` names the point."""
-    if os.environ.get("NURBS_TEST_EIO_AT") == point:
-        raise OSError(errno.EIO, os.strerror(errno.EIO))
 
 
 # --- writing --------------------------------------------------------------------------

@@ -27,8 +27,6 @@ from nurbscli.errors import InputError
 from nurbscli.io.atomic import (
     deferred_signals,
     discard,
-    fault_point,
-    injected_eio,
     leftovers,
     remove_leftovers,
     sync_folder,
@@ -37,6 +35,7 @@ from nurbscli.io.atomic import (
     untrack,
     write_error,
 )
+from nurbscli.io.faults import fault_point, injected_eio
 
 AT_FDCWD = -100
 RENAME_EXCHANGE = 2
