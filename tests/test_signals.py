@@ -82,7 +82,7 @@ def test_a_signal_during_the_swap_leaves_the_old_or_the_new_folder(tmp_path, mod
     hooks = {
         "NURBS_TEST_PAUSE_AT": "swap",
         "NURBS_TEST_PAUSE_MARK": str(mark),
-        "NURBS_TEST_PAUSE_SECONDS": "1",
+        "NURBS_TEST_PAUSE_SECONDS": "3",  # held back in the fallback: the whole pause
     }
     if mode == "two renames":
         hooks["NURBS_TEST_NO_EXCHANGE"] = "1"
