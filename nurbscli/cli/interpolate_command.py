@@ -15,6 +15,7 @@ from nurbscli.cli.options import (
     Approach,
     Jmax,
     JointLimits,
+    MaxSetpoints,
     Name,
     Output,
     Period,
@@ -64,6 +65,7 @@ def interpolate(
     start_q: StartQ = None,
     start_from: StartFrom = None,
     approach: Approach = False,
+    max_setpoints: MaxSetpoints = None,
 ) -> None:
     """Sample the curve at the servo period with an adaptive feed (paper sections 2.3, 3).
 
@@ -73,7 +75,13 @@ def interpolate(
     JointTrajectory (.yaml/.yml, .json; with --robot), or --setpoint-format.
     """
     from nurbscli.errors import InputError, option_label
-    from nurbscli.job import SchedulerOptions, check_scheduler_options, parse_limits, parse_value
+    from nurbscli.job import (
+        SchedulerOptions,
+        check_scheduler_options,
+        parse_limits,
+        parse_value,
+        planner_settings,
+    )
     from nurbscli.modes import JointLimitPolicy, Scheduler
 
     limits = parse_limits(
@@ -99,7 +107,8 @@ def interpolate(
     check_scheduler_options(options, limits)
     fmt = output_format(output, setpoint_format, robot is not None)
     start = (start_q, start_from, approach)
-    _run(curve, output, limits, options, robot, policy, summary, name, quiet, fmt, start)
+    settings = planner_settings(max_setpoints)
+    _run(curve, output, limits, options, robot, policy, summary, name, quiet, fmt, start, settings)
 
 
 def output_format(output, given, has_robot: bool):
@@ -127,7 +136,9 @@ def output_format(output, given, has_robot: bool):
     return fmt
 
 
-def _run(curve, output, limits, options, robot, policy, summary, name, quiet, fmt, start) -> None:
+def _run(
+    curve, output, limits, options, robot, policy, summary, name, quiet, fmt, start, settings
+) -> None:
     import json
     from pathlib import Path
 
@@ -157,6 +168,7 @@ def _run(curve, output, limits, options, robot, policy, summary, name, quiet, fm
         robot=robot_model,
         joint_limits=policy,
         start=begin,
+        settings=settings,
     )
     if summary is not None:
         write_text(summary, json.dumps(result.summary.to_dict(), indent=2) + "\n")

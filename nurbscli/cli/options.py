@@ -178,6 +178,14 @@ Approach = Annotated[
         "--start-from) to the first waypoint, at rest at both ends.",
     ),
 ]
+MaxSetpoints = Annotated[
+    str | None,
+    _opt(
+        "--max-setpoints",
+        "N",
+        "Refuse a schedule of more setpoints than this (default 2e7), before any work.",
+    ),
+]
 Name = Annotated[
     str | None,
     _opt("--name", "NAME", "Job name written into the metadata (titles of plots)."),

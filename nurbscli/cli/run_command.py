@@ -19,6 +19,7 @@ from nurbscli.cli.options import (
     FitTol,
     Jmax,
     JointLimits,
+    MaxSetpoints,
     Param,
     Period,
     PlotFormatOpt,
@@ -55,6 +56,7 @@ JOB_OVERRIDES = (
     "setpoint_format",
     "start_q",
     "start_from",
+    "max_setpoints",
 )
 
 
@@ -109,6 +111,7 @@ def run(
         ),
     ] = None,
     quiet: Quiet = False,
+    max_setpoints: MaxSetpoints = None,
 ) -> None:
     """Run whole jobs: fit, interpolate, IK, a constant-feed comparison and plots.
 

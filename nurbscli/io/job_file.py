@@ -58,6 +58,7 @@ JOB_KEYS = {
     "start_q",
     "start_from",
     "approach",
+    "max_setpoints",
 }
 
 
@@ -90,6 +91,7 @@ class Job:
     start_q: object = None  # 'Q1,Q2,...' or a list; checked against the robot by the job layer
     start_from: str | None = None  # a previous run's summary.json
     approach: bool = False
+    max_setpoints: object = None
     source: str | None = None
     overrides: dict = field(default_factory=dict)  # keys given on the command line
     lines: dict = field(default_factory=dict)  # key -> line in the job file
@@ -157,6 +159,8 @@ def _job_from_document(doc: dict, path: str, name: str) -> Job:
         if doc.get(key) is not None:
             values[key] = _vector(doc[key], key, name)
     values.update(_start_keys(doc, name))
+    if doc.get("max_setpoints") is not None:  # a count, checked with the limits
+        values["max_setpoints"] = doc["max_setpoints"]
     if doc.get("units") is not None:
         if not isinstance(doc["units"], str):
             raise InputError(

@@ -19,11 +19,13 @@ from nurbscli.job.interpolation import (
     check_scheduler_options,
     interpolate,
 )
-from nurbscli.job.options import parse_limits, parse_value
+from nurbscli.job.options import parse_limits, parse_value, planner_settings
 from nurbscli.job.start import resolve_start
 from nurbscli.job.summary import ConstantFeedSummary, Summary
+from nurbscli.plan.guards import ScheduleTooLarge
 from nurbscli.plan.limits import Limits
 from nurbscli.plan.setpoints import Setpoints
+from nurbscli.plan.settings import DEFAULT_PLANNER, PlannerSettings
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -53,6 +55,7 @@ def run_job(job: Job) -> RunResult:
         )
         check_scheduler_options(options, limits)
         check_format_robot(job.setpoint_format, job.robot is not None)
+        settings = planner_settings(job.max_setpoints)
     except InputError as exc:
         raise job.locate(exc) from None
     fit = fit_job_waypoints(job)
@@ -65,17 +68,21 @@ def run_job(job: Job) -> RunResult:
         start = resolve_start(robot, approach=job.approach, **start_of(job))
     except InputError as exc:
         raise job.locate(exc) from None
-    result = interpolate(
-        fit,
-        limits,
-        options=options,
-        source="curve.yaml",
-        name=job.name,
-        robot=robot,
-        joint_limits=job.joint_limits,
-        start=start,
-    )
-    constant = constant_feed_run(fit, limits)
+    try:  # the guards name the limits as the job gave them
+        result = interpolate(
+            fit,
+            limits,
+            options=options,
+            source="curve.yaml",
+            name=job.name,
+            robot=robot,
+            joint_limits=job.joint_limits,
+            start=start,
+            settings=settings,
+        )
+        constant = constant_feed_run(fit, limits, settings)
+    except ScheduleTooLarge as exc:
+        raise job.locate(exc) from None
     summary = result.summary.named(job.name, constant_feed_summary(constant, limits))
     return RunResult(
         job=job, fit=fit, interpolation=result, constant_feed=constant, summary=summary
@@ -122,7 +129,9 @@ def start_of(job: Job) -> dict:
     return start
 
 
-def constant_feed_run(fit: Fit, limits: Limits) -> Setpoints:
+def constant_feed_run(
+    fit: Fit, limits: Limits, settings: PlannerSettings = DEFAULT_PLANNER
+) -> Setpoints:
     """The paper's Fig. 7 comparison: the same path at constant feed vmax, piece
     by piece between its stops (the paper's method has none)."""
     from nurbscli.plan.lookahead import grid_spacing
@@ -137,8 +146,11 @@ def constant_feed_run(fit: Fit, limits: Limits) -> Setpoints:
     )
     pieces, _ = path_pieces(curve, fit.stops, detected)
     if len(pieces) == 1:
-        return interpolate_paper(curve, plain, adapt=False)
-    runs = [interpolate_paper(curve, plain, adapt=False, u_range=(p.u0, p.u1)) for p in pieces]
+        return interpolate_paper(curve, plain, adapt=False, settings=settings)
+    runs = [
+        interpolate_paper(curve, plain, adapt=False, u_range=(p.u0, p.u1), settings=settings)
+        for p in pieces
+    ]
     return join_runs(runs, [replace(p, dwell=0.0) for p in pieces], 0.0, limits.period).setpoints
 
 

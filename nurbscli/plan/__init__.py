@@ -15,11 +15,14 @@ The contract of the package:
 * the approach move: :func:`plan_approach` (a synchronized, time-optimal,
   jerk-limited joint-space line, :class:`JointMove`), :func:`double_s`
   (:class:`DoubleS`), :func:`line_limits`.
+* guards: :func:`check_schedule` (refuse a schedule too large before any
+  work: :class:`ScheduleTooLarge`), :func:`setpoint_estimate`,
+  :func:`node_estimate`, :func:`shortest_duration`.
 
 Modules: ``limits``, ``settings``, ``constraints``, ``grid`` (the grid and
 the s -> u map), ``topp`` (the phase-plane prefix scans), ``profile``
 (time profiles, the jerk filter), ``feed_profile``, ``chord_limit``,
-``sampler``, ``lookahead``, ``bound``, ``paper``, ``setpoints``, ``approach``.
+``sampler``, ``lookahead``, ``bound``, ``paper``, ``setpoints``, ``approach``, ``guards``.
 """
 
 from nurbscli.plan.approach import DoubleS, JointMove, double_s, line_limits, plan_approach
@@ -37,6 +40,13 @@ from nurbscli.plan.constraints import (
     accel_polygon,
 )
 from nurbscli.plan.grid import PathGrid, build_grid, param_derivatives
+from nurbscli.plan.guards import (
+    ScheduleTooLarge,
+    check_schedule,
+    node_estimate,
+    setpoint_estimate,
+    shortest_duration,
+)
 from nurbscli.plan.limits import Limits
 from nurbscli.plan.lookahead import (
     Plan,
@@ -70,6 +80,7 @@ __all__ = [
     "Plan",
     "PlannerSettings",
     "Profile",
+    "ScheduleTooLarge",
     "Setpoints",
     "SpeedLimit",
     "Violations",
@@ -79,18 +90,22 @@ __all__ = [
     "build_grid",
     "cartesian_violations",
     "chord_limit_on_grid",
+    "check_schedule",
     "chord_speed_limit",
     "grid_spacing",
     "interpolate_lookahead",
     "interpolate_paper",
     "max_velocity_curve",
     "min_plus_scan",
+    "node_estimate",
     "paper_chord_estimate",
     "param_derivatives",
     "peak_curvature",
     "plan_speed",
     "profile_from_speed",
     "rest_to_rest_caps",
+    "setpoint_estimate",
+    "shortest_duration",
     "time_optimal_bound",
     "variable_min_filter",
     "double_s",

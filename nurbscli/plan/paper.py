@@ -17,11 +17,10 @@ import numpy as np
 
 from nurbscli.curve.chord import chord_errors
 from nurbscli.curve.nurbs import NurbsCurve, curvature_from_derivatives
+from nurbscli.plan.guards import check_paper, paper_min_speed, too_many_setpoints
 from nurbscli.plan.limits import Limits
 from nurbscli.plan.setpoints import Setpoints
-
-# The loop can't stall: a cycle whose u does not advance raises.
-_MAX_CYCLES = 50_000_000
+from nurbscli.plan.settings import DEFAULT_PLANNER, PlannerSettings
 
 
 def paper_chord_estimate(rho: float, step: float) -> float:
@@ -41,6 +40,7 @@ def interpolate_paper(
     adapt: bool = True,
     vstep: float | None = None,
     u_range: tuple[float, float] | None = None,
+    settings: PlannerSettings = DEFAULT_PLANNER,
 ) -> Setpoints:
     """Run the paper's interpolator.
 
@@ -56,6 +56,9 @@ def interpolate_paper(
         The fixed velocity decrement (default 1 % of vmax).
     u_range : (u0, u1), optional
         The stretch to run (a piece between stops); default the whole curve.
+    settings : PlannerSettings
+        Its ``max_setpoints``: the guard before the loop and the loop's cap
+        (:mod:`nurbscli.plan.guards`).
 
     Returns
     -------
@@ -63,11 +66,56 @@ def interpolate_paper(
         ``feed`` is the velocity V used in each cycle, ``chord_error`` the TRUE
         error measured afterwards on the curve (not the paper's estimate).
     """
-    T = limits.period
+    dv = 0.01 * limits.vmax if vstep is None else vstep
+    check_paper(curve.length, limits, dv, adapt, settings)
     lo, hi = curve.domain if u_range is None else u_range
-    us, vs = _cycles(curve, limits, adapt, vstep, lo, hi)
-    u_arr = np.array(us)
-    feed = np.array(vs)
+    us, vs = _cycles(curve, limits, adapt, dv, (lo, hi), settings)
+    return _samples(curve, np.array(us), np.array(vs), limits.period, lo)
+
+
+def _cycles(curve, limits: Limits, adapt: bool, dv: float, u_range, settings):
+    """The paper's per-cycle loop over the stretch: the parameters and velocities."""
+    T, tol, vcmd = limits.period, limits.tol, limits.vmax
+    v_min = paper_min_speed(vcmd, dv)
+    lo, hi = u_range
+    weights_ok = curve.derivatives  # bound method, used per cycle below
+    us = [lo]
+    vs = [vcmd]
+    u = lo
+    v_prev = vcmd
+    for _ in range(settings.max_setpoints):
+        _, d1, d2 = (x[0] for x in weights_ok(np.array([u]), 2))
+        speed2 = float(d1 @ d1)
+        speed = math.sqrt(speed2)
+        kappa = float(curvature_from_derivatives(d1[None], d2[None])[0])
+        rho = 1.0 / kappa if kappa > 0 else math.inf  # eq. (18)
+        v = vcmd  # step 6: every cycle starts from the commanded feed
+        if adapt:
+            while v > dv and paper_chord_estimate(rho, v * T) > tol:  # step 5, eq. (17)
+                v -= dv
+            v = max(v, v_min)  # a cycle always moves on
+        dvdt = (v - v_prev) / T
+        # Eq. (13) in full; the paper's eq. (14) drops the dV/dt term.
+        u_dot = v / speed  # eq. (12)
+        u_ddot = dvdt / speed - v * v * float(d1 @ d2) / (speed2 * speed2)
+        u_next = u + T * u_dot + 0.5 * T * T * u_ddot  # eq. (10)
+        if u_next <= u:
+            u_next = u + T * u_dot
+        v_prev = v
+        if u_next >= hi:
+            us.append(hi)
+            vs.append(v)
+            return us, vs
+        us.append(u_next)
+        vs.append(v)
+        u = u_next
+    raise too_many_setpoints(limits, settings, "the paper scheduler")
+
+
+def _samples(
+    curve: NurbsCurve, u_arr: np.ndarray, feed: np.ndarray, T: float, lo: float
+) -> Setpoints:
+    """The cycles' parameters and feeds as setpoints, the TRUE chord error measured."""
     xyz, d1, d2 = curve.derivatives(u_arr, 2)
     kappa = curvature_from_derivatives(d1, d2)
     accel = np.concatenate([[0.0], np.diff(feed) / T])
@@ -83,42 +131,3 @@ def interpolate_paper(
         jerk=jerk,
         chord_error=chord_errors(curve, u_arr, xyz),
     )
-
-
-def _cycles(curve, limits: Limits, adapt: bool, vstep, lo: float, hi: float):
-    """The paper's per-cycle loop from u = lo to hi: the parameters and velocities."""
-    T, tol, vcmd = limits.period, limits.tol, limits.vmax
-    dv = 0.01 * vcmd if vstep is None else vstep
-    weights_ok = curve.derivatives  # bound method, used per cycle below
-    us = [lo]
-    vs = [vcmd]
-    u = lo
-    v_prev = vcmd
-    for _ in range(_MAX_CYCLES):
-        _, d1, d2 = (x[0] for x in weights_ok(np.array([u]), 2))
-        speed2 = float(d1 @ d1)
-        speed = math.sqrt(speed2)
-        kappa = float(curvature_from_derivatives(d1[None], d2[None])[0])
-        rho = 1.0 / kappa if kappa > 0 else math.inf  # eq. (18)
-        v = vcmd  # step 6: every cycle starts from the commanded feed
-        if adapt:
-            while v > dv and paper_chord_estimate(rho, v * T) > tol:  # step 5, eq. (17)
-                v -= dv
-        dvdt = (v - v_prev) / T
-        # Eq. (13) in full; the paper's eq. (14) drops the dV/dt term.
-        u_dot = v / speed  # eq. (12)
-        u_ddot = dvdt / speed - v * v * float(d1 @ d2) / (speed2 * speed2)
-        u_next = u + T * u_dot + 0.5 * T * T * u_ddot  # eq. (10)
-        if u_next <= u:
-            u_next = u + T * u_dot
-        v_prev = v
-        if u_next >= hi:
-            us.append(hi)
-            vs.append(v)
-            break
-        us.append(u_next)
-        vs.append(v)
-        u = u_next
-    else:  # pragma: no cover - guarded by _MAX_CYCLES
-        raise RuntimeError("paper interpolator did not reach the end")
-    return us, vs
