@@ -112,3 +112,9 @@ def without_write_permission() -> list[str] | None:
         return None
     caps = "-dac_override,-dac_read_search"
     return [setpriv, "--bounding-set", caps, "--inh-caps", caps]
+
+
+def not_warnings(stderr: bytes | str) -> str:
+    """stderr without its ``warning:`` lines (the fit's warnings on the shipped samples)."""
+    text = stderr.decode() if isinstance(stderr, bytes) else stderr
+    return "".join(ln for ln in text.splitlines(keepends=True) if not ln.startswith("warning: "))

@@ -69,7 +69,11 @@ def test_an_io_error_at_the_swap_keeps_the_old_folder(tmp_path, old_run, mode):
     out = old_run
     proc = run_into(out, "200mm/s", NURBS_TEST_EIO_AT="swap", **MODES[mode])
     assert proc.returncode == 1
-    assert proc.stderr.decode() == f"error: {out}: could not write: input/output error\n"
+    lines = proc.stderr.decode().splitlines()
+    # the square's fit warns that its sides bulge; the failure is one error line
+    assert [ln for ln in lines if not ln.startswith("warning:")] == [
+        f"error: {out}: could not write: input/output error"
+    ]
     assert vmax_of(out) == pytest.approx(0.1)
     assert hidden(tmp_path) == []
 

@@ -36,7 +36,8 @@ def curve(tmp_path_factory):
 
 
 def one_error(proc) -> str:
-    lines = proc.stderr.decode().splitlines()
+    # the fit's warnings (a shipped curve that strays from its polyline) may precede it
+    lines = [ln for ln in proc.stderr.decode().splitlines() if not ln.startswith("warning: ")]
     assert len(lines) == 1 and lines[0].startswith("error: "), lines
     return lines[0]
 
