@@ -31,6 +31,7 @@ import signal
 import stat
 import sys
 import zlib
+from collections.abc import Iterable
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -232,9 +233,10 @@ def write_text(path: str | os.PathLike | None, text: str) -> None:
     write_output(path, text.encode("utf-8"))
 
 
-def write_output(path: str | os.PathLike | None, data: bytes | list[bytes]) -> None:
-    """Write UTF-8 ``data`` (or its consecutive pieces) to ``path`` atomically,
-    or to stdout for ``-``/None."""
+def write_output(path: str | os.PathLike | None, data: bytes | Iterable[bytes]) -> None:
+    """Write UTF-8 ``data`` (or its consecutive pieces, any iterable: each is
+    written as it is produced, and a failure while they are produced leaves
+    nothing) to ``path`` atomically, or to stdout for ``-``/None."""
     pieces = [data] if isinstance(data, bytes) else data
     if is_stdio(path):
         _write_stdout(pieces)

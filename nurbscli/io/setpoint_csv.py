@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import io
 import json
+from collections.abc import Iterator
 
 import numpy as np
 
@@ -65,18 +66,27 @@ def format_setpoints(sp: Setpoints, meta: SetpointMeta | dict) -> bytes:
     return b"".join(setpoint_pieces(sp, meta))
 
 
-def setpoint_pieces(sp: Setpoints, meta: SetpointMeta | dict) -> list[bytes]:
-    """The CSV as consecutive pieces of UTF-8 (header first)."""
-    names, styles, data = setpoint_table(sp)
-    doc = metadata_document(sp, meta)
+def setpoint_pieces(sp, meta: SetpointMeta | dict) -> Iterator[bytes]:
+    """The CSV as consecutive pieces of UTF-8 (header first), produced as written.
+
+    ``sp`` is the Setpoints, or their rows chunk by chunk (an object with
+    ``chunks()``, e.g. :class:`nurbscli.job.path_stream.SetpointStream`):
+    the bytes are the same, a row's text not depending on its chunk.
+    """
+    chunks = iter(sp.chunks()) if hasattr(sp, "chunks") else iter([sp])
+    first = next(chunks)
+    names, styles, data = setpoint_table(first)
+    doc = metadata_document(first, meta)
     head = [f"# format: {doc.pop('format')}"]
     for key, value in doc.items():
         if key in ("joint_names", "joint_units"):
             head.append(f"# {key}: {json.dumps(value)}")
         else:
             head.append(f"# {key}: {json.dumps(value, separators=(',', ':'))}")
-    text = "".join(["\n".join(head), "\n", ",".join(names), "\n"])
-    return [text.encode("utf-8"), *format_rows(data, styles)]
+    yield "".join(["\n".join(head), "\n", ",".join(names), "\n"]).encode("utf-8")
+    yield from format_rows(data, styles)
+    for chunk in chunks:
+        yield from format_rows(setpoint_table(chunk)[2], styles)
 
 
 def metadata_document(sp: Setpoints, meta: SetpointMeta | dict) -> dict:

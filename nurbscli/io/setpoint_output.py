@@ -19,7 +19,7 @@ from nurbscli.io.ros_trajectory import trajectory_json, trajectory_yaml
 from nurbscli.io.setpoint_csv import parse_setpoints, setpoint_pieces
 from nurbscli.io.setpoint_npz import NPZ_MAGIC, npz_bytes, parse_npz
 from nurbscli.modes import SetpointFormat
-from nurbscli.plan.setpoints import SetpointMeta, Setpoints
+from nurbscli.plan.setpoints import SetpointMeta
 
 
 def format_of_output(path: str | None) -> SetpointFormat | None:
@@ -44,13 +44,18 @@ def check_format_robot(fmt: SetpointFormat, has_robot: bool) -> None:
         )
 
 
-def setpoint_file_pieces(
-    fmt: SetpointFormat, sp: Setpoints, meta: SetpointMeta | dict
-) -> list[bytes]:
-    """The setpoint file's bytes in ``fmt``, as consecutive pieces."""
+def setpoint_file_pieces(fmt: SetpointFormat, sp, meta: SetpointMeta | dict):
+    """The setpoint file's bytes in ``fmt``, as consecutive pieces.
+
+    ``sp``: the Setpoints, or their rows chunk by chunk (``chunks()``); the
+    CSV is formatted chunk by chunk as it is written, the npz and the ROS 2
+    files from the whole run.
+    """
     fmt = SetpointFormat.parse(fmt, "setpoint_format")
     if fmt is SetpointFormat.CSV:
         return setpoint_pieces(sp, meta)
+    if hasattr(sp, "chunks"):
+        sp = sp.setpoints
     if fmt is SetpointFormat.NPZ:
         return [npz_bytes(sp, meta)]
     period = meta.period if isinstance(meta, SetpointMeta) else float(meta["period"])
@@ -60,7 +65,7 @@ def setpoint_file_pieces(
 
 
 def write_setpoint_file(
-    path: str | None, fmt: SetpointFormat, sp: Setpoints, meta: SetpointMeta | dict
+    path: str | None, fmt: SetpointFormat, sp, meta: SetpointMeta | dict
 ) -> None:
     """Write the setpoints in ``fmt`` to ``path`` atomically (``-``/None: stdout)."""
     write_output(path, setpoint_file_pieces(fmt, sp, meta))

@@ -19,6 +19,7 @@ from nurbscli.errors import warn
 from nurbscli.job.start import Start, approach_limits
 from nurbscli.job.summary import EndPose, Summary
 from nurbscli.plan.approach import JointMove, plan_approach
+from nurbscli.plan.rows import concat_rows, take_rows
 from nurbscli.plan.setpoints import SetpointMeta, Setpoints
 from nurbscli.robot.kinematics import fk, tool_positions
 from nurbscli.robot.model import Robot
@@ -41,26 +42,47 @@ def finish_joints(
     look-ahead with amax): without it the approach's rest is followed by a
     feed step, and a warning says so.
     """
+    rows, summary, meta = finish_stream(
+        robot, sp.q[0], sp, summary, meta, start, period, starts_at_rest=starts_at_rest
+    )
+    return (sp if rows is None else concat_rows([rows, sp])), summary, meta
+
+
+def finish_stream(
+    robot: Robot,
+    first_q: np.ndarray,
+    last: Setpoints,
+    summary: Summary,
+    meta: SetpointMeta,
+    start: Start | None,
+    period: float,
+    *,
+    starts_at_rest: bool = True,
+) -> tuple[Setpoints | None, Summary, SetpointMeta]:
+    """:func:`finish_joints` for a run read in chunks: from the joints of its
+    first setpoint and its ``last`` chunk, the approach's rows (t = k T, the
+    path's to follow from t = N T) or None, the summary and the metadata."""
     joints = summary.joints
     if start is not None and joints is not None:
         summary = replace(summary, joints=replace(joints, start="the start"))
-    approach = None
+    approach = rows = None
     if start is not None and start.approach:
-        move = approach_move(robot, start.q, sp.q[0], period)
-        sp, approach = with_approach(robot, sp, move), move
+        move = approach_move(robot, start.q, first_q, period)
+        rows, approach = approach_rows(robot, last, move), move
         meta = replace(meta, approach_rows=move.periods, stops=_shifted(meta.stops, move))
         if not starts_at_rest and move.periods:
             warn(
                 "the approach ends at rest but the path starts at full feed (it starts "
                 "from rest with --amax and the look-ahead scheduler): the joints step there"
             )
+    end_q = last.q[-1]
     summary = replace(
         summary,
-        end_q=[float(v) for v in sp.q[-1]],
-        end_pose=end_pose(robot, sp.q[-1]),
+        end_q=[float(v) for v in end_q],
+        end_pose=end_pose(robot, end_q),
         approach_duration=0.0 if approach is None else approach.duration,
     )
-    return sp, summary, meta
+    return rows, summary, meta
 
 
 def approach_move(robot: Robot, q0: np.ndarray, q1: np.ndarray, period: float) -> JointMove:
@@ -73,31 +95,34 @@ def approach_move(robot: Robot, q0: np.ndarray, q1: np.ndarray, period: float) -
 def with_approach(robot: Robot, sp: Setpoints, move: JointMove) -> Setpoints:
     """The approach's rows k = 0..N-1 before the path's (its row N is the
     path's first setpoint), t = k T for all rows."""
+    rows = approach_rows(robot, sp, move)
+    if rows is None:
+        return sp
+    path = replace(sp, t=(move.periods + np.arange(sp.count)) * move.period)
+    return concat_rows([rows, path])
+
+
+def approach_rows(robot: Robot, like: Setpoints, move: JointMove) -> Setpoints | None:
+    """The approach's N rows (t = k T; u, s and the rates 0; xyz = FK(q)), every
+    other per-row field of ``like`` 0; None for an approach of no periods."""
     n = move.periods
     if n == 0:
-        return sp
+        return None
     q = move.q[:-1]
-    zeros = np.zeros(n)
+    one = take_rows(like, 0, 1)
+    given = {
+        "t": np.arange(n) * move.period,
+        "xyz": tool_positions(robot, q),
+        "q": q,
+        "dq": move.dq[:-1],
+        "ddq": move.ddq[:-1],
+    }
+    zeros = {k: np.zeros((n, *v.shape[1:])) for k, v in vars(one).items() if _per_row(v)}
+    return replace(one, **{**zeros, **given})
 
-    def cat(rows, path):
-        return np.concatenate([rows, path])
 
-    return Setpoints(
-        t=np.arange(n + sp.count) * move.period,
-        u=cat(zeros, sp.u),
-        s=cat(zeros, sp.s),
-        xyz=cat(tool_positions(robot, q), sp.xyz),
-        feed=cat(zeros, sp.feed),
-        accel=cat(zeros, sp.accel),
-        accel_normal=cat(zeros, sp.accel_normal),
-        jerk=cat(zeros, sp.jerk),
-        chord_error=cat(zeros, sp.chord_error),
-        q=cat(q, sp.q),
-        dq=cat(move.dq[:-1], sp.dq),
-        ddq=cat(move.ddq[:-1], sp.ddq),
-        joint_names=sp.joint_names,
-        joint_units=sp.joint_units,
-    )
+def _per_row(value) -> bool:
+    return isinstance(value, np.ndarray) and value.ndim >= 1
 
 
 def _shifted(stops: list | None, move: JointMove) -> list | None:

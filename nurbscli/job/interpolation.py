@@ -11,6 +11,7 @@ import numpy as np
 
 from nurbscli.curve.fitting import Fit
 from nurbscli.errors import InputError
+from nurbscli.job.path_stream import PathRun, SetpointStream
 from nurbscli.job.summary import (
     Summary,
     binding_masks,
@@ -20,7 +21,6 @@ from nurbscli.job.summary import (
 from nurbscli.modes import JointLimitPolicy, Scheduler
 from nurbscli.plan.guards import check_schedule
 from nurbscli.plan.limits import Limits
-from nurbscli.plan.path_plan import PathPlan
 from nurbscli.plan.setpoints import SetpointMeta, Setpoints
 from nurbscli.plan.settings import DEFAULT_PLANNER, PlannerSettings
 
@@ -36,12 +36,20 @@ class SchedulerOptions:
 
 @dataclass(frozen=True, kw_only=True, eq=False)
 class Interpolation:
-    """The result of the interpolation stage."""
+    """The result of the interpolation stage.
 
-    setpoints: Setpoints
+    ``rows`` are the setpoints chunk by chunk (``rows.chunks()``, re-readable:
+    a long run is never whole in memory); ``setpoints`` joins them.
+    """
+
+    rows: SetpointStream
     summary: Summary
     meta: SetpointMeta
-    plan: PathPlan | None = None
+    plan: PathRun | None = None
+
+    @property
+    def setpoints(self) -> Setpoints:
+        return self.rows.setpoints
 
 
 def check_scheduler_options(options: SchedulerOptions, limits: Limits) -> None:
@@ -93,11 +101,11 @@ def interpolate(
     start_q = None if start is None else start.q
     lookahead = options.scheduler is Scheduler.LOOKAHEAD
     check_schedule(fit.curve.length, limits, settings, grid=lookahead or bound, bound=bound)
-    if options.scheduler is Scheduler.PAPER:
-        _paper_allowed(fit)
-        result = _paper(fit, limits, options, robot, bound, settings, start_q)
-    else:
-        result = _lookahead(fit, limits, robot, joint_limits, bound, settings, start_q)
+    if options.scheduler is Scheduler.LOOKAHEAD:
+        args = (fit, limits, robot, joint_limits, bound, settings, start)
+        return _lookahead(*args, source=source, name=name)
+    _paper_allowed(fit)
+    result = _paper(fit, limits, options, robot, bound, settings, start_q)
     sp, fluct, masks, label, path_plan, lower, joints = result
     joint_summary = joint_masks = None
     if robot is not None:
@@ -132,7 +140,7 @@ def interpolate(
         sp, summary, meta = finish_joints(
             robot, sp, summary, meta, start, limits.period, starts_at_rest=at_rest
         )
-    return Interpolation(setpoints=sp, summary=summary, meta=meta, plan=path_plan)
+    return Interpolation(rows=SetpointStream(whole=sp), summary=summary, meta=meta, plan=path_plan)
 
 
 def _paper_allowed(fit: Fit) -> None:
@@ -181,27 +189,47 @@ def _paper_joints(fit, limits, robot, sp, settings, start_q=None):
     return sp, ([path], residual)
 
 
-def _lookahead(fit, limits, robot, policy, bound, settings, start_q=None):
-    from nurbscli.curve.chord import segment_arc_lengths
+def _lookahead(fit, limits, robot, policy, bound, settings, start, *, source, name):
+    """The look-ahead stage, planned once and read chunk by chunk."""
+    from nurbscli.job.summary_stream import stream_summary
 
-    path_plan, paths, sources = _plan_pieces(fit, limits, robot, policy, settings, start_q)
-    sp = path_plan.setpoints
-    arc = segment_arc_lengths(fit.curve, sp.u)
-    fluct = feed_fluctuation(arc, np.diff(sp.s), limits.vmax * limits.period)
-    masks = _piece_masks(path_plan, limits)
-    lower = _bound(fit, limits, path_plan, sources, settings) if bound else None
-    joints = None
+    start_q = None if start is None else start.q
+    run, sources = _plan_pieces(fit, limits, robot, policy, settings, start_q)
+    lower = _bound(fit, limits, run, sources, settings) if bound else None
+    summary, fig = stream_summary(run, fit.curve, limits, lower_bound=lower)
+    if robot is not None and policy is JointLimitPolicy.ERROR:
+        from nurbscli.robot.joint_limits import first_violation
+
+        whole = SetpointStream(run=run).setpoints  # (error mode: the run in memory)
+        first_violation(robot, whole, whole.q, limits.amax is not None)
+    if limits.amax is None and run.stops:
+        _warn_steps(run, limits.period)
+    meta = setpoint_meta(fit, limits, "lookahead", source, name, robot, run.stops)
+    prefix = None
     if robot is not None:
-        sp, joints = _attach_joints(robot, path_plan, paths, limits, policy)
-    return sp, fluct, masks, "lookahead", path_plan, lower, joints
+        from nurbscli.job.approach_stage import finish_stream
+
+        first_q = next(run.chunks()).q[0]
+        prefix, summary, meta = finish_stream(
+            robot,
+            first_q,
+            fig.last,
+            summary,
+            meta,
+            start,
+            limits.period,
+            starts_at_rest=limits.amax is not None,
+        )
+    rows = SetpointStream(run=run, prefix=prefix)
+    return Interpolation(rows=rows, summary=summary, meta=meta, plan=run)
 
 
 def _plan_pieces(fit, limits, robot, policy, settings, start_q=None):
     """Plan the path piece by piece between its stops (the IK continued across
     them, the first piece from ``start_q``'s branch when given)."""
+    from nurbscli.job.path_stream import plan_run
     from nurbscli.plan.grid import build_grid
     from nurbscli.plan.lookahead import grid_spacing, interpolate_lookahead
-    from nurbscli.plan.path_plan import join_pieces
     from nurbscli.plan.stops import corner_knots, path_pieces, turn_backs
 
     curve = fit.curve
@@ -230,30 +258,16 @@ def _plan_pieces(fit, limits, robot, policy, settings, start_q=None):
                 settings=settings,
             )
         )
-    return join_pieces(plans, pieces, start_dwell, limits.period), paths, all_sources
+    run = plan_run(plans, pieces, paths, robot, limits, start_dwell, settings)
+    return run, all_sources
 
 
-def _piece_masks(path_plan, limits) -> dict[str, np.ndarray]:
-    per_piece = [binding_masks(p.setpoints, limits, p.speeds, p.grid.s) for p in path_plan.plans]
-    names = list(dict.fromkeys(k for m in per_piece for k in m))
-    return {
-        k: path_plan.gather(
-            [
-                m.get(k, np.zeros(len(p.setpoints.t), dtype=bool))
-                for m, p in zip(per_piece, path_plan.plans, strict=True)
-            ],
-            rest=False,
-        )
-        for k in names
-    }
-
-
-def _bound(fit, limits, path_plan, sources, settings) -> float:
+def _bound(fit, limits, run, sources, settings) -> float:
     """The lower bound: each piece's (with its joint limits), plus the dwells."""
     from nurbscli.plan.bound import time_optimal_bound
 
-    total = float(np.count_nonzero(path_plan.dwell)) * limits.period
-    for piece, piece_sources in zip(path_plan.pieces, sources, strict=True):
+    total = float(run.dwell_rows) * limits.period
+    for piece, piece_sources in zip(run.pieces, sources, strict=True):
         total += time_optimal_bound(
             fit.curve,
             limits,
@@ -265,46 +279,31 @@ def _bound(fit, limits, path_plan, sources, settings) -> float:
     return total
 
 
-def _attach_joints(robot, path_plan, paths, limits, policy):
-    """Joint columns on the joined setpoints, and (paths, residual) for the summary."""
-    from nurbscli.job.joint_stage import joint_columns, piece_joints
-    from nurbscli.robot.joint_limits import first_violation
-
-    runs = [p.setpoints for p in path_plan.plans]
-    joints = [
-        piece_joints(robot, path, plan, sp)
-        for path, plan, sp in zip(paths, path_plan.plans, runs, strict=True)
-    ]
-    q_all, dq_all, ddq_all = joint_columns(robot, paths, runs, joints)
-    sp = _with_joint_columns(
-        path_plan.setpoints,
-        robot,
-        path_plan.gather(q_all),
-        path_plan.gather(dq_all, rest=0.0),
-        path_plan.gather(ddq_all, rest=0.0),
-    )
-    if policy is JointLimitPolicy.ERROR:
-        first_violation(robot, sp, sp.q, limits.amax is not None)
-    return sp, (paths, max(r for _, r in joints))
-
-
 def _with_joint_columns(sp, robot, q, dq, ddq):
     from nurbscli.robot.joint_limits import joint_names, joint_units
 
     return sp.with_joints(q, dq, ddq, joint_names(robot), joint_units(robot))
 
 
-def _warn_steps(sp, path_plan, period: float) -> None:
+def _warn_steps(run, period: float) -> None:
     """Without an acceleration bound the feed steps to 0 at the stops: say how hard."""
     from nurbscli.curve.nurbs import row_norms
     from nurbscli.errors import warn
 
-    acc = row_norms(np.diff(sp.xyz, 2, axis=0)) / period**2
-    rows = np.array([round(t / period) for t, _ in path_plan.stops])
-    near = np.unique(np.clip(np.concatenate([rows - 1, rows, rows + 1]) - 1, 0, len(acc) - 1))
-    peak = float(acc[near].max()) if len(acc) else 0.0
+    rows = np.array([round(t / period) for t, _ in run.stops])
+    near = np.concatenate([rows - 1, rows, rows + 1]) - 1  # the second differences there
+    near = np.unique(np.clip(near, 0, run.count - 3))
+    peak, seen, tail = 0.0, 0, None
+    for sp in run.chunks():
+        xyz = sp.xyz if tail is None else np.concatenate([tail, sp.xyz])
+        first = seen - (0 if tail is None else len(tail))
+        acc = row_norms(np.diff(xyz, 2, axis=0)) / period**2
+        at = near[(near >= first) & (near < first + len(acc))] - first
+        peak = max([peak, *acc[at].tolist()])
+        seen += sp.count
+        tail = xyz[-2:]
     warn(
-        f"no --amax: the feed steps to 0 at {len(path_plan.stops)} stops "
+        f"no --amax: the feed steps to 0 at {len(run.stops)} stops "
         f"(finite-difference |a| up to {peak:.3g} m/s^2)"
     )
 

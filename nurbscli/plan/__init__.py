@@ -50,7 +50,6 @@ from nurbscli.plan.guards import (
 from nurbscli.plan.limits import Limits
 from nurbscli.plan.lookahead import (
     Plan,
-    cartesian_violations,
     grid_spacing,
     interpolate_lookahead,
 )
@@ -65,6 +64,7 @@ from nurbscli.plan.topp import (
     plan_speed,
     variable_min_filter,
 )
+from nurbscli.plan.verify import cartesian_violations
 
 __all__ = [
     "DEFAULT_PLANNER",

@@ -8,12 +8,12 @@ places that need it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from nurbscli.curve.fitting import SegmentFeed
-from nurbscli.curve.nurbs import NurbsCurve, row_norms
+from nurbscli.curve.nurbs import NurbsCurve
 from nurbscli.errors import InfeasibleError
 from nurbscli.plan.chord_limit import chord_limit_on_grid
 from nurbscli.plan.constraints import PathConstraints, PathLimit, SpeedLimit, Violations
@@ -22,10 +22,12 @@ from nurbscli.plan.grid import PathGrid, build_grid
 from nurbscli.plan.guards import check_setpoints
 from nurbscli.plan.limits import Limits
 from nurbscli.plan.profile import Profile
-from nurbscli.plan.sampler import sample_profile
+from nurbscli.plan.rows import SetpointRows
+from nurbscli.plan.sampler import period_lock
 from nurbscli.plan.setpoints import Setpoints
 from nurbscli.plan.settings import DEFAULT_PLANNER, PlannerSettings
 from nurbscli.plan.stops import Piece
+from nurbscli.plan.verify import check_round
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -34,15 +36,17 @@ class Plan:
 
     Attributes
     ----------
-    setpoints : the final setpoints
+    rows : the final setpoints and each source's check data at them, chunk by
+        chunk (:class:`~nurbscli.plan.rows.SetpointRows`)
+    setpoints : the final setpoints, whole (joined from ``rows`` when asked)
     grid, profile, time_scale : the planning grid, the profile, the period-lock stretch
     chord_speed, speed_limit : (M,) [m/s] the chord limit and the final speed limit
     speeds : the named speed limits on the grid (vmax, chord, joint_vmax, ...)
     rounds : planning rounds used
-    checks : the last round's result of each source's check (its data reusable)
+    checks : the last round's result of each source's check, whole (its data reusable)
     """
 
-    setpoints: Setpoints
+    rows: SetpointRows
     grid: PathGrid
     profile: Profile
     time_scale: float
@@ -50,7 +54,14 @@ class Plan:
     speed_limit: np.ndarray
     speeds: tuple[SpeedLimit, ...]
     rounds: int
-    checks: tuple[Violations, ...] = field(default=())
+
+    @property
+    def setpoints(self) -> Setpoints:
+        return self.rows.joined()[0]
+
+    @property
+    def checks(self) -> tuple[Violations, ...]:
+        return tuple(Violations.none(data) for data in self.rows.joined()[1:])
 
 
 def grid_spacing(
@@ -116,23 +127,21 @@ def interpolate_lookahead(
     for rounds in range(1, settings.replan_rounds + 1):
         profile = plan_profile(grid, np.minimum(speed, cap), limits, cons.bounds, settings, stops)
         check_setpoints(profile.duration, limits, settings, "the planned feed")
-        sp, lam = sample_profile(curve, grid, profile, limits, stops)
-        checks = tuple(source.check(sp) for source in sources)
-        over, ratio = _violations(sp, limits, checks, rounds, settings)
-        if over.size == 0:
+        result = check_round(curve, grid, profile, limits, stops, sources, rounds, settings)
+        if result.over.size == 0:
             return Plan(
-                setpoints=sp,
+                rows=result.rows,
                 grid=grid,
                 profile=profile,
-                time_scale=lam,
+                time_scale=period_lock(profile.duration, limits.period)[1],
                 chord_speed=v_chord,
                 speed_limit=np.minimum(speed, cap),
                 speeds=cons.speeds,
                 rounds=rounds,
-                checks=checks,
             )
-        cap_segments(cap, grid.s, sp, over, ratio)
-    raise _still_over(sp, int(over[0]), limits, settings)
+        result.rows.close()
+        cap_values(cap, grid.s, result.segments, result.ratio)
+    raise _still_over(result.first, limits, settings)
 
 
 def feed_limits(grid: PathGrid, feeds: tuple[SegmentFeed, ...]) -> tuple[SpeedLimit, ...]:
@@ -146,39 +155,16 @@ def feed_limits(grid: PathGrid, feeds: tuple[SegmentFeed, ...]) -> tuple[SpeedLi
     return (SpeedLimit(name="feed", limit=limit),) if np.isfinite(limit).any() else ()
 
 
-def _violations(sp, limits, checks, rounds, settings) -> tuple[np.ndarray, np.ndarray]:
-    """Setpoints over a limit and the speed factor each needs, with the round's margin."""
-    err = sp.chord_error
-    over = np.flatnonzero(err > limits.tol)
-    # the margin grows with the rounds (to at most a halving per round):
-    # re-planning moves the samples, and tiny new excesses elsewhere must not
-    # exhaust the rounds. Termination: the caps only ever decrease (each round
-    # caps an offending segment's nodes at a factor < 1 of the feed it had),
-    # and as the feed on a stretch tends to 0 every check there is met (the
-    # chord error falls with the square of the step, the centripetal and the
-    # joints' speed terms with the feed; the tangential terms are the plan's
-    # own, within its bounds), so a path the limits allow at some feed is met
-    # within the rounds; only a path no feed can follow exhausts them.
-    margin = min(settings.chord_tol_margin * 2.0 ** (rounds - 1), 0.5)
-    ratio = np.sqrt(limits.tol * (1.0 - margin) / err[over])
-    found = list(checks)
-    if limits.jmax is not None:
-        found.insert(0, cartesian_violations(sp, limits, settings))
-    for check in found:
-        over = np.concatenate([over, check.index])
-        ratio = np.concatenate([ratio, check.factor * (1.0 - margin)])
-    return over, ratio
-
-
-def _still_over(sp: Setpoints, k: int, limits: Limits, settings: PlannerSettings):
+def _still_over(first: tuple[float, float], limits: Limits, settings: PlannerSettings):
     rounds = settings.replan_rounds
-    if sp.chord_error[k] > limits.tol:
+    err, t = first
+    if err > limits.tol:
         return InfeasibleError(
-            f"chord error {sp.chord_error[k] * 1e6:.3f} um > tol {limits.tol * 1e6:.3f} um at t = {sp.t[k]:.4f} s after {rounds} re-plans",
+            f"chord error {err * 1e6:.3f} um > tol {limits.tol * 1e6:.3f} um at t = {t:.4f} s after {rounds} re-plans",
             expected="a larger tolerance or a smoother path",
         )
     return InfeasibleError(
-        f"|a| or a joint's rate is still over its limit at t = {sp.t[k]:.4f} s after {rounds} re-plans",
+        f"|a| or a joint's rate is still over its limit at t = {t:.4f} s after {rounds} re-plans",
         expected="limits the path can meet",
     )
 
@@ -192,27 +178,18 @@ def cap_segments(
     it had, so the re-plan slows it down even where it was not at the limit.
     """
     over = np.maximum(over, 1)
-    value = ratio * np.maximum(sp.feed[over], sp.feed[over - 1])
-    first = np.maximum(np.searchsorted(grid_s, sp.s[over - 1], side="right") - 1, 0)
-    count = np.minimum(np.searchsorted(grid_s, sp.s[over], side="left") + 1, len(grid_s)) - first
+    segments = np.column_stack([sp.feed[over - 1], sp.feed[over], sp.s[over - 1], sp.s[over]])
+    cap_values(cap, grid_s, segments, ratio)
+
+
+def cap_values(cap: np.ndarray, grid_s: np.ndarray, segments: np.ndarray, ratio) -> None:
+    """:func:`cap_segments` from each segment's (feed0, feed1, s0, s1), (K, 4) [m/s, m]."""
+    value = ratio * np.maximum(segments[:, 1], segments[:, 0])
+    first = np.maximum(np.searchsorted(grid_s, segments[:, 2], side="right") - 1, 0)
+    count = (
+        np.minimum(np.searchsorted(grid_s, segments[:, 3], side="left") + 1, len(grid_s)) - first
+    )
     nodes = np.repeat(first, count) + (
         np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
     )
     np.minimum.at(cap, nodes, np.repeat(value, count))
-
-
-def cartesian_violations(
-    sp: Setpoints, limits: Limits, settings: PlannerSettings = DEFAULT_PLANNER
-) -> Violations:
-    """Setpoints where the servo's |second difference of x|/T^2 exceeds amax.
-
-    The factor sqrt(amax/|a|) is what a centripetal excess needs (it scales
-    with the square of the speed).
-    """
-    if limits.amax is None:
-        return Violations.none()
-    T = limits.period
-    acc = row_norms(np.diff(sp.xyz, 2, axis=0)) / T**2
-    ratio = limits.amax / np.maximum(acc, 1e-300)
-    bad = np.flatnonzero(ratio * (1.0 + settings.cartesian_check_margin) < 1.0)
-    return Violations(index=bad + 1, factor=np.sqrt(ratio[bad]))

@@ -43,8 +43,8 @@ class Setpoints:
 
     def __post_init__(self) -> None:
         n = len(self.t)
-        if n < 2:
-            raise ValueError(f"setpoints: {n} rows, expected at least 2")
+        if n < 1:  # a run has 2 rows at least; a chunk of one (nurbscli.plan.rows) 1
+            raise ValueError(f"setpoints: {n} rows, expected at least 1")
         for name in ("u", "s", "feed", "accel", "accel_normal", "jerk", "chord_error"):
             if getattr(self, name).shape != (n,):
                 raise ValueError(

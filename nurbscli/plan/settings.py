@@ -80,6 +80,10 @@ class PlannerSettings:
     # outlast the filter length: the grid's partial intervals at the ends of the
     # acceleration stretch the needed filter by up to about one interval.
     short_move_cruise_intervals: float = 2.0
+    # Setpoint rows per chunk: a long run is sampled, checked, solved and
+    # written this many rows at a time, so memory does not grow with its
+    # length (2^17 rows of every column and check are some 100 MB at most).
+    chunk_rows: int = 2**17
 
 
 DEFAULT_PLANNER = PlannerSettings()

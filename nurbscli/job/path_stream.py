@@ -1,0 +1,196 @@
+"""The whole path's setpoints, chunk by chunk: pieces joined with their dwells, and the joints.
+
+The look-ahead plans each piece between two stops once and keeps its
+accepted samples (:class:`nurbscli.plan.rows.SetpointRows`); this module
+lays them out as :func:`nurbscli.plan.path_plan.join_pieces` would (each
+piece from the previous one's last row, the dwell rows at rest after its
+stop, t = k T), adds the joint columns per chunk, and hands out the rows in
+order as often as asked, never holding more than a few chunks. Every
+per-row field of the setpoints flows through (the rest rule: the rates are
+0 on a dwell row, everything else repeats the stop's row).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from nurbscli.job.summary import binding_masks
+from nurbscli.plan.path_plan import RATES, dwell_periods
+from nurbscli.plan.rows import concat_rows, take_rows
+from nurbscli.plan.setpoints import Setpoints
+
+JOINT_RATES = ("dq", "ddq")  # joint rates: 0 on a dwell row as well
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class PathRun:
+    """The planned path, re-readable chunk by chunk.
+
+    Attributes
+    ----------
+    plans, pieces : one Plan per piece and the pieces, in path order
+    paths : the joint path of each piece (empty without a robot)
+    robot : the Robot, or None
+    limits : Limits
+    start_dwell : int, periods of rest before the first piece
+    chunk : int, the most rows :meth:`chunks` yields at once
+    """
+
+    plans: tuple
+    pieces: tuple
+    paths: tuple
+    robot: object
+    limits: object
+    start_dwell: int
+    chunk: int
+
+    def _dwells(self) -> list[int]:
+        return [dwell_periods(p.dwell, self.limits.period) for p in self.pieces]
+
+    @property
+    def count(self) -> int:
+        """Rows of the joined path."""
+        runs = sum(p.rows.count for p in self.plans) - (len(self.plans) - 1)
+        return runs + self.dwell_rows - (1 if self.start_dwell else 0)
+
+    @property
+    def dwell_rows(self) -> int:
+        return self.start_dwell + sum(self._dwells())
+
+    @property
+    def stops(self) -> tuple[tuple[float, float], ...]:
+        """((t [s], u), ...) of the interior stops."""
+        out, count = [], self.start_dwell
+        for i, (plan, dwell) in enumerate(zip(self.plans, self._dwells(), strict=True)):
+            count += plan.rows.count - (1 if count else 0)
+            if i + 1 < len(self.plans):
+                out.append((float((count - 1) * self.limits.period), float(plan.grid.u[-1])))
+            count += dwell
+        return tuple(out)
+
+    def mask_names(self) -> list[str]:
+        """The planner's binding masks' names, in the order the whole run's summary has them."""
+        names = ["vmax"]
+        for plan in self.plans:
+            names += [s.name for s in plan.speeds if s.name != "vmax"]
+        names += [k for k, v in (("amax", self.limits.amax), ("jmax", self.limits.jmax)) if v]
+        return list(dict.fromkeys(names))
+
+    def parts(self, offset: int = 0) -> Iterator[tuple[Setpoints, dict, float]]:
+        """(setpoints, binding masks, IK residual) of consecutive rows, in path
+        order, t = (k + offset) T."""
+        names, count, offset_s = self.mask_names(), 0, 0.0
+        T = self.limits.period
+        for i, (plan, dwell) in enumerate(zip(self.plans, self._dwells(), strict=True)):
+            first = count == 0 and not self.start_dwell
+            last = None
+            for j, item in enumerate(plan.rows.items()):
+                sp, masks, residual = self._piece_chunk(i, plan, item, names, offset_s)
+                if j == 0 and i == 0 and self.start_dwell:
+                    yield self._rest(sp, 0, self.start_dwell, offset + count, names) + (0.0,)
+                    count += self.start_dwell
+                if j == 0 and not first:
+                    sp, masks = take_rows(sp, 1, sp.count), {k: m[1:] for k, m in masks.items()}
+                if sp.count:
+                    yield replace(sp, t=(offset + count + np.arange(sp.count)) * T), masks, residual
+                    count += sp.count
+                    last = sp
+            offset_s = float(last.s[-1])  # the pieces' lengths summed in order
+            if dwell:
+                for lo in range(0, dwell, self.chunk):
+                    n = min(self.chunk, dwell - lo)
+                    yield self._rest(last, last.count - 1, n, offset + count, names) + (0.0,)
+                    count += n
+
+    def _piece_chunk(self, i, plan, item, names, offset_s):
+        sp, *data = item
+        masks = binding_masks(sp, self.limits, plan.speeds, plan.grid.s)
+        masks = {k: masks.get(k, np.zeros(sp.count, dtype=bool)) for k in names}
+        residual = 0.0
+        if self.robot is not None:
+            sp, residual = self._with_joints(self.paths[i], sp, data)
+        return replace(sp, s=sp.s + offset_s), masks, residual
+
+    def _with_joints(self, path, sp: Setpoints, data):
+        from nurbscli.robot.ik import joints_at
+        from nurbscli.robot.joint_limits import (
+            JointSamples,
+            joint_names,
+            joint_rates_at,
+            joint_units,
+        )
+
+        samples = next((d for d in data if isinstance(d, JointSamples)), None)
+        if samples is None:
+            q, residual = joints_at(self.robot, path, sp.s, sp.xyz)
+        else:
+            q, residual = samples.q, samples.residual
+        q_s, q_ss = joint_rates_at(path, sp.s)
+        dq = q_s * sp.feed[:, None]
+        ddq = q_s * sp.accel[:, None] + q_ss * np.square(sp.feed)[:, None]
+        robot = self.robot
+        return sp.with_joints(q, dq, ddq, joint_names(robot), joint_units(robot)), residual
+
+    def _rest(self, sp: Setpoints, row: int, n: int, count: int, names):
+        """n rows at rest at ``sp``'s row ``row``, from row index ``count``."""
+        one = take_rows(sp, row, row + 1)
+        zero = {k: np.zeros_like(getattr(one, k)) for k in (*RATES, *JOINT_RATES)}
+        one = replace(one, **{k: v for k, v in zero.items() if getattr(one, k) is not None})
+        rows = concat_rows([one] * n)
+        rows = replace(rows, t=(count + np.arange(n)) * self.limits.period)
+        return rows, {k: np.zeros(n, dtype=bool) for k in names}
+
+    def chunks(self, offset: int = 0) -> Iterator[Setpoints]:
+        """The joined path's setpoints, in order (t = (k + offset) T)."""
+        for sp, _, _ in self.parts(offset):
+            yield sp
+
+
+def plan_run(plans, pieces, paths, robot, limits, start_dwell: float, settings) -> PathRun:
+    """The pieces' plans as one :class:`PathRun`."""
+    return PathRun(
+        plans=tuple(plans),
+        pieces=tuple(pieces),
+        paths=tuple(paths),
+        robot=robot,
+        limits=limits,
+        start_dwell=dwell_periods(start_dwell, limits.period),
+        chunk=settings.chunk_rows,
+    )
+
+
+class SetpointStream:
+    """The output's rows: the approach's (or none) then the path's, t = k T throughout.
+
+    ``chunks()`` yields them in order, as often as asked; ``setpoints`` joins
+    them (the whole run in memory: for short runs, the plots and the tests).
+    """
+
+    def __init__(
+        self,
+        run: PathRun | None = None,
+        prefix: Setpoints | None = None,
+        whole: Setpoints | None = None,
+    ) -> None:
+        self.run, self.prefix, self.whole = run, prefix, whole
+
+    @property
+    def count(self) -> int:
+        if self.whole is not None:
+            return self.whole.count
+        return self.run.count + (0 if self.prefix is None else self.prefix.count)
+
+    def chunks(self) -> Iterator[Setpoints]:
+        if self.whole is not None:
+            yield self.whole
+            return
+        if self.prefix is not None:
+            yield self.prefix
+        yield from self.run.chunks(0 if self.prefix is None else self.prefix.count)
+
+    @property
+    def setpoints(self) -> Setpoints:
+        return self.whole if self.whole is not None else concat_rows(list(self.chunks()))
