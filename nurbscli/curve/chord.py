@@ -305,8 +305,15 @@ def _chord_newton(curve, uu, p0, e, ua, ub):
     return np.linalg.norm(n, axis=1), np.clip(uu + step, ua, ub), step
 
 
-def segment_arc_lengths(curve: NurbsCurve, u: np.ndarray) -> np.ndarray:
+def segment_arc_lengths(
+    curve: NurbsCurve, u: np.ndarray, split: bool | None = None, window: bool = False
+) -> np.ndarray:
     """Arc length of each segment [u_{k-1}, u_k], (N-1,) [m].
+
+    ``split``: whether to split the segments at the knots (None: where u is
+    sorted; a run read in chunks passes what its whole u decides). With
+    ``window`` (rows of a longer run) only the knots inside u's range are
+    merged (the last segment would sum the pieces of those beyond it).
 
     Segments are split at the knots inside them: |C'(u)| is only piecewise
     smooth (a kink at a knot of reduced continuity, e.g. the double knots of
@@ -314,7 +321,11 @@ def segment_arc_lengths(curve: NurbsCurve, u: np.ndarray) -> np.ndarray:
     """
     u = np.asarray(u, dtype=float)
     inner = curve.breakpoints[1:-1]
-    if inner.size == 0 or np.any(np.diff(u) < 0):
+    if split is None:
+        split = not np.any(np.diff(u) < 0)
+    if window and len(u):
+        inner = inner[(inner > u[0]) & (inner < u[-1])]
+    if inner.size == 0 or not split:
         arcs = gauss_arc_lengths(curve, u[:-1], u[1:], nodes=SEGMENT_GAUSS_NODES)
     else:
         # merge the knots into the sorted parameters; each segment is then the

@@ -24,6 +24,7 @@ from nurbscli.job.interpolation import (
 from nurbscli.job.options import RANGES, parse_count, parse_limits, parse_value, planner_settings
 from nurbscli.job.progress_bar import fit_progress
 from nurbscli.job.runner import RunResult, constant_feed_run, run_job
+from nurbscli.job.start import resolve_start
 from nurbscli.job.summary import (
     ConstantFeedSummary,
     JointExtreme,
@@ -63,6 +64,7 @@ __all__ = [
     "parse_limits",
     "parse_value",
     "planner_settings",
+    "resolve_start",
     "run_job",
     "run_line",
     "servo_differences",

@@ -114,6 +114,7 @@ class Figures:
         self.residual = 0.0
         self.joints: dict[str, np.ndarray] = {}
         self.a_done = 0
+        self.unsorted = False  # u decreases somewhere: the arcs are not split at knots
 
     def _max(self, key: str, value) -> None:
         value = np.asarray(value)
@@ -141,14 +142,11 @@ class Figures:
         self.last = sp
 
     def _fluctuation(self, window) -> None:
-        from nurbscli.curve.chord import segment_arc_lengths
 
         if window.count < 2:
             return
-        arc = segment_arc_lengths(self.curve, window.u)
-        ds = np.diff(window.s)
-        ref = self.limits.vmax * self.limits.period
-        self._max("fluct", np.abs(arc - ds) / np.maximum(ds, ref))
+        self.unsorted = self.unsorted or bool(np.any(np.diff(window.u) < 0))
+        self._max("fluct", fluctuation(self.curve, window, self.limits, split=True))
 
     def _joints(self, window, skip: int, first: int) -> None:
         T = self.limits.period
@@ -179,6 +177,26 @@ class Figures:
             self._joint_masks(window, window.count, first, final=True)
 
 
+def fluctuation(curve, window, limits, split: bool) -> float:
+    """:func:`nurbscli.job.summary.feed_fluctuation` on a window of rows."""
+    from nurbscli.curve.chord import segment_arc_lengths
+
+    arc = segment_arc_lengths(curve, window.u, split=split, window=True)
+    ds = np.diff(window.s)
+    ref = limits.vmax * limits.period
+    return np.max(np.abs(arc - ds) / np.maximum(ds, ref)) if len(ds) else 0.0
+
+
+def _unsplit_fluctuation(run, curve, limits) -> float:
+    """The fluctuation again, where u decreased somewhere (its arcs not split at knots)."""
+    win, top = Windows(), 0.0
+    for sp in run.chunks():
+        window, _, _ = win.next(sp)
+        if window.count > 1:
+            top = max(top, fluctuation(curve, window, limits, split=False))
+    return top
+
+
 def stream_summary(run, curve, limits, *, lower_bound, label="lookahead"):
     """The :class:`~nurbscli.job.summary.Summary` of a :class:`~nurbscli.job.path_stream.PathRun`
     (its joint part with a robot), read chunk by chunk: ``summarize``'s figures exactly."""
@@ -188,6 +206,8 @@ def stream_summary(run, curve, limits, *, lower_bound, label="lookahead"):
     for sp, masks, residual in run.parts():
         fig.add(sp, masks, residual)
     fig.finish()
+    if fig.unsorted:
+        fig.top["fluct"] = _unsplit_fluctuation(run, curve, limits)
     T, top, last = limits.period, fig.top, fig.last
     fd_speed = float(top["fd_speed"] / T)
     fd_accel = float(top.get("fd_accel", 0.0) / T**2)

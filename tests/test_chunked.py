@@ -1,0 +1,96 @@
+"""Issue 18: a long run read chunk by chunk gives the bytes and the summary of one chunk.
+
+A job with stops, a dwell, the approach move and a UR5 is interpolated with
+tiny chunks (a handful of rows, so every boundary case is crossed: chunks
+of one row, pieces and dwells across chunks) and with one chunk; every
+output format and the summary must be identical, byte for byte.
+"""
+
+from __future__ import annotations
+
+import json
+import tracemalloc
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from nurbscli.curve import FitOptions, fit_waypoints
+from nurbscli.io import load_robot, setpoint_file_pieces
+from nurbscli.job import fit_file, interpolate, resolve_start
+from nurbscli.modes import SetpointFormat
+from nurbscli.plan import DEFAULT_PLANNER, Limits
+
+ROOT = Path(__file__).resolve().parents[1]
+LIMITS = Limits(period=0.002, tol=2e-6, vmax=0.25, amax=2.0, jmax=50.0)
+
+
+def _run(chunk: int, **kw):
+    rng = np.random.default_rng(18)
+    fit = fit_file(str(ROOT / "samples" / "taught_program.yaml"), FitOptions())
+    robot = load_robot(str(ROOT / "configs" / "robots" / "ur5.yaml"))
+    q0 = np.array([0.0, -1.57, 1.57, -1.57, -1.57, 0.0]) + rng.uniform(-0.05, 0.05, 6)
+    start = resolve_start(robot, start_q=list(q0), approach=True)
+    settings = replace(DEFAULT_PLANNER, chunk_rows=chunk)
+    return interpolate(fit, LIMITS, robot=robot, start=start, settings=settings, **kw)
+
+
+def _bytes(result, fmt) -> bytes:
+    return b"".join(setpoint_file_pieces(fmt, result.rows, result.meta))
+
+
+@pytest.fixture(scope="module")
+def runs():
+    return _run(2**20), _run(5)
+
+
+@pytest.mark.parametrize("fmt", list(SetpointFormat))
+def test_tiny_chunks_write_the_bytes_of_one_chunk(runs, fmt):
+    whole, chunked = runs
+    assert whole.meta.stops and whole.summary.dwell_total > 0 and whole.meta.approach_rows
+    assert _bytes(chunked, fmt) == _bytes(whole, fmt)
+
+
+def test_tiny_chunks_give_the_summary_of_one_chunk(runs):
+    whole, chunked = runs
+    doc = json.dumps(whole.summary.to_dict(), indent=2)
+    assert json.dumps(chunked.summary.to_dict(), indent=2) == doc
+    assert chunked.rows.count == whole.rows.count == whole.setpoints.count
+
+
+def test_a_chunked_plan_spills_and_reads_back_the_same_rows(runs):
+    whole, chunked = runs
+    assert len(list(chunked.rows.chunks())) > 100
+    a, b = whole.setpoints, chunked.setpoints
+    for name, col in a.columns().items():
+        np.testing.assert_array_equal(b.columns()[name], col, err_msg=name)
+
+
+def _peak(length: float, chunk: int) -> int:
+    """tracemalloc's peak [bytes] while a line of ``length`` [m] is interpolated and written."""
+    rng = np.random.default_rng(7)
+    x = np.linspace(0.0, length, 6)
+    points = np.column_stack([x, 0.01 * rng.standard_normal(6), np.zeros(6)])
+    fit = fit_waypoints(points)
+    limits = Limits(period=0.002, tol=2e-6, vmax=0.5)
+    settings = replace(DEFAULT_PLANNER, chunk_rows=chunk)
+    tracemalloc.start()
+    try:
+        result = interpolate(fit, limits, settings=settings, bound=False)
+        for _ in setpoint_file_pieces(SetpointFormat.CSV, result.rows, result.meta):
+            pass
+        return tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+def test_memory_does_not_grow_with_the_rows():
+    """2e5 setpoints and 4 times as many, chunks of 2^14 rows: only the plan
+    grows with the path (its grid has a node per 8 rows: ~60 bytes a row
+    measured), not the rows (their columns alone are 88 bytes a row, the
+    whole run in memory some 700)."""
+    small = _peak(200.0, 2**14)  # 2e5 rows at 0.5 m/s, 2 ms
+    large = _peak(800.0, 2**14)
+    rows = 6e5  # the rows the large one has more
+    assert (large - small) / rows < 120, (small, large)
