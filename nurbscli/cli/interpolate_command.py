@@ -172,7 +172,7 @@ def _run(
     )
     if summary is not None:
         write_text(summary, json.dumps(result.summary.to_dict(), indent=2) + "\n")
-    write_setpoint_file(output, fmt, result.setpoints, result.meta)
+    write_setpoint_file(output, fmt, result.rows, result.meta)
     if not quiet:
         print(human_line(result.summary), file=sys.stderr)
     over = result.summary.chord_error_over_tol

@@ -66,7 +66,7 @@ def write_run_folder(result, out_dir, *, plots: bool = True, fmt: str = "png", d
         write_curve(result.fit, str(tmp / "curve.yaml"))
         kind = result.job.setpoint_format
         write_setpoint_file(
-            str(tmp / run_setpoints_name(kind)), kind, interp.setpoints, interp.meta
+            str(tmp / run_setpoints_name(kind)), kind, interp.rows, interp.meta
         )
         text = json.dumps(result.summary.to_dict(), indent=2) + "\n"
         write_bytes(tmp / "summary.json", text.encode("utf-8"))
