@@ -10,6 +10,9 @@ Cases
   per-node phase-plane integration with the exact |a| circle for amax), and
   the feed fluctuation of both schedulers.
 * A straight line against the analytic trapezoid and 7-phase S-curve times.
+* Joint-limited UR5 paths (benchmarks/bench_joints.py): the duration with
+  tight joint limits against a node-by-node phase-plane optimum on the IK's
+  joint path (tests/references.py), piece by piece between stops.
 * IK (benchmarks/bench_ik.py) when present.
 * The fit of taught programs (benchmarks/bench_fit.py): 1e5 and 1e6 waypoints
   in-process (interpolating, with stops, approximating) and the whole process
@@ -307,9 +310,16 @@ def bench_fit(results: dict) -> None:
     results["fit"] = fit_cases.run()
 
 
+def bench_joints(results: dict) -> None:
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    import bench_joints as joint_cases
+
+    results["joint_limited"] = joint_cases.run()
+
+
 def main() -> None:
     results: dict = {}
-    for case in (bench_line, bench_samples, bench_long, bench_ik, bench_fit):
+    for case in (bench_line, bench_samples, bench_long, bench_joints, bench_ik, bench_fit):
         t0 = time.perf_counter()
         case(results)
         print(f"[{case.__name__} took {time.perf_counter() - t0:.1f} s]", file=sys.stderr)
@@ -355,6 +365,10 @@ def print_table(results: dict) -> None:
     print(
         f"  max chord error        look-ahead {lc['max_chord_error_um']:.4f} um, paper {lc['paper_max_chord_error_um']:.4f} um"
     )
+    if "joint_limited" in results:
+        import bench_joints as joint_cases
+
+        joint_cases.print_table(results["joint_limited"])
     ik = results.get("ik")
     if isinstance(ik, dict):
         print("\nIK")

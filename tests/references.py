@@ -95,3 +95,66 @@ def _forward_backward(blim, kap, h, amax):
         room = max(amax * amax - (kap[i] * bwd[i]) ** 2, 0.0)
         bwd[i - 1] = min(fwd[i - 1], bwd[i] + 2 * h * math.sqrt(room))
     return np.array(bwd)
+
+
+def joint_limited_optimum(
+    s: np.ndarray,
+    q: np.ndarray,
+    kappa: np.ndarray,
+    speed_limit: np.ndarray,
+    *,
+    amax: float,
+    joint_vmax: np.ndarray,
+    joint_amax: np.ndarray,
+) -> float:
+    """Rest-to-rest time-optimal traversal of one piece under the Cartesian
+    and the joints' speed and acceleration limits, node by node.
+
+    Parameters
+    ----------
+    s : (N,) [m] uniform nodes along the piece
+    q : (N, n) the joint path at the nodes (its derivatives are taken here by
+        central differences, not from the planner's Jacobians)
+    kappa : (N,) [1/m] the path's curvature
+    speed_limit : (N,) [m/s] vmax and the chord limit
+    amax : bound on |a| (tangential and centripetal, the exact circle)
+    joint_vmax, joint_amax : (n,) per-joint limits
+
+    With x = s'^2 and a = s'': q' = q_s s', q'' = q_s a + q_ss x. Each node's
+    a-interval is the intersection of the circle's and every joint's; the
+    largest x with a non-empty interval is found by bisection; then x is
+    integrated forward with the largest a and backward with the smallest.
+    """
+    h = float(s[1] - s[0])
+    q_s = np.gradient(q, h, axis=0)
+    q_ss = np.gradient(q_s, h, axis=0)
+    with np.errstate(divide="ignore"):
+        xv = np.min((joint_vmax[None, :] / np.abs(q_s)) ** 2, axis=1)
+    xmax = np.minimum(speed_limit**2, xv)
+    xmax = np.minimum(xmax, amax / np.maximum(kappa, 1e-300))
+
+    def interval(i: int, x: float) -> tuple[float, float]:
+        room = max(amax * amax - (kappa[i] * x) ** 2, 0.0)
+        lo, hi = -math.sqrt(room), math.sqrt(room)
+        for qs, qss, am in zip(q_s[i], q_ss[i], joint_amax, strict=True):
+            if abs(qs) < 1e-12:
+                continue
+            a1, a2 = (-am - qss * x) / qs, (am - qss * x) / qs
+            lo, hi = max(lo, min(a1, a2)), min(hi, max(a1, a2))
+        return lo, hi
+
+    for i in range(len(s)):  # the largest x whose a-interval is not empty
+        if interval(i, xmax[i])[0] > interval(i, xmax[i])[1]:
+            lo, hi = 0.0, xmax[i]
+            for _ in range(60):
+                mid = 0.5 * (lo + hi)
+                lo, hi = (mid, hi) if interval(i, mid)[0] <= interval(i, mid)[1] else (lo, mid)
+            xmax[i] = lo
+    x = xmax.copy()
+    x[0] = x[-1] = 0.0
+    for i in range(len(s) - 1):
+        x[i + 1] = min(x[i + 1], x[i] + 2 * h * max(interval(i, x[i])[1], 0.0))
+    for i in range(len(s) - 1, 0, -1):
+        x[i - 1] = min(x[i - 1], x[i] - 2 * h * min(interval(i, x[i])[0], 0.0))
+    v = np.sqrt(np.maximum(x, 0.0))
+    return float(np.sum(2 * h / np.maximum(v[:-1] + v[1:], 1e-300)))
