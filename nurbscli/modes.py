@@ -151,3 +151,16 @@ class SetpointFormat(Mode):
         """The format an output file's extension names (``.yml`` too), or None."""
         names = {".csv": cls.CSV, ".npz": cls.NPZ, ".yaml": cls.ROS2_YAML, ".yml": cls.ROS2_YAML}
         return {**names, ".json": cls.ROS2_JSON}.get(suffix.lower())
+
+
+class Orientation(Mode):
+    """How the tool's orientation follows the path (formats-2 sections 1 and 2)."""
+
+    FREE = "free"  # position only: the orientation is the IK criterion's
+    FIXED = "fixed"  # the first waypoint's orientation (or the robot's at home) throughout
+    TAUGHT = "taught"  # each taught orientation at its waypoint, C2 in arc length between
+    TANGENT = "tangent"  # held relative to the path's rotation-minimizing frame
+
+    @classmethod
+    def noun(cls) -> str:
+        return "an orientation mode"

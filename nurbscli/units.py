@@ -242,6 +242,8 @@ QUANTITY_FIELDS = {
     "blend": "length",
     "corner_angle": "angle",
     "fit_tol": "length",
+    "wmax": "angular_speed",
+    "alphamax": "angular_accel",
 }
 
 

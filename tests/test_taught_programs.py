@@ -83,13 +83,18 @@ def test_csv_orientation_columns_in_degrees_are_read_and_kept(tmp_path):
     assert program.oriented.tolist() == [1]
 
 
-def test_orientations_are_rejected_for_now(tmp_path, run_nurbs):
-    code, _, err = run_nurbs(["fit", BAD / "orientation.yaml"])
-    assert code == 2
-    assert re.fullmatch(
-        r"error: .*orientation\.yaml:4: waypoint 2: a tool orientation \(rpy or quat\) is not yet supported .*\n",
-        err,
-    )
+def test_an_oriented_waypoint_makes_the_fit_taught(tmp_path, run_nurbs):
+    """Orientations are fitted (issue 14): the curve holds the mode and one
+    scalar-first quaternion per waypoint, the gaps filled from the given one."""
+    out = tmp_path / "c.yaml"
+    code, _, err = run_nurbs(["fit", BAD / "orientation.yaml", "-o", out])
+    assert code == 0, err
+    doc = yaml.safe_load(out.read_text())
+    assert doc["orientation"] == "taught"
+    q = np.array(doc["orientations"])
+    assert q.shape == (3, 4)
+    s = np.sqrt(0.5)
+    np.testing.assert_allclose(q, [[s, 0, s, 0]] * 3, atol=1e-15)  # rpy [0, 90deg, 0]
 
 
 @pytest.mark.parametrize(
@@ -370,7 +375,10 @@ def test_curve_format_2_round_trips_bitwise_in_yaml_and_json(tmp_path, run_nurbs
             "fit.merged[0].waypoint is 0",
         ),
         (lambda d: d.update(waypoint_lines=[1, 2]), "waypoint_lines is not one line per waypoint"),
-        (lambda d: d.update(orientation="taught"), "orientation is not yet supported"),
+        (
+            lambda d: d.update(orientation="taught"),
+            "orientation taught without key 'orientations'",
+        ),
         (lambda d: d.update(format="nurbs-curve/3"), "format 'nurbs-curve/3'"),
     ],
 )

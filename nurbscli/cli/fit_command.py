@@ -14,6 +14,7 @@ from nurbscli.cli.options import (
     End,
     EndTangent,
     FitTol,
+    OrientationOpt,
     Output,
     Param,
     StartTangent,
@@ -40,6 +41,7 @@ def fit(
     corner_angle: CornerAngle = None,
     fit_tol: FitTol = None,
     angle_units: AngleUnitsOpt = None,
+    orientation: OrientationOpt = None,
 ) -> None:
     """Fit a cubic NURBS through waypoints (paper section 2.2), with stops, blends and feeds.
 
@@ -73,6 +75,7 @@ def fit(
         blend=blend,
         corner_angle=corner_angle,
         fit_tol=fit_tol,
+        orientation=orientation,
     )
     angles = AngleUnits.parse(angle_units or AngleUnits.RAD, "angle_units")
     name = Path(waypoints).stem if waypoints != "-" else None

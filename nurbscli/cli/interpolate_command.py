@@ -11,12 +11,14 @@ from nurbscli.cli.options import (
     DEFAULT_PERIOD,
     DEFAULT_TOL,
     DEFAULT_VMAX,
+    Alphamax,
     Amax,
     Approach,
     Jmax,
     JointLimits,
     MaxSetpoints,
     Name,
+    OrientationOpt,
     Output,
     Period,
     Quiet,
@@ -27,6 +29,7 @@ from nurbscli.cli.options import (
     StartQ,
     Tol,
     Vmax,
+    Wmax,
 )
 
 
@@ -66,6 +69,9 @@ def interpolate(
     start_from: StartFrom = None,
     approach: Approach = False,
     max_setpoints: MaxSetpoints = None,
+    orientation: OrientationOpt = None,
+    wmax: Wmax = None,
+    alphamax: Alphamax = None,
 ) -> None:
     """Sample the curve at the servo period with an adaptive feed (paper sections 2.3, 3).
 
@@ -74,7 +80,7 @@ def interpolate(
     The setpoint file is CSV, or by -o's extension npz (.npz) or a ROS 2
     JointTrajectory (.yaml/.yml, .json; with --robot), or --setpoint-format.
     """
-    from nurbscli.errors import InputError, option_label
+    from nurbscli.errors import option_label
     from nurbscli.job import (
         SchedulerOptions,
         check_scheduler_options,
@@ -82,7 +88,7 @@ def interpolate(
         parse_value,
         planner_settings,
     )
-    from nurbscli.modes import JointLimitPolicy, Scheduler
+    from nurbscli.modes import Scheduler
 
     limits = parse_limits(
         period=period or DEFAULT_PERIOD,
@@ -92,13 +98,7 @@ def interpolate(
         jmax=jmax,
         label=option_label,
     )
-    policy = JointLimitPolicy.parse(joint_limits or JointLimitPolicy.SLOW, "joint_limits")
-    if robot is None and joint_limits is not None and policy is not JointLimitPolicy.SLOW:
-        raise InputError(
-            "{joint_limits} without {robot}",
-            expected="{robot} ROBOT.yaml",
-            fields=("joint_limits", "robot"),
-        )
+    policy = _policy(joint_limits, robot)
     options = SchedulerOptions(
         scheduler=Scheduler.parse(scheduler or Scheduler.LOOKAHEAD, "scheduler"),
         adapt=not no_adapt,
@@ -108,7 +108,34 @@ def interpolate(
     fmt = output_format(output, setpoint_format, robot is not None)
     start = (start_q, start_from, approach)
     settings = planner_settings(max_setpoints)
-    _run(curve, output, limits, options, robot, policy, summary, name, quiet, fmt, start, settings)
+    ori = _orientation_options(orientation, wmax, alphamax)
+    run = (start, settings, ori)
+    _run(curve, output, limits, options, robot, policy, summary, name, quiet, fmt, run)
+
+
+def _policy(joint_limits, robot):
+    """--joint-limits, which needs --robot unless it is the default."""
+    from nurbscli.errors import InputError
+    from nurbscli.modes import JointLimitPolicy
+
+    policy = JointLimitPolicy.parse(joint_limits or JointLimitPolicy.SLOW, "joint_limits")
+    if robot is None and joint_limits is not None and policy is not JointLimitPolicy.SLOW:
+        raise InputError(
+            "{joint_limits} without {robot}",
+            expected="{robot} ROBOT.yaml",
+            fields=("joint_limits", "robot"),
+        )
+    return policy
+
+
+def _orientation_options(orientation, wmax, alphamax):
+    """(--orientation as an Orientation or None, the angular limits)."""
+    from nurbscli.errors import option_label
+    from nurbscli.job import parse_angular
+    from nurbscli.modes import Orientation
+
+    mode = None if orientation is None else Orientation.parse(orientation, "orientation")
+    return mode, parse_angular(wmax=wmax, alphamax=alphamax, label=option_label)
 
 
 def output_format(output, given, has_robot: bool):
@@ -136,9 +163,7 @@ def output_format(output, given, has_robot: bool):
     return fmt
 
 
-def _run(
-    curve, output, limits, options, robot, policy, summary, name, quiet, fmt, start, settings
-) -> None:
+def _run(curve, output, limits, options, robot, policy, summary, name, quiet, fmt, run) -> None:
     import json
     from pathlib import Path
 
@@ -150,6 +175,7 @@ def _run(
     from nurbscli.job.start import resolve_start
     from nurbscli.modes import Scheduler
 
+    start, settings, (orientation, angular) = run
     fit = load_curve(curve)
     robot_model = None
     if robot is not None:
@@ -169,6 +195,8 @@ def _run(
         joint_limits=policy,
         start=begin,
         settings=settings,
+        orientation=orientation,
+        angular=angular,
     )
     if summary is not None:
         write_text(summary, json.dumps(result.summary.to_dict(), indent=2) + "\n")

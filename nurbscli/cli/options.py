@@ -16,6 +16,7 @@ from nurbscli.modes import (
     Corners,
     EndCondition,
     JointLimitPolicy,
+    Orientation,
     Parametrization,
     PlotFormat,
     Scheduler,
@@ -101,6 +102,28 @@ AngleUnitsOpt = Annotated[
         "--angle-units",
         AngleUnits.metavar(),
         "Unit of a format-2 CSV's roll,pitch,yaw columns (default rad).",
+    ),
+]
+OrientationOpt = Annotated[
+    str | None,
+    _opt(
+        "--orientation",
+        Orientation.metavar(),
+        "Tool orientation along the path: free (position only; the default without "
+        "orientations), fixed, taught (the default with rpy/quat on the waypoints) or tangent "
+        "(held relative to the path's rotation-minimizing frame).",
+    ),
+]
+Wmax = Annotated[
+    str | None,
+    _opt("--wmax", "ANGULAR_SPEED", "Bound on the tool's angular speed, e.g. 60deg/s."),
+]
+Alphamax = Annotated[
+    str | None,
+    _opt(
+        "--alphamax",
+        "ANGULAR_ACCEL",
+        "Bound on the tool's angular acceleration, e.g. 300deg/s^2.",
     ),
 ]
 Period = Annotated[

@@ -8,6 +8,7 @@ from typing import Annotated
 import typer
 
 from nurbscli.cli.options import (
+    Alphamax,
     Amax,
     AngleUnitsOpt,
     Approach,
@@ -20,6 +21,7 @@ from nurbscli.cli.options import (
     Jmax,
     JointLimits,
     MaxSetpoints,
+    OrientationOpt,
     Param,
     Period,
     PlotFormatOpt,
@@ -32,6 +34,7 @@ from nurbscli.cli.options import (
     Tol,
     Units,
     Vmax,
+    Wmax,
 )
 
 # The options that override a job file's keys of the same name.
@@ -57,6 +60,9 @@ JOB_OVERRIDES = (
     "start_q",
     "start_from",
     "max_setpoints",
+    "orientation",
+    "wmax",
+    "alphamax",
 )
 
 
@@ -112,6 +118,9 @@ def run(
     ] = None,
     quiet: Quiet = False,
     max_setpoints: MaxSetpoints = None,
+    orientation: OrientationOpt = None,
+    wmax: Wmax = None,
+    alphamax: Alphamax = None,
 ) -> None:
     """Run whole jobs: fit, interpolate, IK, a constant-feed comparison and plots.
 

@@ -24,7 +24,7 @@ from nurbscli.curve.waypoint_parameters import (
     waypoint_params,
 )
 from nurbscli.errors import InputError
-from nurbscli.modes import EndCondition, Parametrization
+from nurbscli.modes import EndCondition, Orientation, Parametrization
 
 __all__ = [
     "Fit",
@@ -93,6 +93,13 @@ class Fit:
         merged points are missing), default 1..m
     report : what the fit of a taught program reports (the curve file's
         ``fit`` block and the warnings' records); None for a plain fit
+    orientation : Orientation, how the tool's orientation follows the path
+    orientations : (m, 4) array or None, each waypoint's tool orientation as
+        a unit quaternion [w, x, y, z] (scalar first, signs continuous); None
+        when no waypoint carries one
+    departures : (m, 4) array or None, the orientation each waypoint leaves
+        with: its own, except where two taught points merged into one stop
+        with different orientations (a rest-to-rest reorientation there)
     """
 
     curve: NurbsCurve
@@ -107,6 +114,9 @@ class Fit:
     waypoint_lines: tuple[int | None, ...] = ()
     waypoint_numbers: tuple[int, ...] = ()
     report: FitReport | None = None
+    orientation: Orientation = Orientation.FREE
+    orientations: np.ndarray | None = None
+    departures: np.ndarray | None = None
 
     @property
     def interior_stops(self) -> tuple[Stop, ...]:

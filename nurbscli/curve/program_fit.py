@@ -30,9 +30,10 @@ from nurbscli.curve.program_preprocess import (
     classify,
     merge_near_duplicates,
 )
+from nurbscli.curve.taught_orientation import choose_mode, fit_orientations
 from nurbscli.curve.taught_program import BLEND_DEFAULT, CORNER_ANGLE_DEFAULT, TaughtProgram
-from nurbscli.errors import InputError, WaypointError
-from nurbscli.modes import Corners, EndCondition, Parametrization
+from nurbscli.errors import InputError
+from nurbscli.modes import Corners, EndCondition, Orientation, Parametrization
 
 STRAY_FRACTION = 0.1
 STRAY_ABSOLUTE = 1e-3
@@ -59,6 +60,9 @@ class FitOptions:
     corner_angle : float [rad], in (0, pi)
     fit_tol : float [m] or None
         Approximate the waypoints to this tolerance instead of interpolating.
+    orientation : Orientation or None
+        How the tool's orientation follows the path; None: ``taught`` when
+        a waypoint carries an orientation, ``free`` otherwise.
     """
 
     param: Parametrization = Parametrization.CHORD
@@ -69,6 +73,7 @@ class FitOptions:
     blend: float = BLEND_DEFAULT
     corner_angle: float = CORNER_ANGLE_DEFAULT
     fit_tol: float | None = None
+    orientation: Orientation | None = None
 
     def checked(self) -> FitOptions:
         """The options with their modes parsed; an InputError naming the field otherwise."""
@@ -77,6 +82,8 @@ class FitOptions:
             "end": EndCondition.parse(self.end, "end"),
             "corners": Corners.parse(self.corners, "corners"),
         }
+        if self.orientation is not None:
+            values["orientation"] = Orientation.parse(self.orientation, "orientation")
         if not (self.blend > 0 and math.isfinite(self.blend)):
             raise InputError(
                 f"{{blend}} is {self.blend!r} m", expected="a length > 0", fields="blend"
@@ -155,13 +162,6 @@ def fit_program(
 
 def _preprocess(program: TaughtProgram, options: FitOptions, tell: Progress):
     """Spec section 1's order: merge, then classify (on the simplified polyline)."""
-    if program.oriented.size:
-        raise WaypointError(
-            "a tool orientation (rpy or quat) is not yet supported",
-            expected="positions only: orientations come with the tool-orientation issue",
-            waypoint=int(program.oriented[0]) + 1,
-            attribute="rpy",
-        )
     tell("merging and classifying the waypoints", 0, 1)
     merged = merge_near_duplicates(program)
     cls = classify(
@@ -176,7 +176,12 @@ def _preprocess(program: TaughtProgram, options: FitOptions, tell: Progress):
 
 def _program_result(curve, merged, cls, params, report, options) -> Fit:
     numbers = merged.numbers
+    mode = choose_mode(options.orientation, merged.orientation is not None)
+    orientations, departures = fit_orientations(mode, merged.orientation, merged.departure, params)
     return Fit(
+        orientation=mode,
+        orientations=orientations,
+        departures=departures,
         curve=curve,
         waypoints=merged.points,
         params=params,

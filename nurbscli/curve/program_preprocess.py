@@ -61,6 +61,10 @@ class MergedProgram:
         smallest blend.
     merged : tuple of Merged
         (N, N-1, distance), in the taught numbering.
+    orientation, departure : (k, 4) arrays or None
+        The run's first and last taught orientation [w, x, y, z] (NaN rows
+        where none is given); None without orientations. A run whose two
+        differ is a stop with a rest-to-rest reorientation (spec section 1).
     """
 
     points: np.ndarray
@@ -71,6 +75,35 @@ class MergedProgram:
     dwell: np.ndarray
     feed: np.ndarray
     merged: tuple[Merged, ...]
+    orientation: np.ndarray | None = None
+    departure: np.ndarray | None = None
+
+
+REORIENT_ANGLE = 1e-9
+"""Merged points whose orientations differ by more than this [rad] stop and
+reorient there (below it the two are the same orientation, to round-off)."""
+
+
+def _merged_orientations(quat, starts: np.ndarray):
+    """Each run's first and last given orientation, (k, 4) each (NaN: none given)."""
+    if quat is None:
+        return None, None
+    m = len(quat)
+    given = ~np.isnan(quat).all(axis=1)
+    idx = np.arange(m)
+    first = np.minimum.reduceat(np.where(given, idx, m), starts)
+    last = np.maximum.reduceat(np.where(given, idx, -1), starts)
+    padded = np.vstack([quat, np.full((1, 4), np.nan)])
+    return padded[first], padded[np.where(last < 0, m, last)]
+
+
+def reorients(arrival: np.ndarray | None, departure: np.ndarray | None) -> np.ndarray:
+    """(k,) bool: the kept points whose run turns the tool (arrival != departure)."""
+    if arrival is None:
+        return np.zeros(0, dtype=bool)
+    dot = np.abs(np.einsum("ij,ij->i", arrival, departure))
+    angle = 2.0 * np.arccos(np.clip(np.nan_to_num(dot, nan=1.0), 0.0, 1.0))
+    return angle > REORIENT_ANGLE
 
 
 def merge_near_duplicates(program: TaughtProgram) -> MergedProgram:
@@ -101,6 +134,10 @@ def merge_near_duplicates(program: TaughtProgram) -> MergedProgram:
     stop = np.where(np.isnan(program.stop), -1.0, program.stop)
     stop = np.maximum(stop, np.where(np.isnan(program.dwell), -1.0, 1.0))  # dwell implies stop
     stop = np.maximum.reduceat(stop, starts)
+    arrival, departure = _merged_orientations(program.orientation, starts)
+    turning = reorients(arrival, departure)
+    if turning.size:
+        stop = np.where(turning, 1.0, stop)
     records = tuple(
         Merged(waypoint=int(k) + 2, into=int(k) + 1, distance=float(d[k]))
         for k in np.flatnonzero(merge)
@@ -114,6 +151,8 @@ def merge_near_duplicates(program: TaughtProgram) -> MergedProgram:
         dwell=np.fmax.reduceat(program.dwell, starts),
         feed=np.fmin.reduceat(program.feed, starts),
         merged=records,
+        orientation=arrival,
+        departure=departure,
     )
 
 

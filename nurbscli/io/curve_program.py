@@ -12,6 +12,7 @@ import numpy as np
 from nurbscli.curve.fit_records import Blends, FitReport, FitStops, Merged
 from nurbscli.curve.fitting import Fit, SegmentFeed, Stop
 from nurbscli.errors import InputError
+from nurbscli.modes import Orientation
 
 PROGRAM_KEYS = ("stops", "feeds", "fit", "source", "waypoint_lines")
 FIT_KEYS = (
@@ -27,7 +28,11 @@ RECORD_KEYS = {
     "stops": ("waypoint", "u", "dwell", "reason"),
     "blends": ("waypoint", "u", "requested", "used", "turn", "u_start", "u_end", "zone"),
 }
-NOT_YET = ("orientation", "orientations")
+ORIENTATION_KEYS = ("orientation", "orientations", "departures")
+"""The orientation's keys (formats-2 section 2); ``departures`` (one per
+waypoint, as ``orientations``) only where merged waypoints reorient at a stop."""
+NOT_YET = ORIENTATION_KEYS  # the curve file's reader accepts them among the program keys
+QUAT_TOL = 1e-6  # a stored quaternion is unit to this (17 digits are written)
 
 
 def needs_program_format(fit: Fit) -> bool:
@@ -35,7 +40,8 @@ def needs_program_format(fit: Fit) -> bool:
     dwell), feeds, blends, or fitted with a tolerance."""
     report = fit.report
     extra = report is not None and (len(report.blends) > 0 or report.approximating)
-    return bool(fit.stops or fit.feeds or extra)
+    oriented = fit.orientation is not Orientation.FREE
+    return bool(fit.stops or fit.feeds or extra or oriented)
 
 
 def program_keys(fit: Fit) -> dict:
@@ -63,6 +69,13 @@ def program_keys(fit: Fit) -> dict:
         "feeds": [{"u0": f.u0, "u1": f.u1, "vmax": f.vmax} for f in fit.feeds],
         "fit": block,
     }
+    if fit.orientation is not Orientation.FREE:
+        keys["orientation"] = str(fit.orientation)
+        if fit.orientations is not None:
+            keys["orientations"] = np.asarray(fit.orientations, dtype=float)
+            dep = fit.departures
+            if dep is not None and not np.array_equal(dep, fit.orientations):
+                keys["departures"] = np.asarray(dep, dtype=float)
     if fit.source is not None:
         keys["source"] = fit.source
     if fit.waypoint_lines:
@@ -105,9 +118,7 @@ def read_program_keys(doc: dict, curve, name: str, n_waypoints: int, to_unit) ->
     """Fit fields (stops, feeds, report, source, waypoint_lines, waypoint_numbers)
     from a format-2 document, checked against ``curve`` (the file's knots);
     every parameter mapped by ``to_unit`` (the knots' normalization to [0, 1])."""
-    for key in NOT_YET:
-        if key in doc:
-            raise _fail(f"key {key!r}: orientation is not yet supported", name, "positions only")
+    orientation = _orientation_keys(doc, name, n_waypoints)
     lo, hi = curve.domain
     stops = [_stop(s, k, curve, name) for k, s in enumerate(_list(doc, "stops", name))]
     if len(stops) < 2 or stops[0].u != lo or stops[-1].u != hi:
@@ -148,7 +159,46 @@ def read_program_keys(doc: dict, curve, name: str, n_waypoints: int, to_unit) ->
         "source": source,
         "waypoint_lines": tuple(int(_number(v, "waypoint_lines", name, 0)) or None for v in lines),
         "waypoint_numbers": numbers,
+        **orientation,
     }
+
+
+def _quaternions(value, key: str, name: str, n: int) -> np.ndarray:
+    """(n, 4) unit quaternions [w, x, y, z] from a list of lists, checked."""
+    try:
+        q = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        q = np.zeros((0,))
+    if q.shape != (n, 4) or not np.isfinite(q).all():
+        raise _fail(f"{key} is not {n} quaternions", name, "one [w, x, y, z] per waypoint")
+    norm = np.linalg.norm(q, axis=1)
+    bad = np.flatnonzero(np.abs(norm - 1.0) > QUAT_TOL)
+    if bad.size:
+        raise _fail(
+            f"{key}[{bad[0]}] has norm {norm[bad[0]]:.9g}", name, "unit quaternions [w, x, y, z]"
+        )
+    return q / norm[:, None]
+
+
+def _orientation_keys(doc: dict, name: str, n: int) -> dict:
+    """The Fit's orientation fields from a format-2 document (free when absent)."""
+    if "orientation" not in doc:
+        if "orientations" in doc or "departures" in doc:
+            raise _fail("orientations without key 'orientation'", name, "orientation: MODE")
+        return {}
+    try:
+        mode = Orientation.parse(doc["orientation"], "orientation")
+    except InputError as exc:
+        raise _fail(f"orientation is {doc['orientation']!r}", name, exc.expected) from None
+    out: dict = {"orientation": mode}
+    if "orientations" in doc:
+        out["orientations"] = _quaternions(doc["orientations"], "orientations", name, n)
+        out["departures"] = out["orientations"]
+        if "departures" in doc:
+            out["departures"] = _quaternions(doc["departures"], "departures", name, n)
+    elif mode is Orientation.TAUGHT:
+        raise _fail("orientation taught without key 'orientations'", name, "orientations: [...]")
+    return out
 
 
 def _stop(value, k: int, curve, name: str) -> Stop:

@@ -13,6 +13,7 @@ from nurbscli.modes import (
     Corners,
     EndCondition,
     JointLimitPolicy,
+    Orientation,
     Parametrization,
     Scheduler,
     SetpointFormat,
@@ -28,6 +29,7 @@ MODE_KEYS = {
     "corners": Corners,
     "angle_units": AngleUnits,
     "setpoint_format": SetpointFormat,
+    "orientation": Orientation,
 }
 
 JOB_FORMAT = "nurbs-job/1"
@@ -59,6 +61,9 @@ JOB_KEYS = {
     "start_from",
     "approach",
     "max_setpoints",
+    "orientation",
+    "wmax",
+    "alphamax",
 }
 
 
@@ -92,6 +97,9 @@ class Job:
     start_from: str | None = None  # a previous run's summary.json
     approach: bool = False
     max_setpoints: object = None
+    orientation: Orientation | None = None  # None: taught with orientations, free without
+    wmax: object = None
+    alphamax: object = None
     source: str | None = None
     overrides: dict = field(default_factory=dict)  # keys given on the command line
     lines: dict = field(default_factory=dict)  # key -> line in the job file

@@ -48,6 +48,10 @@ _STYLES = {
 def _style(name: str) -> tuple:
     if name in _STYLES:
         return _STYLES[name]
+    if name.startswith("quat_"):
+        return ROUNDTRIP  # 17 significant digits (formats-2 section 4)
+    if name == "omega":
+        return DERIVED
     return POSITION if name.startswith("q") else DERIVED
 
 

@@ -21,7 +21,14 @@ from nurbscli.job.interpolation import (
     interpolate,
     setpoint_meta,
 )
-from nurbscli.job.options import RANGES, parse_count, parse_limits, parse_value, planner_settings
+from nurbscli.job.options import (
+    RANGES,
+    parse_angular,
+    parse_count,
+    parse_limits,
+    parse_value,
+    planner_settings,
+)
 from nurbscli.job.progress_bar import fit_progress
 from nurbscli.job.runner import RunResult, constant_feed_run, run_job
 from nurbscli.job.summary import (
@@ -60,6 +67,7 @@ __all__ = [
     "interpolate",
     "parse_fit_options",
     "parse_count",
+    "parse_angular",
     "parse_limits",
     "parse_value",
     "planner_settings",

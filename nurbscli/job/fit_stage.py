@@ -23,7 +23,7 @@ from nurbscli.errors import InputError, WaypointError, warn
 from nurbscli.io.waypoint_file import WaypointFile, load_program
 from nurbscli.job.options import parse_value
 from nurbscli.job.progress_bar import fit_progress
-from nurbscli.modes import AngleUnits, Corners, EndCondition, Parametrization
+from nurbscli.modes import AngleUnits, Corners, EndCondition, Orientation, Parametrization
 
 WARNINGS_PER_KIND = 20
 """Warnings of one kind printed before the rest are counted in one line: a
@@ -41,6 +41,7 @@ def parse_fit_options(
     blend=None,
     corner_angle=None,
     fit_tol=None,
+    orientation=None,
 ) -> FitOptions:
     """The fit's options from option (or job-file) values; ``label`` spells a field."""
     mode = Corners.parse(corners or Corners.SMOOTH, "corners")
@@ -60,6 +61,7 @@ def parse_fit_options(
         blend=BLEND_DEFAULT if blend_si is None else blend_si,
         corner_angle=CORNER_ANGLE_DEFAULT if angle is None else angle,
         fit_tol=parse_value(fit_tol, "length", "fit_tol", label),
+        orientation=None if orientation is None else Orientation.parse(orientation, "orientation"),
     ).checked()
 
 

@@ -18,6 +18,7 @@ from nurbscli.job.summary import (
     summarize,
 )
 from nurbscli.modes import JointLimitPolicy, Scheduler
+from nurbscli.plan.angular_limits import AngularLimits
 from nurbscli.plan.guards import check_schedule
 from nurbscli.plan.limits import Limits
 from nurbscli.plan.path_plan import PathPlan
@@ -82,14 +83,22 @@ def interpolate(
     bound: bool = True,
     settings: PlannerSettings = DEFAULT_PLANNER,
     start=None,
+    orientation=None,
+    angular: AngularLimits = AngularLimits(),
 ) -> Interpolation:
     """Run the interpolation stage, and IK when a robot is given.
 
     ``start`` (a :class:`nurbscli.job.start.Start`, with a robot) is where
     the robot starts: the IK follows the path from its branch, and with its
     ``approach`` the setpoints begin with the approach move from it.
+    ``orientation`` (an Orientation, or None: the curve's own mode) is how
+    the tool's orientation follows the path, under the ``angular`` limits.
     """
     check_scheduler_options(options, limits)
+    from nurbscli.job.orientation_stage import check_orientation_options, orientation_job
+
+    ori = orientation_job(fit, robot, angular, orientation)
+    check_orientation_options(ori, angular, options.scheduler)
     start_q = None if start is None else start.q
     lookahead = options.scheduler is Scheduler.LOOKAHEAD
     check_schedule(fit.curve.length, limits, settings, grid=lookahead or bound, bound=bound)
@@ -97,13 +106,17 @@ def interpolate(
         _paper_allowed(fit)
         result = _paper(fit, limits, options, robot, bound, settings, start_q)
     else:
-        result = _lookahead(fit, limits, robot, joint_limits, bound, settings, start_q)
+        result = _lookahead(fit, limits, robot, joint_limits, bound, settings, start_q, ori)
     sp, fluct, masks, label, path_plan, lower, joints = result
+    if ori is not None:
+        from nurbscli.job.orientation_stage import orientation_masks
+
+        masks = {**masks, **orientation_masks(sp, ori.angular, limits.period)}
     joint_summary = joint_masks = None
     if robot is not None:
         from nurbscli.job.joint_stage import joint_summary as summarize_joints
 
-        paths, residual = joints
+        paths, residual = joints[:2]
         joint_summary, joint_masks = summarize_joints(robot, sp, paths, residual, limits.period)
         if options.scheduler is Scheduler.PAPER:
             from nurbscli.job.joint_stage import warn_paper_joint_limits
@@ -122,9 +135,13 @@ def interpolate(
         stops=len(stops),
         dwell_rows=0 if path_plan is None else int(np.count_nonzero(path_plan.dwell)),
     )
+    if ori is not None:
+        from nurbscli.job.orientation_stage import orientation_summary
+
+        summary = orientation_summary(summary, sp, joints, limits.period)
     if limits.amax is None and stops:
         _warn_steps(sp, path_plan, limits.period)
-    meta = setpoint_meta(fit, limits, label, source, name, robot, stops)
+    meta = setpoint_meta(fit, limits, label, source, name, robot, stops, ori)
     if robot is not None:
         from nurbscli.job.approach_stage import finish_joints
 
@@ -175,16 +192,17 @@ def _paper_joints(fit, limits, robot, sp, settings, start_q=None):
     curve = fit.curve
     grid = build_grid(curve, max(limits.vmax * limits.period, curve.length / 2000), settings)
     path = solve_path(robot, grid.s, grid.point, start_q=start_q)
-    q, residual = piece_joints(robot, path, None, sp)
+    q, residual, _ = piece_joints(robot, path, None, sp)
     q_all, dq_all, ddq_all = joint_columns(robot, [path], [sp], [(q, residual)])
     sp = _with_joint_columns(sp, robot, q_all[0], dq_all[0], ddq_all[0])
     return sp, ([path], residual)
 
 
-def _lookahead(fit, limits, robot, policy, bound, settings, start_q=None):
+def _lookahead(fit, limits, robot, policy, bound, settings, start_q=None, ori=None):
     from nurbscli.curve.chord import segment_arc_lengths
 
-    path_plan, paths, sources = _plan_pieces(fit, limits, robot, policy, settings, start_q)
+    planned = _plan_pieces(fit, limits, robot, policy, settings, start_q, ori)
+    path_plan, paths, sources, frames = planned
     sp = path_plan.setpoints
     arc = segment_arc_lengths(fit.curve, sp.u)
     fluct = feed_fluctuation(arc, np.diff(sp.s), limits.vmax * limits.period)
@@ -192,11 +210,15 @@ def _lookahead(fit, limits, robot, policy, bound, settings, start_q=None):
     lower = _bound(fit, limits, path_plan, sources, settings) if bound else None
     joints = None
     if robot is not None:
-        sp, joints = _attach_joints(robot, path_plan, paths, limits, policy)
+        sp, joints = _attach_joints(robot, path_plan, paths, limits, policy, frames)
+    if ori is not None:
+        from nurbscli.job.orientation_stage import with_orientation
+
+        sp = with_orientation(sp, path_plan, frames)
     return sp, fluct, masks, "lookahead", path_plan, lower, joints
 
 
-def _plan_pieces(fit, limits, robot, policy, settings, start_q=None):
+def _plan_pieces(fit, limits, robot, policy, settings, start_q=None, ori=None):
     """Plan the path piece by piece between its stops (the IK continued across
     them, the first piece from ``start_q``'s branch when given)."""
     from nurbscli.plan.grid import build_grid
@@ -208,16 +230,23 @@ def _plan_pieces(fit, limits, robot, policy, settings, start_q=None):
     spacing = grid_spacing(curve.length, limits, settings)
     detected = np.union1d(corner_knots(curve), turn_backs(curve, spacing))
     pieces, start_dwell = path_pieces(curve, fit.stops, detected)
-    plans, paths, all_sources, start = [], [], [], start_q
+    plans, paths, all_sources, start, frames = [], [], [], start_q, []
     for piece in pieces:
         grid = build_grid(curve, spacing, settings, (piece.u0, piece.u1))
-        sources = ()
+        sources, piece_frames = (), None
+        if ori is not None:
+            from nurbscli.job.orientation_stage import angular_sources
+
+            piece_frames = ori.piece(piece, grid, frames[-1] if frames else None)
+            frames.append(piece_frames)
         if robot is not None:
             from nurbscli.job.joint_stage import solve_piece
 
-            path, sources = solve_piece(robot, grid, limits, policy, start, settings)
+            path, sources = solve_piece(robot, grid, limits, policy, start, settings, piece_frames)
             paths.append(path)
             start = path.q[-1]
+        if ori is not None:
+            sources = sources + angular_sources(ori, piece_frames, limits, settings)
         all_sources.append(sources)
         plans.append(
             interpolate_lookahead(
@@ -230,7 +259,7 @@ def _plan_pieces(fit, limits, robot, policy, settings, start_q=None):
                 settings=settings,
             )
         )
-    return join_pieces(plans, pieces, start_dwell, limits.period), paths, all_sources
+    return join_pieces(plans, pieces, start_dwell, limits.period), paths, all_sources, frames
 
 
 def _piece_masks(path_plan, limits) -> dict[str, np.ndarray]:
@@ -265,15 +294,17 @@ def _bound(fit, limits, path_plan, sources, settings) -> float:
     return total
 
 
-def _attach_joints(robot, path_plan, paths, limits, policy):
-    """Joint columns on the joined setpoints, and (paths, residual) for the summary."""
+def _attach_joints(robot, path_plan, paths, limits, policy, frames=()):
+    """Joint columns on the joined setpoints, and (paths, residual, orientation
+    residual) for the summary."""
     from nurbscli.job.joint_stage import joint_columns, piece_joints
     from nurbscli.robot.joint_limits import first_violation
 
     runs = [p.setpoints for p in path_plan.plans]
+    frames = list(frames) or [None] * len(paths)
     joints = [
-        piece_joints(robot, path, plan, sp)
-        for path, plan, sp in zip(paths, path_plan.plans, runs, strict=True)
+        piece_joints(robot, path, plan, sp, f)
+        for path, plan, sp, f in zip(paths, path_plan.plans, runs, frames, strict=True)
     ]
     q_all, dq_all, ddq_all = joint_columns(robot, paths, runs, joints)
     sp = _with_joint_columns(
@@ -285,7 +316,7 @@ def _attach_joints(robot, path_plan, paths, limits, policy):
     )
     if policy is JointLimitPolicy.ERROR:
         first_violation(robot, sp, sp.q, limits.amax is not None)
-    return sp, (paths, max(r for _, r in joints))
+    return sp, (paths, max(j[1] for j in joints), max(j[2] for j in joints))
 
 
 def _with_joint_columns(sp, robot, q, dq, ddq):
@@ -310,7 +341,7 @@ def _warn_steps(sp, path_plan, period: float) -> None:
 
 
 def setpoint_meta(
-    fit: Fit, limits: Limits, label: str, source, name, robot, stops=()
+    fit: Fit, limits: Limits, label: str, source, name, robot, stops=(), ori=None
 ) -> SetpointMeta:
     """The metadata that travels with the setpoints."""
     robot_keys = {}
@@ -335,4 +366,5 @@ def setpoint_meta(
         control_points=fit.curve.control_points.tolist(),
         stops=[[t, u] for t, u in stops] if stops else None,
         **robot_keys,
+        **({} if ori is None else ori.meta_keys()),
     )

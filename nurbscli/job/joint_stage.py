@@ -11,31 +11,40 @@ from nurbscli.plan.limits import Limits
 from nurbscli.plan.setpoints import Setpoints
 
 
-def solve_piece(robot, grid, limits: Limits, policy, start, settings):
-    """The joint path on one piece's grid (continued from ``start``) and its PathLimit sources."""
+def solve_piece(robot, grid, limits: Limits, policy, start, settings, frames=None):
+    """The joint path on one piece's grid (continued from ``start``) and its PathLimit
+    sources; with ``frames`` (the piece's orientation) the robot's pose task."""
     from nurbscli.robot.ik import singular_check, solve_path
     from nurbscli.robot.joint_limits import JointLimits
 
-    path = solve_path(robot, grid.s, grid.point, start_q=start)
+    if frames is None:
+        path = solve_path(robot, grid.s, grid.point, start_q=start)
+    else:
+        f = frames(grid.s, grid.u)
+        path = solve_path(robot, grid.s, grid.point, f.rot, omega_s=f.omega_s, start_q=start)
     if policy is not JointLimitPolicy.SLOW:
         return path, ()
     singular_check(path, robot, limits.vmax)
     source = JointLimits(
-        robot=robot, path=path, period=limits.period, margin=settings.joint_check_margin
+        robot=robot,
+        path=path,
+        period=limits.period,
+        margin=settings.joint_check_margin,
+        frames=frames,
     )
     return path, (source,)
 
 
-def piece_joints(robot, path, plan, sp: Setpoints) -> tuple[np.ndarray, float]:
-    """The joints at a piece's setpoints: from its plan's last check, or solved."""
-    from nurbscli.robot.ik import joints_at
-    from nurbscli.robot.joint_limits import JointSamples
+def piece_joints(robot, path, plan, sp: Setpoints, frames=None) -> tuple[np.ndarray, float, float]:
+    """The joints at a piece's setpoints, their position and orientation residuals:
+    from its plan's last check, or solved."""
+    from nurbscli.robot.joint_limits import JointSamples, setpoint_joints
 
     checks = () if plan is None else plan.checks
     samples = next((c.data for c in checks if isinstance(c.data, JointSamples)), None)
     if samples is not None:
-        return samples.q, samples.residual
-    return joints_at(robot, path, sp.s, sp.xyz)
+        return samples.q, samples.residual, samples.orientation_residual
+    return setpoint_joints(robot, path, sp, frames)
 
 
 def joint_columns(robot, paths, runs, joints):
@@ -43,7 +52,7 @@ def joint_columns(robot, paths, runs, joints):
     from nurbscli.robot.joint_limits import joint_rates_at
 
     q_all, dq_all, ddq_all = [], [], []
-    for path, sp, (q, _) in zip(paths, runs, joints, strict=True):
+    for path, sp, (q, *_) in zip(paths, runs, joints, strict=True):
         q_s, q_ss = joint_rates_at(path, sp.s)
         q_all.append(q)
         dq_all.append(q_s * sp.feed[:, None])

@@ -10,6 +10,7 @@ import math
 from dataclasses import replace
 
 from nurbscli.errors import InputError, warn
+from nurbscli.plan.angular_limits import AngularLimits
 from nurbscli.plan.limits import Limits
 from nurbscli.plan.settings import DEFAULT_PLANNER, PlannerSettings
 from nurbscli.units import QUANTITY_FIELDS, implausible_bare_number, parse_quantity, si_name
@@ -25,6 +26,8 @@ RANGES = {
     "amax": (1e-6, 1e6, "an acceleration from 1 um/s^2 to 1e6 m/s^2 (100,000 g)"),
     "jmax": (1e-6, 1e9, "a jerk from 1 um/s^3 to 1e9 m/s^3"),
     "vstep": (1e-12, 1e3, "a velocity step from 1e-12 m/s to 1 km/s"),
+    "wmax": (1e-6, 1e4, "an angular speed from 1e-6 rad/s to 1e4 rad/s"),
+    "alphamax": (1e-6, 1e7, "an angular acceleration from 1e-6 rad/s^2 to 1e7 rad/s^2"),
 }
 
 
@@ -77,6 +80,14 @@ def parse_limits(*, period, tol, vmax, amax=None, jmax=None, label) -> Limits:
         )
     raw = {"period": period, "tol": tol, "vmax": vmax, "amax": amax, "jmax": jmax}
     return Limits(**{k: parse_value(v, QUANTITY_FIELDS[k], k, label) for k, v in raw.items()})
+
+
+def parse_angular(*, wmax=None, alphamax=None, label) -> AngularLimits:
+    """The tool's angular limits from option (or job-file) values, e.g. 60deg/s, 300deg/s^2."""
+    return AngularLimits(
+        wmax=parse_value(wmax, QUANTITY_FIELDS["wmax"], "wmax", label),
+        alphamax=parse_value(alphamax, QUANTITY_FIELDS["alphamax"], "alphamax", label),
+    )
 
 
 def parse_count(raw, field: str) -> int | None:

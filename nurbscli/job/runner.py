@@ -19,7 +19,7 @@ from nurbscli.job.interpolation import (
     check_scheduler_options,
     interpolate,
 )
-from nurbscli.job.options import parse_limits, parse_value, planner_settings
+from nurbscli.job.options import parse_angular, parse_limits, parse_value, planner_settings
 from nurbscli.job.start import resolve_start
 from nurbscli.job.summary import ConstantFeedSummary, Summary
 from nurbscli.plan.guards import ScheduleTooLarge
@@ -56,6 +56,7 @@ def run_job(job: Job) -> RunResult:
         check_scheduler_options(options, limits)
         check_format_robot(job.setpoint_format, job.robot is not None)
         settings = planner_settings(job.max_setpoints)
+        angular = parse_angular(wmax=job.wmax, alphamax=job.alphamax, label=job.label)
     except InputError as exc:
         raise job.locate(exc) from None
     fit = fit_job_waypoints(job)
@@ -79,9 +80,10 @@ def run_job(job: Job) -> RunResult:
             joint_limits=job.joint_limits,
             start=start,
             settings=settings,
+            angular=angular,
         )
         constant = constant_feed_run(fit, limits, settings)
-    except ScheduleTooLarge as exc:
+    except (ScheduleTooLarge, InputError) as exc:
         raise job.locate(exc) from None
     summary = result.summary.named(job.name, constant_feed_summary(constant, limits))
     return RunResult(
@@ -105,6 +107,7 @@ def fit_job_waypoints(job: Job) -> Fit:
             blend=job.blend,
             corner_angle=job.corner_angle,
             fit_tol=job.fit_tol,
+            orientation=job.orientation,
         )
         return fit_file(
             display_path(job.waypoints),

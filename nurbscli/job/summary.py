@@ -81,7 +81,14 @@ class EndPose:
 
 
 # Summary keys written only when known (a robot's): formats-2 section 10.
-OPTIONAL_KEYS = ("end_q", "end_pose", "approach_duration")
+OPTIONAL_KEYS = (
+    "end_q",
+    "end_pose",
+    "approach_duration",
+    "max_orientation_residual",
+    "max_omega",
+    "fd_omega_max",
+)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -121,6 +128,9 @@ class Summary:
     end_q: list[float] | None = None  # [rad or m] the joints at the last setpoint
     end_pose: EndPose | None = None
     approach_duration: float | None = None  # [s] of the approach move before the path
+    max_orientation_residual: float | None = None  # [rad] the IK's, with an orientation
+    max_omega: float | None = None  # [rad/s] the larger of scheduled and fd
+    fd_omega_max: float | None = None  # [rad/s] angle steps of the quaternions / T
 
     def to_dict(self) -> dict:
         """The ``summary.json`` document (JSON-ready, SI units)."""

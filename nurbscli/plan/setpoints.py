@@ -22,6 +22,8 @@ class Setpoints:
     accel_normal : (N,) [m/s^2]  centripetal acceleration v^2*kappa
     jerk : (N,) [m/s^3]    scheduled tangential jerk
     chord_error : (N,) [m] true chord error of the segment ending here (0 first)
+    quat : (N, 4), optional  the tool orientation [w, x, y, z] (scalar first, signs continuous)
+    omega : (N,), optional [rad/s]  the scheduled angular speed |omega_s| * feed
     q, dq, ddq : (N, n), optional  joints [rad | m], their rates
     joint_names, joint_units : tuple of str
     """
@@ -40,6 +42,8 @@ class Setpoints:
     ddq: np.ndarray | None = None
     joint_names: tuple[str, ...] = field(default=())
     joint_units: tuple[str, ...] = field(default=())
+    quat: np.ndarray | None = None
+    omega: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         n = len(self.t)
@@ -52,6 +56,10 @@ class Setpoints:
                 )
         if self.xyz.shape != (n, 3):
             raise ValueError(f"setpoints.xyz has shape {self.xyz.shape}, expected ({n}, 3)")
+        if self.quat is not None and (
+            self.quat.shape != (n, 4) or self.omega is None or self.omega.shape != (n,)
+        ):
+            raise ValueError(f"setpoints: quat must be ({n}, 4) with omega ({n},)")
         if self.q is not None:
             nj = self.q.shape[1]
             for name in ("q", "dq", "ddq"):
@@ -68,7 +76,8 @@ class Setpoints:
     def columns(self) -> dict[str, np.ndarray]:
         """The columns by their names in the setpoint CSV, in its order, (N,) each:
         t, u, s, x, y, z, feed, accel, accel_normal, jerk, chord_error, then
-        q1..qn, dq1..dqn, ddq1..ddqn with joints."""
+        quat_w..quat_z, omega with an orientation, then q1..qn, dq1..dqn,
+        ddq1..ddqn with joints."""
         out = {
             "t": self.t,
             "u": self.u,
@@ -82,10 +91,18 @@ class Setpoints:
             "jerk": self.jerk,
             "chord_error": self.chord_error,
         }
+        if self.quat is not None:
+            out.update({f"quat_{c}": self.quat[:, i] for i, c in enumerate("wxyz")})
+            out["omega"] = self.omega
         if self.q is not None:
             for prefix, arr in (("q", self.q), ("dq", self.dq), ("ddq", self.ddq)):
                 out.update({f"{prefix}{j + 1}": arr[:, j] for j in range(arr.shape[1])})
         return out
+
+    def with_orientation(self, quat: np.ndarray, omega: np.ndarray) -> Setpoints:
+        from dataclasses import replace
+
+        return replace(self, quat=quat, omega=omega)
 
     def with_joints(self, q, dq, ddq, names, units) -> Setpoints:
         from dataclasses import replace
@@ -107,6 +124,8 @@ class SetpointMeta:
     stops : [[t, u], ...] of the interior stops, or None (none)
     robot : the robot's name, or None; joint_vmax .. joint_upper its limits (None: unlimited)
     approach_rows : the number of approach rows at the start, or None (no approach asked for)
+    orientation : the orientation mode when not free (the CSV's quat and omega columns), or None
+    wmax, alphamax : the angular limits [rad/s, rad/s^2], or None
     """
 
     name: str | None
@@ -126,6 +145,9 @@ class SetpointMeta:
     joint_lower: list | None = None
     joint_upper: list | None = None
     approach_rows: int | None = None
+    orientation: str | None = None
+    wmax: float | None = None
+    alphamax: float | None = None
 
     def to_dict(self) -> dict:
         """The metadata lines' keys and values, in the file's order (robot keys only with one)."""
@@ -137,4 +159,7 @@ class SetpointMeta:
                 out.pop(key)
         if self.approach_rows is None:
             out.pop("approach_rows")
+        if self.orientation is None:
+            for key in ("orientation", "wmax", "alphamax"):
+                out.pop(key)
         return out

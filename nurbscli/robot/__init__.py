@@ -23,6 +23,7 @@ from nurbscli.robot.joint_limits import (
     joint_masks,
     joint_names,
     joint_units,
+    setpoint_joints,
     with_joints,
 )
 from nurbscli.robot.kinematics import fk, jacobian, position_jacobian, tool_positions
@@ -57,6 +58,7 @@ __all__ = [
     "rot_y",
     "rot_z",
     "rpy_from_rotation",
+    "setpoint_joints",
     "tool_positions",
     "transform_from_xyz_rpy",
     "with_joints",

@@ -26,10 +26,12 @@ from nurbscli.robot.model import Robot
 
 @dataclass(frozen=True, kw_only=True, eq=False)
 class JointSamples:
-    """The joints at the setpoints: q (N, n) [rad or m] and the largest IK residual [m]."""
+    """The joints at the setpoints: q (N, n) [rad or m], the largest IK residual [m]
+    and the largest orientation residual [rad] (0 for a position task)."""
 
     q: np.ndarray
     residual: float
+    orientation_residual: float = 0.0
 
 
 def joint_bounds(q_s: np.ndarray, q_ss: np.ndarray, amax: np.ndarray) -> LinearBounds:
@@ -55,12 +57,16 @@ class JointLimits:
     period : float [s] the servo period
     margin : float, the share a finite-difference rate may exceed its limit
         by before the feed is lowered there (below the 1 % acceptance slack)
+    frames : callable (s, u) -> an object with ``rot`` (N, 3, 3), optional
+        The commanded tool frame at a piece's setpoints, for a path solved
+        with orientations (its task beyond the position)
     """
 
     robot: Robot
     path: JointPath
     period: float
     margin: float
+    frames: object = None
 
     def on_grid(self, grid: PathGrid) -> PathConstraints:
         """Speed limits and (s'', s'^2) rows from the joints' vmax and amax on ``grid``.
@@ -85,7 +91,7 @@ class JointLimits:
         Returns the segments k (ending at setpoint k) and the speed factors < 1
         there, with the joints computed on the way (a :class:`JointSamples`).
         """
-        q, residual = joints_at(self.robot, self.path, sp.s, sp.xyz)
+        q, residual, rot_res = setpoint_joints(self.robot, self.path, sp, self.frames)
         T = self.period
         vmax, amax = self.robot.vmax, self.robot.amax
         aim = 1.0 + self.margin
@@ -100,7 +106,18 @@ class JointLimits:
         factor[1:-1] = np.minimum(factor[1:-1], acc_factor)
         factor[2:] = np.minimum(factor[2:], acc_factor)
         bad = np.flatnonzero(factor < 1.0)
-        return Violations(index=bad, factor=factor[bad], data=JointSamples(q=q, residual=residual))
+        samples = JointSamples(q=q, residual=residual, orientation_residual=rot_res)
+        return Violations(index=bad, factor=factor[bad], data=samples)
+
+
+def setpoint_joints(robot: Robot, path: JointPath, sp: Setpoints, frames=None):
+    """(q (N, n), position residual [m], orientation residual [rad]) at a piece's
+    setpoints, with the commanded frames ``frames(s, u).rot`` when given."""
+    if frames is None:
+        q, residual = joints_at(robot, path, sp.s, sp.xyz)
+        return q, residual, 0.0
+    rot = frames(sp.s, sp.u).rot
+    return joints_at(robot, path, sp.s, sp.xyz, rot, return_orientation=True)
 
 
 def joint_rates_at(path: JointPath, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
