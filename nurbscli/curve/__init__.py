@@ -22,6 +22,13 @@ The contract of the package:
   :func:`fixed_control_points`, :func:`span_deviations`,
   :func:`split_spans`, :func:`cubic_basis`, :func:`basis_values`,
   :func:`derivative_rows`;
+* the tool's orientation along the path (issue 14): :class:`Frames`,
+  :class:`SplineOrientation` (taught/fixed, a RotationSpline in arc
+  length), :class:`TangentOrientation` (the rotation-minimizing frame by
+  double reflection: :func:`rotation_minimizing`, :func:`step_maps`,
+  :func:`prefix_products`, :func:`minimal_turn`), :func:`unit_derivatives`,
+  and the quaternion conventions :func:`to_scipy`, :func:`from_scipy`,
+  :func:`continuous_signs`, :func:`filled`;
 * numerics shared by the planner and the IK: :func:`row_norms`,
   :func:`curvature_from_derivatives`, :func:`gauss_arc_lengths`,
   :func:`gauss_legendre`, :func:`interval_index`, :func:`right_index`,
@@ -87,6 +94,12 @@ from nurbscli.curve.nurbs import (
     gauss_legendre,
     row_norms,
 )
+from nurbscli.curve.orientation_path import (
+    Frames,
+    SplineOrientation,
+    TangentOrientation,
+    unit_derivatives,
+)
 from nurbscli.curve.polyline_deviation import span_deviations, split_spans
 from nurbscli.curve.program_fit import FitOptions, fit_program
 from nurbscli.curve.program_preprocess import (
@@ -97,9 +110,23 @@ from nurbscli.curve.program_preprocess import (
     merge_near_duplicates,
     turn_angles,
 )
+from nurbscli.curve.rmf import minimal_turn, prefix_products, rotation_minimizing, step_maps
+from nurbscli.curve.taught_orientation import continuous_signs, filled, from_scipy, to_scipy
 from nurbscli.curve.taught_program import TaughtProgram
 
 __all__ = [
+    "Frames",
+    "SplineOrientation",
+    "TangentOrientation",
+    "continuous_signs",
+    "filled",
+    "from_scipy",
+    "minimal_turn",
+    "prefix_products",
+    "rotation_minimizing",
+    "step_maps",
+    "to_scipy",
+    "unit_derivatives",
     "BLEND",
     "BLEND_KNOTS",
     "BLEND_TABLE",

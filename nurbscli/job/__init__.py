@@ -29,6 +29,7 @@ from nurbscli.job.options import (
     parse_value,
     planner_settings,
 )
+from nurbscli.job.orientation_stage import OrientationJob, PieceFrames, orientation_job
 from nurbscli.job.progress_bar import fit_progress
 from nurbscli.job.runner import RunResult, constant_feed_run, run_job
 from nurbscli.job.summary import (
@@ -47,6 +48,9 @@ from nurbscli.job.summary import (
 )
 
 __all__ = [
+    "OrientationJob",
+    "PieceFrames",
+    "orientation_job",
     "RANGES",
     "ConstantFeedSummary",
     "Interpolation",

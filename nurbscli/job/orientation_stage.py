@@ -155,10 +155,11 @@ def check_orientation_options(
     from nurbscli.modes import Scheduler
 
     if ori is None and angular.any:
+        given = tuple(k for k in ("wmax", "alphamax") if getattr(angular, k) is not None)
         raise InputError(
-            "{wmax}/{alphamax} given with {orientation} free",
-            expected="an orientation (fixed, taught or tangent) for the angular limits to act on",
-            fields=("wmax", "alphamax", "orientation"),
+            " and ".join("{" + k + "}" for k in given) + " given, but the orientation is free",
+            expected="{orientation} fixed, taught or tangent, for the angular limits to act on",
+            fields=(*given, "orientation"),
         )
     if ori is not None and scheduler is Scheduler.PAPER:
         raise InputError(

@@ -25,6 +25,7 @@ the s -> u map), ``topp`` (the phase-plane prefix scans), ``profile``
 ``sampler``, ``lookahead``, ``bound``, ``paper``, ``setpoints``, ``approach``, ``guards``.
 """
 
+from nurbscli.plan.angular_limits import AngularLimits, OrientationLimit, alpha_rows, fd_rates
 from nurbscli.plan.approach import DoubleS, JointMove, double_s, line_limits, plan_approach
 from nurbscli.plan.bound import time_optimal_bound
 from nurbscli.plan.chord_limit import chord_limit_on_grid, chord_speed_limit, peak_curvature
@@ -72,7 +73,11 @@ __all__ = [
     "CirclePolygon",
     "DoubleS",
     "JointMove",
+    "AngularLimits",
     "Limits",
+    "OrientationLimit",
+    "alpha_rows",
+    "fd_rates",
     "LinearBounds",
     "PathConstraints",
     "PathGrid",
