@@ -97,7 +97,27 @@ def with_approach(robot: Robot, sp: Setpoints, move: JointMove) -> Setpoints:
         ddq=cat(move.ddq[:-1], sp.ddq),
         joint_names=sp.joint_names,
         joint_units=sp.joint_units,
+        **_approach_orientation(robot, q, sp),
     )
+
+
+def _approach_orientation(robot: Robot, q: np.ndarray, sp: Setpoints) -> dict:
+    """The approach rows' quat (FK of their joints, signs continuous into the
+    path's) and omega (0, as their feed), when the path has an orientation."""
+    if sp.quat is None:
+        return {}
+    from scipy.spatial.transform import Rotation
+
+    from nurbscli.curve import continuous_signs
+
+    rot = fk(robot, q)[..., :3, :3].reshape(-1, 3, 3)
+    quat = Rotation.from_matrix(rot).as_quat()[:, [3, 0, 1, 2]]
+    joined = continuous_signs(np.concatenate([quat[::-1], sp.quat[:1]]))[::-1]
+    sign = 1.0 if np.dot(joined[-1], sp.quat[0]) > 0 else -1.0
+    return {
+        "quat": np.concatenate([sign * joined[:-1], sp.quat]),
+        "omega": np.concatenate([np.zeros(len(q)), sp.omega]),
+    }
 
 
 def _shifted(stops: list | None, move: JointMove) -> list | None:

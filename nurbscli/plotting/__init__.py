@@ -162,6 +162,10 @@ def _figure_builders(
         )
     if any(k in cols for k in ("feed", "accel", "jerk")):
         builders.append(("feedrate", lambda: feedrate_figure(cols, meta, job, n_columns)))
+    if all(f"quat_{c}" in cols for c in "wxyz") and "omega" in cols:
+        from nurbscli.plotting.orientation_figure import orientation_figure
+
+        builders.append(("orientation", lambda: orientation_figure(cols, meta, job, n_columns)))
     joints = joint_series(cols, meta)
     if joints:
         builders.append(("joints", lambda: joints_figure(cols, joints, job, n_columns, meta)))

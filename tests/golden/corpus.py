@@ -54,6 +54,14 @@ CASES: tuple[Case, ...] = (
         "run_ur5_pick_place",
         ("run", "configs/jobs/ur5_pick_place.yaml", "-o", "{tmp}/ur5pp", "--no-plots"),
     ),
+    C(
+        "run_ur5_pick_place_oriented",
+        ("run", "configs/jobs/ur5_pick_place_oriented.yaml", "-o", "{tmp}/ur5ppo", "--no-plots"),
+    ),
+    C(
+        "run_ur5_weld_seam",
+        ("run", "configs/jobs/ur5_weld_seam.yaml", "-o", "{tmp}/ur5weld", "--no-plots"),
+    ),
     # fit
     C("fit_stdout", ("fit", "samples/pick_place.yaml")),
     C("fit_demo", ("fit", "samples/ffsr_demo.yaml", "-o", DEMO_CURVE)),
