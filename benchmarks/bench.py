@@ -300,6 +300,13 @@ def bench_ik(results: dict) -> None:
     results["ik"] = bench_ik.run()
 
 
+def bench_orientation(results: dict) -> None:
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    import bench_orientation
+
+    results["orientation"] = bench_orientation.run()
+
+
 def bench_fit(results: dict) -> None:
     sys.path.insert(0, str(ROOT / "benchmarks"))
     import bench_fit as fit_cases
@@ -309,7 +316,7 @@ def bench_fit(results: dict) -> None:
 
 def main() -> None:
     results: dict = {}
-    for case in (bench_line, bench_samples, bench_long, bench_ik, bench_fit):
+    for case in (bench_line, bench_samples, bench_long, bench_ik, bench_orientation, bench_fit):
         t0 = time.perf_counter()
         case(results)
         print(f"[{case.__name__} took {time.perf_counter() - t0:.1f} s]", file=sys.stderr)
@@ -362,6 +369,10 @@ def print_table(results: dict) -> None:
             print(f"  {k}: {v}")
     else:
         print(f"\nIK: {ik}")
+    if "orientation" in results:
+        import bench_orientation
+
+        bench_orientation.print_table(results["orientation"])
     if "fit" in results:
         import bench_fit as fit_cases
 
