@@ -87,7 +87,7 @@ def test_an_oriented_waypoint_makes_the_fit_taught(tmp_path, run_nurbs):
     """Orientations are fitted (issue 14): the curve holds the mode and one
     scalar-first quaternion per waypoint, the gaps filled from the given one."""
     out = tmp_path / "c.yaml"
-    code, _, err = run_nurbs(["fit", BAD / "orientation.yaml", "-o", out])
+    code, _, err = run_nurbs(["fit", BAD.parent / "orientation.yaml", "-o", out])
     assert code == 0, err
     doc = yaml.safe_load(out.read_text())
     assert doc["orientation"] == "taught"
