@@ -3,7 +3,9 @@
 A job with stops, a dwell, the approach move and a UR5 is interpolated with
 tiny chunks (a handful of rows, so every boundary case is crossed: chunks
 of one row, pieces and dwells across chunks) and with one chunk; every
-output format and the summary must be identical, byte for byte.
+output format and the summary must be identical, byte for byte. So must
+the oriented pick-and-place (taught orientation, stops, the angular limits
+checked per chunk, the approach rows with their orientation).
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from nurbscli.curve import FitOptions, fit_waypoints
 from nurbscli.io import load_robot, setpoint_file_pieces
 from nurbscli.job import fit_file, interpolate, resolve_start
 from nurbscli.modes import SetpointFormat
-from nurbscli.plan import DEFAULT_PLANNER, Limits
+from nurbscli.plan import DEFAULT_PLANNER, AngularLimits, Limits
 
 ROOT = Path(__file__).resolve().parents[1]
 LIMITS = Limits(period=0.002, tol=2e-6, vmax=0.25, amax=2.0, jmax=50.0)
@@ -34,6 +36,25 @@ def _run(chunk: int, **kw):
     start = resolve_start(robot, start_q=list(q0), approach=True)
     settings = replace(DEFAULT_PLANNER, chunk_rows=chunk)
     return interpolate(fit, LIMITS, robot=robot, start=start, settings=settings, **kw)
+
+
+def _oriented(chunk: int):
+    """The shipped oriented pick-and-place (its job's limits), from a start with the approach."""
+    path = ROOT / "samples" / "ur5_pick_place_oriented.csv"
+    fit = fit_file(str(path), FitOptions(), units="mm", angle_units="deg")
+    robot = load_robot(str(ROOT / "configs" / "robots" / "ur5.yaml"))
+    start = resolve_start(robot, start_q=[0.1, -1.6, 1.5, -1.5, -1.6, 0.2], approach=True)
+    angular = AngularLimits(wmax=np.radians(60.0), alphamax=np.radians(300.0))
+    settings = replace(DEFAULT_PLANNER, chunk_rows=chunk)
+    return interpolate(
+        fit,
+        LIMITS,
+        robot=robot,
+        start=start,
+        settings=settings,
+        orientation="taught",
+        angular=angular,
+    )
 
 
 def _bytes(result, fmt) -> bytes:
@@ -57,6 +78,26 @@ def test_tiny_chunks_give_the_summary_of_one_chunk(runs):
     doc = json.dumps(whole.summary.to_dict(), indent=2)
     assert json.dumps(chunked.summary.to_dict(), indent=2) == doc
     assert chunked.rows.count == whole.rows.count == whole.setpoints.count
+
+
+@pytest.fixture(scope="module")
+def oriented():
+    return _oriented(2**20), _oriented(5)
+
+
+@pytest.mark.parametrize("fmt", list(SetpointFormat))
+def test_an_oriented_run_in_tiny_chunks_writes_the_bytes_of_one_chunk(oriented, fmt):
+    whole, chunked = oriented
+    assert whole.meta.stops and whole.meta.approach_rows and whole.setpoints.quat is not None
+    assert _bytes(chunked, fmt) == _bytes(whole, fmt)
+
+
+def test_an_oriented_run_in_tiny_chunks_gives_the_summary_of_one_chunk(oriented):
+    whole, chunked = oriented
+    doc = whole.summary.to_dict()
+    assert doc["max_orientation_residual"] is not None and doc["fd_omega_max"] > 0
+    assert {"wmax", "alphamax"} <= set(doc["binding_share"])
+    assert json.dumps(chunked.summary.to_dict(), indent=2) == json.dumps(doc, indent=2)
 
 
 def test_a_chunked_plan_spills_and_reads_back_the_same_rows(runs):

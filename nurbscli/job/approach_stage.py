@@ -43,14 +43,14 @@ def finish_joints(
     feed step, and a warning says so.
     """
     rows, summary, meta = finish_stream(
-        robot, sp.q[0], sp, summary, meta, start, period, starts_at_rest=starts_at_rest
+        robot, take_rows(sp, 0, 1), sp, summary, meta, start, period, starts_at_rest=starts_at_rest
     )
     return (sp if rows is None else concat_rows([rows, sp])), summary, meta
 
 
 def finish_stream(
     robot: Robot,
-    first_q: np.ndarray,
+    first: Setpoints,
     last: Setpoints,
     summary: Summary,
     meta: SetpointMeta,
@@ -59,16 +59,16 @@ def finish_stream(
     *,
     starts_at_rest: bool = True,
 ) -> tuple[Setpoints | None, Summary, SetpointMeta]:
-    """:func:`finish_joints` for a run read in chunks: from the joints of its
-    first setpoint and its ``last`` chunk, the approach's rows (t = k T, the
+    """:func:`finish_joints` for a run read in chunks: from its ``first``
+    setpoint (one row: the joints, the orientation) and its ``last`` chunk, the approach's rows (t = k T, the
     path's to follow from t = N T) or None, the summary and the metadata."""
     joints = summary.joints
     if start is not None and joints is not None:
         summary = replace(summary, joints=replace(joints, start="the start"))
     approach = rows = None
     if start is not None and start.approach:
-        move = approach_move(robot, start.q, first_q, period)
-        rows, approach = approach_rows(robot, last, move), move
+        move = approach_move(robot, start.q, first.q[0], period)
+        rows, approach = approach_rows(robot, first, move), move
         meta = replace(meta, approach_rows=move.periods, stops=_shifted(meta.stops, move))
         if not starts_at_rest and move.periods:
             warn(
@@ -103,8 +103,10 @@ def with_approach(robot: Robot, sp: Setpoints, move: JointMove) -> Setpoints:
 
 
 def approach_rows(robot: Robot, like: Setpoints, move: JointMove) -> Setpoints | None:
-    """The approach's N rows (t = k T; u, s and the rates 0; xyz = FK(q)), every
-    other per-row field of ``like`` 0; None for an approach of no periods."""
+    """The approach's N rows (t = k T; u, s and the rates 0; xyz = FK(q); with
+    an orientation quat = FK(q)'s, signs continuous into ``like``'s first row,
+    and omega 0), every other per-row field of ``like`` 0; None for an
+    approach of no periods."""
     n = move.periods
     if n == 0:
         return None
@@ -117,8 +119,24 @@ def approach_rows(robot: Robot, like: Setpoints, move: JointMove) -> Setpoints |
         "dq": move.dq[:-1],
         "ddq": move.ddq[:-1],
     }
+    if one.quat is not None:
+        given["quat"] = _approach_quat(robot, q, one.quat[0])
     zeros = {k: np.zeros((n, *v.shape[1:])) for k, v in vars(one).items() if _per_row(v)}
     return replace(one, **{**zeros, **given})
+
+
+def _approach_quat(robot: Robot, q: np.ndarray, first: np.ndarray) -> np.ndarray:
+    """The approach rows' quaternions (N, 4) [w, x, y, z]: FK of their joints, signs
+    continuous into the path's ``first`` (4,)."""
+    from scipy.spatial.transform import Rotation
+
+    from nurbscli.curve import continuous_signs
+
+    rot = fk(robot, q)[..., :3, :3].reshape(-1, 3, 3)
+    quat = Rotation.from_matrix(rot).as_quat()[:, [3, 0, 1, 2]]
+    joined = continuous_signs(np.concatenate([quat[::-1], first[None, :]]))[::-1]
+    sign = 1.0 if np.dot(joined[-1], first) > 0 else -1.0
+    return sign * joined[:-1]
 
 
 def _per_row(value) -> bool:

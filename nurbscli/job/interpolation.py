@@ -19,8 +19,10 @@ from nurbscli.job.summary import (
     summarize,
 )
 from nurbscli.modes import JointLimitPolicy, Scheduler
+from nurbscli.plan.angular_limits import AngularLimits
 from nurbscli.plan.guards import check_schedule
 from nurbscli.plan.limits import Limits
+from nurbscli.plan.rows import take_rows
 from nurbscli.plan.setpoints import SetpointMeta, Setpoints
 from nurbscli.plan.settings import DEFAULT_PLANNER, PlannerSettings
 
@@ -90,20 +92,28 @@ def interpolate(
     bound: bool = True,
     settings: PlannerSettings = DEFAULT_PLANNER,
     start=None,
+    orientation=None,
+    angular: AngularLimits = AngularLimits(),
 ) -> Interpolation:
     """Run the interpolation stage, and IK when a robot is given.
 
     ``start`` (a :class:`nurbscli.job.start.Start`, with a robot) is where
     the robot starts: the IK follows the path from its branch, and with its
     ``approach`` the setpoints begin with the approach move from it.
+    ``orientation`` (an Orientation, or None: the curve's own mode) is how
+    the tool's orientation follows the path, under the ``angular`` limits.
     """
     check_scheduler_options(options, limits)
+    from nurbscli.job.orientation_stage import check_orientation_options, orientation_job
+
+    ori = orientation_job(fit, robot, angular, orientation)
+    check_orientation_options(ori, angular, options.scheduler)
     start_q = None if start is None else start.q
     lookahead = options.scheduler is Scheduler.LOOKAHEAD
     check_schedule(fit.curve.length, limits, settings, grid=lookahead or bound, bound=bound)
     if options.scheduler is Scheduler.LOOKAHEAD:
         args = (fit, limits, robot, joint_limits, bound, settings, start)
-        return _lookahead(*args, source=source, name=name)
+        return _lookahead(*args, source=source, name=name, ori=ori)
     _paper_allowed(fit)
     result = _paper(fit, limits, options, robot, bound, settings, start_q)
     sp, fluct, masks, label, path_plan, lower, joints = result
@@ -111,7 +121,7 @@ def interpolate(
     if robot is not None:
         from nurbscli.job.joint_stage import joint_summary as summarize_joints
 
-        paths, residual = joints
+        paths, residual = joints[:2]
         joint_summary, joint_masks = summarize_joints(robot, sp, paths, residual, limits.period)
         if options.scheduler is Scheduler.PAPER:
             from nurbscli.job.joint_stage import warn_paper_joint_limits
@@ -183,18 +193,18 @@ def _paper_joints(fit, limits, robot, sp, settings, start_q=None):
     curve = fit.curve
     grid = build_grid(curve, max(limits.vmax * limits.period, curve.length / 2000), settings)
     path = solve_path(robot, grid.s, grid.point, start_q=start_q)
-    q, residual = piece_joints(robot, path, None, sp)
+    q, residual, _ = piece_joints(robot, path, None, sp)
     q_all, dq_all, ddq_all = joint_columns(robot, [path], [sp], [(q, residual)])
     sp = _with_joint_columns(sp, robot, q_all[0], dq_all[0], ddq_all[0])
     return sp, ([path], residual)
 
 
-def _lookahead(fit, limits, robot, policy, bound, settings, start, *, source, name):
+def _lookahead(fit, limits, robot, policy, bound, settings, start, *, source, name, ori=None):
     """The look-ahead stage, planned once and read chunk by chunk."""
     from nurbscli.job.summary_stream import stream_summary
 
     start_q = None if start is None else start.q
-    run, sources = _plan_pieces(fit, limits, robot, policy, settings, start_q)
+    run, sources = _plan_pieces(fit, limits, robot, policy, settings, start_q, ori)
     lower = _bound(fit, limits, run, sources, settings) if bound else None
     summary, fig = stream_summary(run, fit.curve, limits, lower_bound=lower)
     if robot is not None and policy is JointLimitPolicy.ERROR:
@@ -204,15 +214,15 @@ def _lookahead(fit, limits, robot, policy, bound, settings, start, *, source, na
         first_violation(robot, whole, whole.q, limits.amax is not None)
     if limits.amax is None and run.stops:
         _warn_steps(run, limits.period)
-    meta = setpoint_meta(fit, limits, "lookahead", source, name, robot, run.stops)
+    meta = setpoint_meta(fit, limits, "lookahead", source, name, robot, run.stops, ori)
     prefix = None
     if robot is not None:
         from nurbscli.job.approach_stage import finish_stream
 
-        first_q = next(run.chunks()).q[0]
+        first = take_rows(next(run.chunks()), 0, 1)
         prefix, summary, meta = finish_stream(
             robot,
-            first_q,
+            first,
             fig.last,
             summary,
             meta,
@@ -224,7 +234,7 @@ def _lookahead(fit, limits, robot, policy, bound, settings, start, *, source, na
     return Interpolation(rows=rows, summary=summary, meta=meta, plan=run)
 
 
-def _plan_pieces(fit, limits, robot, policy, settings, start_q=None):
+def _plan_pieces(fit, limits, robot, policy, settings, start_q=None, ori=None):
     """Plan the path piece by piece between its stops (the IK continued across
     them, the first piece from ``start_q``'s branch when given)."""
     from nurbscli.job.path_stream import plan_run
@@ -236,16 +246,23 @@ def _plan_pieces(fit, limits, robot, policy, settings, start_q=None):
     spacing = grid_spacing(curve.length, limits, settings)
     detected = np.union1d(corner_knots(curve), turn_backs(curve, spacing))
     pieces, start_dwell = path_pieces(curve, fit.stops, detected)
-    plans, paths, all_sources, start = [], [], [], start_q
+    plans, paths, all_sources, start, frames = [], [], [], start_q, []
     for piece in pieces:
         grid = build_grid(curve, spacing, settings, (piece.u0, piece.u1))
-        sources = ()
+        sources, piece_frames = (), None
+        if ori is not None:
+            piece_frames = ori.piece(piece, grid, frames[-1] if frames else None)
+            frames.append(piece_frames)
         if robot is not None:
             from nurbscli.job.joint_stage import solve_piece
 
-            path, sources = solve_piece(robot, grid, limits, policy, start, settings)
+            path, sources = solve_piece(robot, grid, limits, policy, start, settings, piece_frames)
             paths.append(path)
             start = path.q[-1]
+        if ori is not None:
+            from nurbscli.job.orientation_stage import angular_sources
+
+            sources = sources + angular_sources(ori, piece_frames, limits, settings)
         all_sources.append(sources)
         plans.append(
             interpolate_lookahead(
@@ -258,7 +275,8 @@ def _plan_pieces(fit, limits, robot, policy, settings, start_q=None):
                 settings=settings,
             )
         )
-    run = plan_run(plans, pieces, paths, robot, limits, start_dwell, settings)
+    angular = None if ori is None else ori.angular
+    run = plan_run(plans, pieces, paths, robot, limits, start_dwell, settings, frames, angular)
     return run, all_sources
 
 
@@ -309,7 +327,7 @@ def _warn_steps(run, period: float) -> None:
 
 
 def setpoint_meta(
-    fit: Fit, limits: Limits, label: str, source, name, robot, stops=()
+    fit: Fit, limits: Limits, label: str, source, name, robot, stops=(), ori=None
 ) -> SetpointMeta:
     """The metadata that travels with the setpoints."""
     robot_keys = {}
@@ -334,4 +352,5 @@ def setpoint_meta(
         control_points=fit.curve.control_points.tolist(),
         stops=[[t, u] for t, u in stops] if stops else None,
         **robot_keys,
+        **({} if ori is None else ori.meta_keys()),
     )

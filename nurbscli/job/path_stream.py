@@ -22,7 +22,7 @@ from nurbscli.plan.path_plan import RATES, dwell_periods
 from nurbscli.plan.rows import concat_rows, take_rows
 from nurbscli.plan.setpoints import Setpoints
 
-JOINT_RATES = ("dq", "ddq")  # joint rates: 0 on a dwell row as well
+JOINT_RATES = ("dq", "ddq", "omega")  # joint and angular rates: 0 on a dwell row as well
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -37,6 +37,8 @@ class PathRun:
     limits : Limits
     start_dwell : int, periods of rest before the first piece
     chunk : int, the most rows :meth:`chunks` yields at once
+    frames : the orientation of each piece (PieceFrames), or () (position only)
+    angular : the AngularLimits of an orientation, or None
     """
 
     plans: tuple
@@ -46,6 +48,8 @@ class PathRun:
     limits: object
     start_dwell: int
     chunk: int
+    frames: tuple = ()
+    angular: object = None
 
     def _dwells(self) -> list[int]:
         return [dwell_periods(p.dwell, self.limits.period) for p in self.pieces]
@@ -79,9 +83,17 @@ class PathRun:
         names += [k for k, v in (("amax", self.limits.amax), ("jmax", self.limits.jmax)) if v]
         return list(dict.fromkeys(names))
 
-    def parts(self, offset: int = 0) -> Iterator[tuple[Setpoints, dict, float]]:
-        """(setpoints, binding masks, IK residual) of consecutive rows, in path
-        order, t = (k + offset) T."""
+    def parts(self, offset: int = 0) -> Iterator[tuple[Setpoints, dict, tuple]]:
+        """(setpoints, binding masks, (IK position residual [m], orientation
+        residual [rad])) of consecutive rows, in path order, t = (k + offset) T;
+        the quaternions' signs continuous over the whole path."""
+        signs = SignCarry()
+        for sp, masks, residual in self._raw_parts(offset):
+            if sp.quat is not None:
+                sp = replace(sp, quat=signs.next(sp.quat))
+            yield sp, masks, residual
+
+    def _raw_parts(self, offset: int):
         names, count, offset_s = self.mask_names(), 0, 0.0
         T = self.limits.period
         for i, (plan, dwell) in enumerate(zip(self.plans, self._dwells(), strict=True)):
@@ -90,7 +102,7 @@ class PathRun:
             for j, item in enumerate(plan.rows.items()):
                 sp, masks, residual = self._piece_chunk(i, plan, item, names, offset_s)
                 if j == 0 and i == 0 and self.start_dwell:
-                    yield self._rest(sp, 0, self.start_dwell, offset + count, names) + (0.0,)
+                    yield self._rest(sp, 0, self.start_dwell, offset + count, names) + (REST,)
                     count += self.start_dwell
                 if j == 0 and not first:
                     sp, masks = take_rows(sp, 1, sp.count), {k: m[1:] for k, m in masks.items()}
@@ -102,37 +114,42 @@ class PathRun:
             if dwell:
                 for lo in range(0, dwell, self.chunk):
                     n = min(self.chunk, dwell - lo)
-                    yield self._rest(last, last.count - 1, n, offset + count, names) + (0.0,)
+                    yield self._rest(last, last.count - 1, n, offset + count, names) + (REST,)
                     count += n
 
     def _piece_chunk(self, i, plan, item, names, offset_s):
         sp, *data = item
         masks = binding_masks(sp, self.limits, plan.speeds, plan.grid.s)
         masks = {k: masks.get(k, np.zeros(sp.count, dtype=bool)) for k in names}
-        residual = 0.0
+        residual, frames = REST, self.frames[i] if self.frames else None
         if self.robot is not None:
-            sp, residual = self._with_joints(self.paths[i], sp, data)
+            sp, residual = self._with_joints(self.paths[i], sp, data, frames)
+        if frames is not None:  # (before the shift: the frames take the piece's s)
+            from nurbscli.job.orientation_stage import orientation_columns
+
+            sp = sp.with_orientation(*orientation_columns(frames, sp))
         return replace(sp, s=sp.s + offset_s), masks, residual
 
-    def _with_joints(self, path, sp: Setpoints, data):
-        from nurbscli.robot.ik import joints_at
+    def _with_joints(self, path, sp: Setpoints, data, frames):
         from nurbscli.robot.joint_limits import (
             JointSamples,
             joint_names,
             joint_rates_at,
             joint_units,
+            setpoint_joints,
         )
 
         samples = next((d for d in data if isinstance(d, JointSamples)), None)
         if samples is None:
-            q, residual = joints_at(self.robot, path, sp.s, sp.xyz)
+            q, *residual = setpoint_joints(self.robot, path, sp, frames)
         else:
-            q, residual = samples.q, samples.residual
+            q, residual = samples.q, (samples.residual, samples.orientation_residual)
         q_s, q_ss = joint_rates_at(path, sp.s)
         dq = q_s * sp.feed[:, None]
         ddq = q_s * sp.accel[:, None] + q_ss * np.square(sp.feed)[:, None]
         robot = self.robot
-        return sp.with_joints(q, dq, ddq, joint_names(robot), joint_units(robot)), residual
+        names, units = joint_names(robot), joint_units(robot)
+        return sp.with_joints(q, dq, ddq, names, units), tuple(float(r) for r in residual)
 
     def _rest(self, sp: Setpoints, row: int, n: int, count: int, names):
         """n rows at rest at ``sp``'s row ``row``, from row index ``count``."""
@@ -149,7 +166,30 @@ class PathRun:
             yield sp
 
 
-def plan_run(plans, pieces, paths, robot, limits, start_dwell: float, settings) -> PathRun:
+REST = (0.0, 0.0)  # the IK residuals of rows the IK did not solve
+
+
+class SignCarry:
+    """:func:`nurbscli.curve.continuous_signs` over consecutive chunks of quaternions."""
+
+    def __init__(self) -> None:
+        self.prev: np.ndarray | None = None  # the last row as it came (4,)
+        self.parity = 0
+
+    def next(self, quat: np.ndarray) -> np.ndarray:
+        """The chunk's quaternions (N, 4) with the signs the whole run's would have."""
+        if not len(quat):
+            return quat
+        dots = np.einsum("ij,ij->i", quat[1:], quat[:-1])
+        head = quat[0, 0] < 0 if self.prev is None else np.dot(quat[0], self.prev) < 0
+        flips = self.parity + np.cumsum(np.concatenate([[head], dots < 0]))
+        self.prev, self.parity = quat[-1].copy(), int(flips[-1] % 2)
+        return quat * np.where(flips % 2 == 1, -1.0, 1.0)[:, None]
+
+
+def plan_run(
+    plans, pieces, paths, robot, limits, start_dwell: float, settings, frames=(), angular=None
+) -> PathRun:
     """The pieces' plans as one :class:`PathRun`."""
     return PathRun(
         plans=tuple(plans),
@@ -159,6 +199,8 @@ def plan_run(plans, pieces, paths, robot, limits, start_dwell: float, settings) 
         limits=limits,
         start_dwell=dwell_periods(start_dwell, limits.period),
         chunk=settings.chunk_rows,
+        frames=tuple(frames),
+        angular=angular,
     )
 
 

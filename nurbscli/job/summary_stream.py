@@ -103,10 +103,17 @@ def joint_mask_rows(q: np.ndarray, robot, period: float, first: int, done: int, 
 class Figures:
     """Everything :func:`nurbscli.job.summary.summarize` reads off the rows, accumulated."""
 
-    def __init__(self, limits, names, curve, robot=None) -> None:
+    def __init__(self, limits, names, curve, robot=None, angular=None, oriented=False) -> None:
+        from nurbscli.job.orientation_stream import OrientationFigures, angular_names
+
         self.limits, self.curve, self.robot = limits, curve, robot
         self.win = Windows()
-        self.runs = {k: MaskRuns() for k in names}
+        self.ori_names = angular_names(angular) if oriented else []
+        self.runs = {k: MaskRuns() for k in dict.fromkeys([*names, *self.ori_names])}
+        self.ori = None
+        if oriented:
+            ori_runs = {k: self.runs[k] for k in self.ori_names}
+            self.ori = OrientationFigures(angular, limits.period, ori_runs)
         self.joint_runs = {k: MaskRuns() for k in ("joint_vmax", "joint_amax")}
         self.top: dict[str, float] = {}
         self.over = 0
@@ -135,10 +142,13 @@ class Figures:
         self._max("fd_jerk", np.abs(np.diff(window.s, 3)))
         self._fluctuation(window)
         for k, m in masks.items():
-            self.runs[k].add(m)
-        self.residual = max(self.residual, residual)
+            if k not in self.ori_names:  # (the angular limits' from the quaternions)
+                self.runs[k].add(m)
+        self.residual = max(self.residual, residual[0])
         if window.q is not None:
             self._joints(window, skip, first)
+        if self.ori is not None:
+            self.ori.add(window, skip, first, residual[1])
         self.last = sp
 
     def _fluctuation(self, window) -> None:
@@ -171,10 +181,12 @@ class Figures:
         self.a_done += len(a)
 
     def finish(self) -> None:
+        window = self.win.tail
+        first = self.win.rows - (0 if window is None else window.count)
         if self.last is not None and self.last.q is not None:
-            window = self.win.tail
-            first = self.win.rows - window.count
             self._joint_masks(window, window.count, first, final=True)
+        if self.ori is not None:
+            self.ori.finish(window, first)
 
 
 def fluctuation(curve, window, limits, split: bool) -> float:
@@ -202,7 +214,8 @@ def stream_summary(run, curve, limits, *, lower_bound, label="lookahead"):
     (its joint part with a robot), read chunk by chunk: ``summarize``'s figures exactly."""
     from nurbscli.job.summary import Summary
 
-    fig = Figures(limits, run.mask_names(), curve, run.robot)
+    oriented = bool(run.frames)
+    fig = Figures(limits, run.mask_names(), curve, run.robot, run.angular, oriented)
     for sp, masks, residual in run.parts():
         fig.add(sp, masks, residual)
     fig.finish()
@@ -249,6 +262,7 @@ def stream_summary(run, curve, limits, *, lower_bound, label="lookahead"):
         interior_stops=len(run.stops),
         dwell_total=run.dwell_rows * T,
         joints=joints,
+        **({} if fig.ori is None else fig.ori.keys(run.paths, run.robot)),
     ), fig
 
 

@@ -85,6 +85,8 @@ class SetpointRows:
         self._items.append(tuple(self._write(v) for v in item))
 
     def _write(self, value):
+        if value is None:  # (a check without per-row data)
+            return None
         arrays = {}
         for f in dataclasses.fields(value):
             arr = getattr(value, f.name)
@@ -109,7 +111,7 @@ class SetpointRows:
             return
         self._file.seek(0)
         for skeleton in list(self._items):
-            yield tuple(self._read(*s) for s in skeleton)
+            yield tuple(None if s is None else self._read(*s) for s in skeleton)
 
     def _read(self, kind, fixed, names):
         values = {k: np.lib.format.read_array(self._file) for k in names}
@@ -123,7 +125,10 @@ class SetpointRows:
     def joined(self) -> tuple:
         """Everything as one item (the whole run in memory)."""
         items = list(self.items())
-        return tuple(concat_rows([it[j] for it in items]) for j in range(len(items[0])))
+        return tuple(
+            None if items[0][j] is None else concat_rows([it[j] for it in items])
+            for j in range(len(items[0]))
+        )
 
     def close(self) -> None:
         if self._file is not None:
