@@ -204,8 +204,8 @@ def _lookahead(fit, limits, robot, policy, bound, settings, start, *, source, na
     from nurbscli.job.summary_stream import stream_summary
 
     start_q = None if start is None else start.q
-    run, sources = _plan_pieces(fit, limits, robot, policy, settings, start_q, ori)
-    lower = _bound(fit, limits, run, sources, settings) if bound else None
+    run, bounds = _plan_pieces(fit, limits, robot, policy, settings, start_q, ori, bound)
+    lower = _bound_total(run, bounds, limits.period) if bound else None
     summary, fig = stream_summary(run, fit.curve, limits, lower_bound=lower)
     if robot is not None and policy is JointLimitPolicy.ERROR:
         from nurbscli.robot.joint_limits import first_violation
@@ -234,9 +234,11 @@ def _lookahead(fit, limits, robot, policy, bound, settings, start, *, source, na
     return Interpolation(rows=rows, summary=summary, meta=meta, plan=run)
 
 
-def _plan_pieces(fit, limits, robot, policy, settings, start_q=None, ori=None):
+def _plan_pieces(fit, limits, robot, policy, settings, start_q=None, ori=None, bound=False):
     """Plan the path piece by piece between its stops (the IK continued across
-    them, the first piece from ``start_q``'s branch when given)."""
+    them, the first piece from ``start_q``'s branch when given); with ``bound``
+    each piece's time-optimal bound [s] too, before its plan (so its fine
+    grid is never held together with the plan's arrays)."""
     from nurbscli.job.path_stream import plan_run
     from nurbscli.plan.grid import build_grid
     from nurbscli.plan.lookahead import grid_spacing, interpolate_lookahead
@@ -246,7 +248,7 @@ def _plan_pieces(fit, limits, robot, policy, settings, start_q=None, ori=None):
     spacing = grid_spacing(curve.length, limits, settings)
     detected = np.union1d(corner_knots(curve), turn_backs(curve, spacing))
     pieces, start_dwell = path_pieces(curve, fit.stops, detected)
-    plans, paths, all_sources, start, frames = [], [], [], start_q, []
+    plans, paths, bounds, start, frames = [], [], [], start_q, []
     for piece in pieces:
         grid = build_grid(curve, spacing, settings, (piece.u0, piece.u1))
         sources, piece_frames = (), None
@@ -263,7 +265,8 @@ def _plan_pieces(fit, limits, robot, policy, settings, start_q=None, ori=None):
             from nurbscli.job.orientation_stage import angular_sources
 
             sources = sources + angular_sources(ori, piece_frames, limits, settings)
-        all_sources.append(sources)
+        if bound:
+            bounds.append(_piece_bound(fit, limits, piece, sources, settings))
         plans.append(
             interpolate_lookahead(
                 curve,
@@ -277,23 +280,23 @@ def _plan_pieces(fit, limits, robot, policy, settings, start_q=None, ori=None):
         )
     angular = None if ori is None else ori.angular
     run = plan_run(plans, pieces, paths, robot, limits, start_dwell, settings, frames, angular)
-    return run, all_sources
+    return run, bounds
 
 
-def _bound(fit, limits, run, sources, settings) -> float:
-    """The lower bound: each piece's (with its joint limits), plus the dwells."""
+def _piece_bound(fit, limits, piece, sources, settings) -> float:
+    """One piece's time-optimal lower bound [s] (with its joint and angular limits)."""
     from nurbscli.plan.bound import time_optimal_bound
 
-    total = float(run.dwell_rows) * limits.period
-    for piece, piece_sources in zip(run.pieces, sources, strict=True):
-        total += time_optimal_bound(
-            fit.curve,
-            limits,
-            sources=piece_sources,
-            piece=piece,
-            feeds=fit.feeds,
-            settings=settings,
-        )
+    return time_optimal_bound(
+        fit.curve, limits, sources=sources, piece=piece, feeds=fit.feeds, settings=settings
+    )
+
+
+def _bound_total(run, bounds, period: float) -> float:
+    """The lower bound: the dwells, plus each piece's (summed in path order)."""
+    total = float(run.dwell_rows) * period
+    for value in bounds:
+        total += value
     return total
 
 
