@@ -324,6 +324,13 @@ def bench_joints(results: dict) -> None:
     results["joint_limited"] = joint_cases.run()
 
 
+def bench_long_program(results: dict) -> None:
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    import bench_long_program
+
+    results["long_program"] = bench_long_program.run()
+
+
 def main() -> None:
     results: dict = {}
     for case in (
@@ -334,6 +341,7 @@ def main() -> None:
         bench_ik,
         bench_orientation,
         bench_fit,
+        bench_long_program,
     ):
         t0 = time.perf_counter()
         case(results)
@@ -399,6 +407,10 @@ def print_table(results: dict) -> None:
         import bench_fit as fit_cases
 
         fit_cases.print_table(results["fit"])
+    if "long_program" in results:
+        import bench_long_program
+
+        bench_long_program.print_table(results["long_program"])
 
 
 if __name__ == "__main__":
