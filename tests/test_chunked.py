@@ -135,3 +135,32 @@ def test_memory_does_not_grow_with_the_rows():
     large = _peak(800.0, 2**14)
     rows = 6e5  # the rows the large one has more
     assert (large - small) / rows < 120, (small, large)
+
+
+def test_the_interpolation_progress_shows_on_a_terminal_only_and_counts_the_rows(monkeypatch):
+    import io
+    import time
+
+    from nurbscli.job import interpolate_progress
+
+    result = interpolate(fit_waypoints(np.eye(3)), LIMITS, bound=False)
+    with interpolate_progress(io.StringIO()) as progress:
+        assert progress.progress is None and progress.rows(result.rows) is result.rows
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    with interpolate_progress(Terminal(), quiet=True) as progress:
+        assert progress.rows(result.rows) is result.rows  # --quiet: no bar
+    monkeypatch.setattr("nurbscli.job.progress_bar.PROGRESS_DELAY", 0.05)
+    with interpolate_progress(Terminal()) as progress:
+        time.sleep(0.3)  # planning past the delay: the bar appears (rich, on stderr)
+        assert progress.progress is not None
+        rows = progress.rows(result.rows)
+        assert sum(sp.count for sp in rows.chunks()) == rows.count == result.rows.count
+        assert progress.done == progress.total == result.rows.count
+    assert progress.closed
+    with interpolate_progress(Terminal()) as quick:
+        quick("planning", 1, 1)  # shorter than the delay: never a bar
+    assert quick.progress is None

@@ -171,7 +171,7 @@ def _run(curve, output, limits, options, robot, policy, summary, name, quiet, fm
     from nurbscli.io.atomic import write_text
     from nurbscli.io.curve_file import load_curve
     from nurbscli.io.setpoint_output import write_setpoint_file
-    from nurbscli.job import human_line, interpolate
+    from nurbscli.job import human_line, interpolate, interpolate_progress
     from nurbscli.job.start import resolve_start
     from nurbscli.modes import Scheduler
 
@@ -185,22 +185,23 @@ def _run(curve, output, limits, options, robot, policy, summary, name, quiet, fm
     start_q, start_from, approach = start
     begin = resolve_start(robot_model, start_q=start_q, start_from=start_from, approach=approach)
     job = name or fit.name or (Path(curve).stem if curve != "-" else "stdin")
-    result = interpolate(
-        fit,
-        limits,
-        options=options,
-        source=curve,
-        name=job,
-        robot=robot_model,
-        joint_limits=policy,
-        start=begin,
-        settings=settings,
-        orientation=orientation,
-        angular=angular,
-    )
-    if summary is not None:
-        write_text(summary, json.dumps(result.summary.to_dict(), indent=2) + "\n")
-    write_setpoint_file(output, fmt, result.rows, result.meta)
+    with interpolate_progress(quiet=quiet) as progress:
+        result = interpolate(
+            fit,
+            limits,
+            options=options,
+            source=curve,
+            name=job,
+            robot=robot_model,
+            joint_limits=policy,
+            start=begin,
+            settings=settings,
+            orientation=orientation,
+            angular=angular,
+        )
+        if summary is not None:
+            write_text(summary, json.dumps(result.summary.to_dict(), indent=2) + "\n")
+        write_setpoint_file(output, fmt, progress.rows(result.rows), result.meta)
     if not quiet:
         print(human_line(result.summary), file=sys.stderr)
     over = result.summary.chord_error_over_tol

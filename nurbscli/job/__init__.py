@@ -4,7 +4,8 @@
   :class:`SchedulerOptions`, :func:`check_scheduler_options`;
 * :func:`fit_file` (a waypoint file to a Fit, its warnings printed at their
   lines), :func:`parse_fit_options`, :func:`warning_text`, :func:`warning_lines`,
-  :func:`fit_progress` (a bar on a terminal for long fits);
+  :func:`fit_progress` (a bar on a terminal for long fits), :func:`interpolate_progress`
+  (for long interpolations: planning, then the rows written);
 * :func:`run_job` (a job file's whole run -> :class:`RunResult`);
 * :class:`Summary`, :class:`JointSummary`, :class:`ConstantFeedSummary`,
   :func:`human_line`, :func:`run_line` (the figures of merit and their lines);
@@ -30,7 +31,7 @@ from nurbscli.job.options import (
     planner_settings,
 )
 from nurbscli.job.orientation_stage import OrientationJob, PieceFrames, orientation_job
-from nurbscli.job.progress_bar import fit_progress
+from nurbscli.job.progress_bar import fit_progress, interpolate_progress
 from nurbscli.job.runner import RunResult, constant_feed_run, run_job
 from nurbscli.job.start import resolve_start
 from nurbscli.job.summary import (
@@ -68,6 +69,7 @@ __all__ = [
     "feed_fluctuation",
     "fit_file",
     "fit_progress",
+    "interpolate_progress",
     "human_line",
     "interpolate",
     "parse_fit_options",

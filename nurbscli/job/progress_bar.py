@@ -1,8 +1,9 @@
-"""A progress bar for long fits, on a terminal only (rich, imported when needed).
+"""Progress bars for long fits and interpolations, on a terminal only (rich, imported when needed).
 
-The fit reports its stages through a callback; the bar appears only when
-the fit has run for PROGRESS_DELAY seconds and stderr is a terminal, so
-short fits, pipes and tests stay silent.
+The fit reports its stages through a callback; an interpolation its
+planning, then the rows written chunk by chunk. The bar appears only when
+the work has run for PROGRESS_DELAY seconds and stderr is a terminal, so
+short runs, pipes and tests stay silent.
 """
 
 from __future__ import annotations
@@ -18,8 +19,9 @@ PROGRESS_DELAY = 2.0
 class _Bar:
     """The callback of the fit; shows a rich progress bar after PROGRESS_DELAY."""
 
-    def __init__(self) -> None:
-        self.stage, self.done, self.total = "fitting", 0.0, 1.0
+    def __init__(self, label: str = "fit", stage: str = "fitting") -> None:
+        self.label = label
+        self.stage, self.done, self.total = stage, 0.0, 1.0
         self.progress = None
         self.closed = False
         self.lock = threading.Lock()
@@ -41,7 +43,7 @@ class _Bar:
             if self.closed:
                 return
             self.progress = Progress(
-                TextColumn("fit: {task.description}"),
+                TextColumn(self.label + ": {task.description}"),
                 BarColumn(),
                 TimeElapsedColumn(),
                 console=Console(stderr=True),
@@ -68,6 +70,59 @@ def fit_progress(stream=None):
         yield None
         return
     bar = _Bar()
+    try:
+        yield bar
+    finally:
+        bar.close()
+
+
+class _Rows:
+    """A setpoint stream whose chunks advance the bar as they are read (rows written)."""
+
+    def __init__(self, rows, bar: _Bar) -> None:
+        self._rows, self._bar = rows, bar
+
+    def __getattr__(self, name):
+        return getattr(self._rows, name)
+
+    def chunks(self):
+        done, total = 0, self._rows.count
+        self._bar("writing", 0, total)
+        for sp in self._rows.chunks():
+            yield sp
+            done += sp.count
+            self._bar("writing", done, total)
+
+
+class _Silent:
+    """No bar: the rows as they are."""
+
+    progress = None
+
+    def __call__(self, stage: str, done: float, total: float) -> None:
+        pass
+
+    def rows(self, rows):
+        return rows
+
+
+class _InterpolationBar(_Bar):
+    def rows(self, rows):
+        """``rows`` (a setpoint stream) reporting the rows written."""
+        return _Rows(rows, self)
+
+
+@contextmanager
+def interpolate_progress(stream=None, *, quiet: bool = False):
+    """A tracker for a long interpolation: ``tracker(stage, done, total)`` and
+    ``tracker.rows(stream)`` (the setpoint stream, its chunks counted as they
+    are written); a bar on a terminal after PROGRESS_DELAY s, silent when
+    ``stream`` (default stderr) is not a terminal or ``quiet``."""
+    stream = sys.stderr if stream is None else stream
+    if quiet or not getattr(stream, "isatty", lambda: False)():
+        yield _Silent()
+        return
+    bar = _InterpolationBar("interpolate", "planning")
     try:
         yield bar
     finally:
