@@ -253,10 +253,11 @@ def test_bad_points_and_columns():
         TaughtProgram(points=corner(45), orientation=[[1, 0, 0, 0], [np.nan] * 4, [2, 0, 0, 0]])
 
 
-def test_orientations_are_kept_but_not_yet_fitted():
+def test_a_single_taught_orientation_is_kept_and_fitted():
+    """One oriented waypoint: the fit takes the taught mode and fills the others from it."""
     quat = [[np.nan] * 4, [1.0, 0, 0, 0], [np.nan] * 4]
     program = TaughtProgram(points=corner(45), orientation=quat)
     assert program.oriented.tolist() == [1]
-    with pytest.raises(WaypointError, match="not yet supported") as err:
-        fit_program(program)
-    assert err.value.waypoint == 2
+    fitted = fit_program(program)
+    assert fitted.orientation.value == "taught"
+    np.testing.assert_allclose(np.abs(fitted.orientations[:, 0]), 1.0, atol=1e-12)
