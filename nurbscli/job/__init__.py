@@ -6,6 +6,8 @@
   lines), :func:`parse_fit_options`, :func:`warning_text`, :func:`warning_lines`,
   :func:`fit_progress` (a bar on a terminal for long fits);
 * :func:`run_job` (a job file's whole run -> :class:`RunResult`);
+* :func:`stop_turn`, :class:`Turn`, :func:`turn_limits` (the rest-to-rest
+  reorientation at a stop, its joints and limits);
 * :class:`Summary`, :class:`JointSummary`, :class:`ConstantFeedSummary`,
   :func:`human_line`, :func:`run_line` (the figures of merit and their lines);
 * :func:`parse_limits`, :func:`parse_value` (option values through the unit parser,
@@ -46,8 +48,12 @@ from nurbscli.job.summary import (
     servo_differences,
     summarize,
 )
+from nurbscli.job.turn_stage import Turn, stop_turn, turn_limits
 
 __all__ = [
+    "Turn",
+    "stop_turn",
+    "turn_limits",
     "OrientationJob",
     "PieceFrames",
     "orientation_job",

@@ -230,14 +230,28 @@ def _plan_pieces(fit, limits, robot, policy, settings, start_q=None, ori=None):
     spacing = grid_spacing(curve.length, limits, settings)
     detected = np.union1d(corner_knots(curve), turn_backs(curve, spacing))
     pieces, start_dwell = path_pieces(curve, fit.stops, detected)
-    plans, paths, all_sources, start, frames = [], [], [], start_q, []
+    plans, paths, all_sources, start, frames, turns = [], [], [], start_q, [], []
     for piece in pieces:
         grid = build_grid(curve, spacing, settings, (piece.u0, piece.u1))
         sources, piece_frames = (), None
         if ori is not None:
             from nurbscli.job.orientation_stage import angular_sources
+            from nurbscli.job.turn_stage import piece_turn
 
             piece_frames = ori.piece(piece, grid, frames[-1] if frames else None)
+            if frames:
+                turn = piece_turn(
+                    ori,
+                    (frames[-1], piece_frames),
+                    (len(plans) - 1, plans[-1]),
+                    piece,
+                    robot,
+                    start,
+                    limits.period,
+                )
+                if turn is not None:
+                    turns.append(turn)
+                    start = start if turn.end_q is None else turn.end_q
             frames.append(piece_frames)
         if robot is not None:
             from nurbscli.job.joint_stage import solve_piece
@@ -259,7 +273,8 @@ def _plan_pieces(fit, limits, robot, policy, settings, start_q=None, ori=None):
                 settings=settings,
             )
         )
-    return join_pieces(plans, pieces, start_dwell, limits.period), paths, all_sources, frames
+    path_plan = join_pieces(plans, pieces, start_dwell, limits.period, turns)
+    return path_plan, paths, all_sources, frames
 
 
 def _piece_masks(path_plan, limits) -> dict[str, np.ndarray]:
@@ -282,6 +297,7 @@ def _bound(fit, limits, path_plan, sources, settings) -> float:
     from nurbscli.plan.bound import time_optimal_bound
 
     total = float(np.count_nonzero(path_plan.dwell)) * limits.period
+    total += sum(turn.min_time for turn in path_plan.turns)
     for piece, piece_sources in zip(path_plan.pieces, sources, strict=True):
         total += time_optimal_bound(
             fit.curve,
@@ -307,13 +323,11 @@ def _attach_joints(robot, path_plan, paths, limits, policy, frames=()):
         for path, plan, sp, f in zip(paths, path_plan.plans, runs, frames, strict=True)
     ]
     q_all, dq_all, ddq_all = joint_columns(robot, paths, runs, joints)
-    sp = _with_joint_columns(
-        path_plan.setpoints,
-        robot,
-        path_plan.gather(q_all),
-        path_plan.gather(dq_all, rest=0.0),
-        path_plan.gather(ddq_all, rest=0.0),
-    )
+    columns = [
+        path_plan.fill_turns(path_plan.gather(v, rest=r), [getattr(x, k) for x in path_plan.turns])
+        for v, r, k in ((q_all, None, "q"), (dq_all, 0.0, "dq"), (ddq_all, 0.0, "ddq"))
+    ]
+    sp = _with_joint_columns(path_plan.setpoints, robot, *columns)
     if policy is JointLimitPolicy.ERROR:
         first_violation(robot, sp, sp.q, limits.amax is not None)
     return sp, (paths, max(j[1] for j in joints), max(j[2] for j in joints))

@@ -143,8 +143,11 @@ def with_orientation(sp, path_plan, pieces_frames) -> object:
         orientation_columns(f, p.setpoints)
         for f, p in zip(pieces_frames, path_plan.plans, strict=True)
     ]
-    quat = continuous_signs(path_plan.gather([c[0] for c in cols]))
+    turns = path_plan.turns
+    quat = path_plan.fill_turns(path_plan.gather([c[0] for c in cols]), [t.quat for t in turns])
+    quat = continuous_signs(quat)
     omega = path_plan.gather([c[1] for c in cols], rest=0.0)
+    omega = path_plan.fill_turns(omega, [t.omega for t in turns])
     return sp.with_orientation(quat, omega)
 
 

@@ -22,7 +22,8 @@ The contract of the package:
 Modules: ``limits``, ``settings``, ``constraints``, ``grid`` (the grid and
 the s -> u map), ``topp`` (the phase-plane prefix scans), ``profile``
 (time profiles, the jerk filter), ``feed_profile``, ``chord_limit``,
-``sampler``, ``lookahead``, ``bound``, ``paper``, ``setpoints``, ``approach``, ``guards``.
+``sampler``, ``lookahead``, ``bound``, ``paper``, ``setpoints``, ``approach``, ``guards``,
+``reorientation`` (a rest-to-rest turn at a stop: :func:`rest_to_rest`).
 """
 
 from nurbscli.plan.angular_limits import AngularLimits, OrientationLimit, alpha_rows, fd_rates
@@ -57,6 +58,13 @@ from nurbscli.plan.lookahead import (
 )
 from nurbscli.plan.paper import interpolate_paper, paper_chord_estimate
 from nurbscli.plan.profile import Profile, profile_from_speed, rest_to_rest_caps
+from nurbscli.plan.reorientation import (
+    DEFAULT_ALPHAMAX,
+    DEFAULT_WMAX,
+    TurnProfile,
+    rest_to_rest,
+    trapezoid_time,
+)
 from nurbscli.plan.setpoints import Setpoints
 from nurbscli.plan.settings import DEFAULT_PLANNER, PlannerSettings
 from nurbscli.plan.topp import (
@@ -78,6 +86,11 @@ __all__ = [
     "OrientationLimit",
     "alpha_rows",
     "fd_rates",
+    "DEFAULT_ALPHAMAX",
+    "DEFAULT_WMAX",
+    "TurnProfile",
+    "rest_to_rest",
+    "trapezoid_time",
     "LinearBounds",
     "PathConstraints",
     "PathGrid",

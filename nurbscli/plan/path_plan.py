@@ -39,6 +39,11 @@ class PathPlan:
     source : (N, 2) int, for each row: its piece and its row in that piece's run
     dwell : (N,) bool, the rows that are dwell (a repeated setpoint at rest)
     stops : ((t [s], u), ...) of the interior stops, where the tool arrives
+    turning : (N,) bool, the rows inside a rest-to-rest reorientation at a
+        stop (the stop's setpoint with feed 0; their orientation and joints
+        are the turn's, see :meth:`fill_turns`)
+    turn_rows : one (n_i,) int array per turn, its rows in path order
+    turns : the turns (objects with ``after``, the piece, and ``rows``), in path order
     """
 
     setpoints: Setpoints
@@ -47,14 +52,25 @@ class PathPlan:
     source: np.ndarray
     dwell: np.ndarray
     stops: tuple[tuple[float, float], ...]
+    turning: np.ndarray | None = None
+    turn_rows: tuple[np.ndarray, ...] = ()
+    turns: tuple = ()
 
     def gather(self, per_piece: list[np.ndarray], rest: float | None = None) -> np.ndarray:
         """A per-row quantity of the pieces, (rows_i, ...) each, laid out as the
         joined rows; dwell rows repeat the stop's row, or hold ``rest``."""
         offsets = np.concatenate([[0], np.cumsum([len(v) for v in per_piece])[:-1]])
         out = np.concatenate(per_piece)[offsets[self.source[:, 0]] + self.source[:, 1]]
-        if rest is not None and self.dwell.any():
-            out[self.dwell] = rest
+        held = self.dwell if self.turning is None else self.dwell | self.turning
+        if rest is not None and held.any():
+            out[held] = rest
+        return out
+
+    def fill_turns(self, out: np.ndarray, per_turn: list[np.ndarray]) -> np.ndarray:
+        """``out`` (N, ...) with each turn's rows set from its (N_i + 1, ...)
+        values (their first and last rows are the stop's and the next piece's)."""
+        for rows, values in zip(self.turn_rows, per_turn, strict=True):
+            out[rows] = values[1 : 1 + len(rows)]
         return out
 
 
@@ -64,17 +80,32 @@ def dwell_periods(dwell: float, period: float) -> int:
 
 
 def join_pieces(
-    plans: list[Plan], pieces: list[Piece], start_dwell: float, period: float
+    plans: list[Plan], pieces: list[Piece], start_dwell: float, period: float, turns=()
 ) -> PathPlan:
-    """Join the pieces' setpoints into one run with the dwells between them."""
-    return join_runs([p.setpoints for p in plans], pieces, start_dwell, period, plans=plans)
+    """Join the pieces' setpoints into one run with the dwells (and ``turns``,
+    each with ``after`` its piece and ``rows`` its count) between them."""
+    from dataclasses import replace
+
+    runs = [p.setpoints for p in plans]
+    layout = {int(x.after): int(x.rows) for x in turns}
+    joined = join_runs(runs, pieces, start_dwell, period, plans=plans, turns=layout)
+    return replace(joined, turns=tuple(turns))
 
 
 def join_runs(
-    runs: list[Setpoints], pieces: list[Piece], start_dwell: float, period: float, plans=()
+    runs: list[Setpoints],
+    pieces: list[Piece],
+    start_dwell: float,
+    period: float,
+    plans=(),
+    turns: dict[int, int] | None = None,
 ) -> PathPlan:
-    """Join the pieces' runs of setpoints (each from its piece's start) into one."""
-    src, dwell, stops = _layout(runs, pieces, start_dwell, period)
+    """Join the pieces' runs of setpoints (each from its piece's start) into one.
+
+    ``turns`` maps a piece to the rows of the turn at its end stop (after
+    its dwell); the next piece then keeps its first row (the turn's end).
+    """
+    src, dwell, stops, turning = _layout(runs, pieces, start_dwell, period, turns or {})
     lengths = np.array([sp.s[-1] for sp in runs])
     offset_s = np.concatenate([[0.0], np.cumsum(lengths)[:-1]])
     partial = PathPlan(
@@ -84,6 +115,7 @@ def join_runs(
         source=src,
         dwell=dwell,
         stops=(),
+        turning=turning > 0,
     )
     fields = {}
     for name in ("u", "s", "xyz", *RATES):
@@ -100,20 +132,25 @@ def join_runs(
         source=src,
         dwell=dwell,
         stops=tuple((float(t[k]), float(runs[i].u[-1])) for i, k in stops),
+        turning=turning > 0,
+        turn_rows=tuple(np.flatnonzero(turning == i + 1) for i in sorted(turns or {})),
     )
 
 
-def _layout(runs, pieces, start_dwell: float, period: float):
-    """(piece, row) of every joined row, the dwell rows, and (piece, row) of each interior stop."""
+def _layout(runs, pieces, start_dwell: float, period: float, turns: dict[int, int]):
+    """(piece, row) of every joined row, the dwell rows, (piece, row) of each
+    interior stop, and each row's turn (piece + 1 of the turn's stop, 0: none)."""
     src: list[np.ndarray] = []
     dwell: list[np.ndarray] = []
+    turning: list[np.ndarray] = []
     stops = []
     count = 0
 
-    def rest(piece_index: int, row: int, n: int) -> None:
+    def rest(piece_index: int, row: int, n: int, turn: int = 0) -> None:
         nonlocal count
         src.append(np.column_stack([np.full(n, piece_index), np.full(n, row)]))
-        dwell.append(np.ones(n, dtype=bool))
+        dwell.append(np.full(n, turn == 0))
+        turning.append(np.full(n, turn))
         count += n
 
     start = dwell_periods(start_dwell, period)
@@ -121,14 +158,18 @@ def _layout(runs, pieces, start_dwell: float, period: float):
         rest(0, 0, start)
     for i, (run, piece) in enumerate(zip(runs, pieces, strict=True)):
         n = len(run.t)
-        skip = 1 if count else 0  # the previous piece's last row is this one's first
+        # the previous piece's last row is this one's first (a turn's end keeps it)
+        skip = 1 if count and (i - 1) not in turns else 0
         rows = np.arange(skip, n)
         src.append(np.column_stack([np.full(len(rows), i), rows]))
         dwell.append(np.zeros(len(rows), dtype=bool))
+        turning.append(np.zeros(len(rows), dtype=int))
         count += len(rows)
         if i + 1 < len(pieces):
             stops.append((i, count - 1))
         periods = dwell_periods(piece.dwell, period)
         if periods:
             rest(i, n - 1, periods)
-    return np.concatenate(src), np.concatenate(dwell), stops
+        if turns.get(i):
+            rest(i, n - 1, turns[i], turn=i + 1)
+    return np.concatenate(src), np.concatenate(dwell), stops, np.concatenate(turning)
