@@ -25,7 +25,7 @@ PLACE = np.array([-0.450, 0.300, 0.160])
 
 @pytest.fixture(scope="module")
 def ur5_run(tmp_path_factory):
-    from nurbscli.cli.main import main
+    from nurbscli.cli import main
 
     out = tmp_path_factory.mktemp("ur5pp") / "out"
     with pytest.raises(SystemExit) as info:

@@ -231,48 +231,58 @@ def _plan_pieces(fit, limits, robot, policy, settings, start_q=None, ori=None):
     detected = np.union1d(corner_knots(curve), turn_backs(curve, spacing))
     pieces, start_dwell = path_pieces(curve, fit.stops, detected)
     plans, paths, all_sources, start, frames, turns = [], [], [], start_q, [], []
-    for piece in pieces:
-        grid = build_grid(curve, spacing, settings, (piece.u0, piece.u1))
-        sources, piece_frames = (), None
-        if ori is not None:
-            from nurbscli.job.orientation_stage import angular_sources
-            from nurbscli.job.turn_stage import piece_turn
+    from nurbscli.robot.ik import PathPointError
 
-            piece_frames = ori.piece(piece, grid, frames[-1] if frames else None)
-            if frames:
-                turn = piece_turn(
-                    ori,
-                    (frames[-1], piece_frames),
-                    (len(plans) - 1, plans[-1]),
-                    piece,
-                    robot,
-                    start,
-                    limits.period,
+    try:
+        for piece in pieces:
+            grid = build_grid(curve, spacing, settings, (piece.u0, piece.u1))
+            sources, piece_frames = (), None
+            if ori is not None:
+                from nurbscli.job.orientation_stage import angular_sources
+                from nurbscli.job.turn_stage import piece_turn
+
+                piece_frames = ori.piece(piece, grid, frames[-1] if frames else None)
+                if frames:
+                    turn = piece_turn(
+                        ori,
+                        (frames[-1], piece_frames),
+                        (len(plans) - 1, plans[-1]),
+                        piece,
+                        robot,
+                        start,
+                        limits.period,
+                    )
+                    if turn is not None:
+                        turns.append(turn)
+                        start = start if turn.end_q is None else turn.end_q
+                frames.append(piece_frames)
+            if robot is not None:
+                from nurbscli.job.joint_stage import solve_piece
+
+                path, sources = solve_piece(
+                    robot, grid, limits, policy, start, settings, piece_frames
                 )
-                if turn is not None:
-                    turns.append(turn)
-                    start = start if turn.end_q is None else turn.end_q
-            frames.append(piece_frames)
-        if robot is not None:
-            from nurbscli.job.joint_stage import solve_piece
-
-            path, sources = solve_piece(robot, grid, limits, policy, start, settings, piece_frames)
-            paths.append(path)
-            start = path.q[-1]
-        if ori is not None:
-            sources = sources + angular_sources(ori, piece_frames, limits, settings)
-        all_sources.append(sources)
-        plans.append(
-            interpolate_lookahead(
-                curve,
-                limits,
-                sources=sources,
-                grid=grid,
-                piece=piece,
-                feeds=fit.feeds,
-                settings=settings,
+                paths.append(path)
+                start = path.q[-1]
+            if ori is not None:
+                sources = sources + angular_sources(ori, piece_frames, limits, settings)
+            all_sources.append(sources)
+            plans.append(
+                interpolate_lookahead(
+                    curve,
+                    limits,
+                    sources=sources,
+                    grid=grid,
+                    piece=piece,
+                    feeds=fit.feeds,
+                    settings=settings,
+                )
             )
-        )
+    except PathPointError as exc:  # named by the taught waypoint nearest to it
+        from nurbscli.job.path_errors import at_waypoint
+
+        s0 = float(curve.arc_length(np.array([piece.u0]))[0])
+        raise at_waypoint(exc, fit, s0) from None
     path_plan = join_pieces(plans, pieces, start_dwell, limits.period, turns)
     return path_plan, paths, all_sources, frames
 

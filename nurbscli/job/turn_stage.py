@@ -194,7 +194,7 @@ def piece_turn(ori, frames, previous, piece, robot, start_q, period: float) -> T
     ``frames`` are (the previous piece's, this piece's) PieceFrames;
     ``previous`` (index, Plan) the previous piece (its last setpoint the
     stop); ``start_q`` the joints there. A singular turn is an error at the
-    stop (its ``s`` the path's arc length there).
+    stop (its ``s`` 0: the start of ``piece``).
     """
     from nurbscli.robot.ik import PathPointError
 
@@ -205,5 +205,5 @@ def piece_turn(ori, frames, previous, piece, robot, start_q, period: float) -> T
     try:
         return stop_turn(after, arriving, leaving, sp.xyz[-1], ori.angular, period, robot, start_q)
     except PathPointError as exc:
-        exc.s = float(frames[1].s0)
+        exc.s = 0.0
         raise
