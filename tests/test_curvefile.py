@@ -102,7 +102,8 @@ finite = st.floats(allow_nan=False, allow_infinity=False)
 def test_property_any_floats_round_trip_bitwise(cps, knots, weights, as_json):
     knots = np.sort(knots)
     # a domain so short that normalizing its knots overflows is refused (exit 2), tested apart
-    assume(np.all(np.abs(knots) / (knots[5] - knots[3]) < 1e300))
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+        assume(np.all(np.abs(knots) / (knots[5] - knots[3]) < 1e300))
     curve = NurbsCurve(degree=3, knots=knots, control_points=cps, weights=weights)
     fit = Fit(
         curve=curve,

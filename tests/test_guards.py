@@ -164,7 +164,7 @@ def test_job_keys_share_the_ranges(tmp_path):
 
 
 def test_the_ranges_hold_what_the_tool_ships():
-    assert set(RANGES) == {"period", "tol", "vmax", "amax", "jmax", "vstep"}
+    assert set(RANGES) == {"period", "tol", "vmax", "amax", "jmax", "vstep", "wmax", "alphamax"}
     limits = parse_limits(
         period="2ms", tol="2um", vmax="500mm/s", amax="5m/s^2", jmax="200m/s^3", label=str
     )

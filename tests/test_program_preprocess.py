@@ -253,10 +253,9 @@ def test_bad_points_and_columns():
         TaughtProgram(points=corner(45), orientation=[[1, 0, 0, 0], [np.nan] * 4, [2, 0, 0, 0]])
 
 
-def test_orientations_are_kept_but_not_yet_fitted():
+def test_orientations_are_kept_and_fitted():
     quat = [[np.nan] * 4, [1.0, 0, 0, 0], [np.nan] * 4]
     program = TaughtProgram(points=corner(45), orientation=quat)
     assert program.oriented.tolist() == [1]
-    with pytest.raises(WaypointError, match="not yet supported") as err:
-        fit_program(program)
-    assert err.value.waypoint == 2
+    fit = fit_program(program)  # issue 14: the one given orientation fills the others
+    np.testing.assert_allclose(np.abs(fit.orientations), [[1.0, 0, 0, 0]] * 3)
