@@ -5,7 +5,9 @@ tiny chunks (a handful of rows, so every boundary case is crossed: chunks
 of one row, pieces and dwells across chunks) and with one chunk; every
 output format and the summary must be identical, byte for byte. So must
 the oriented pick-and-place (taught orientation, stops, the angular limits
-checked per chunk, the approach rows with their orientation).
+checked per chunk, the approach rows with their orientation), and a
+rest-to-rest reorientation at a stop (the turn's rows after the stop, with
+their orientation and joints, across chunks).
 """
 
 from __future__ import annotations
@@ -100,6 +102,59 @@ def test_an_oriented_run_in_tiny_chunks_gives_the_summary_of_one_chunk(oriented)
     assert json.dumps(chunked.summary.to_dict(), indent=2) == json.dumps(doc, indent=2)
 
 
+# tests/test_reorientation.py's MERGED: two waypoints 0.1 um apart taught 90 deg
+# apart about the vertical, merged into one stop with a turn.
+MERGED = """# format: nurbs-waypoints/2
+x,y,z,roll,pitch,yaw
+-450,-300,350,180,0,90
+-450,-300,250,180,0,90
+-450,-200,250,180,0,90
+-450,-199.9999999,250,180,0,180
+-450,-100,250,180,0,180
+-450,-100,350,180,0,180
+"""
+
+
+def _turning(tmp: Path, chunk: int):
+    """tests/test_reorientation.py's merged waypoints: a 90 deg turn at the stop,
+    under wmax/alphamax and the UR5's joints, from a start with the approach."""
+    path = tmp / "merged.csv"
+    path.write_text(MERGED)
+    fit = fit_file(str(path), FitOptions(), units="mm", angle_units="deg")
+    robot = load_robot(str(ROOT / "configs" / "robots" / "ur5.yaml"))
+    start = resolve_start(robot, start_q=[0.1, -1.6, 1.5, -1.5, -1.6, 0.2], approach=True)
+    angular = AngularLimits(wmax=np.radians(60.0), alphamax=np.radians(300.0))
+    settings = replace(DEFAULT_PLANNER, chunk_rows=chunk)
+    limits = Limits(period=0.002, tol=2e-6, vmax=0.25, amax=2.0)
+    return interpolate(fit, limits, robot=robot, start=start, settings=settings, angular=angular)
+
+
+@pytest.fixture(scope="module")
+def turning(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("turning")
+    return _turning(tmp, 2**20), _turning(tmp, 5)
+
+
+@pytest.mark.parametrize("fmt", list(SetpointFormat))
+def test_a_turn_at_a_stop_in_tiny_chunks_writes_the_bytes_of_one_chunk(turning, fmt):
+    whole, chunked = turning
+    (rows,) = whole.plan.turn_rows
+    assert len(rows) > 10 and whole.meta.stops and whole.meta.approach_rows
+    assert [r.tolist() for r in chunked.plan.turn_rows] == [rows.tolist()]
+    assert _bytes(chunked, fmt) == _bytes(whole, fmt)
+
+
+def test_a_turn_at_a_stop_in_tiny_chunks_gives_the_summary_of_one_chunk(turning):
+    whole, chunked = turning
+    doc = whole.summary.to_dict()
+    assert doc["fd_omega_max"] > 0 and doc["time_optimal_bound"] > 0
+    assert json.dumps(chunked.summary.to_dict(), indent=2) == json.dumps(doc, indent=2)
+    sp = whole.setpoints
+    turn = whole.plan.turn_rows[0] + whole.meta.approach_rows
+    assert np.all(sp.feed[turn] == 0) and np.all(sp.omega[turn[1:-1]] > 0)
+    assert np.all(np.abs(np.diff(sp.q[turn], axis=0)).max(axis=0) > 0)
+
+
 def test_a_chunked_plan_spills_and_reads_back_the_same_rows(runs):
     whole, chunked = runs
     assert len(list(chunked.rows.chunks())) > 100
@@ -155,7 +210,11 @@ def test_the_interpolation_progress_shows_on_a_terminal_only_and_counts_the_rows
         assert progress.rows(result.rows) is result.rows  # --quiet: no bar
     monkeypatch.setattr("nurbscli.job.progress_bar.PROGRESS_DELAY", 0.05)
     with interpolate_progress(Terminal()) as progress:
-        time.sleep(0.3)  # planning past the delay: the bar appears (rich, on stderr)
+        # planning past the delay: the bar appears (rich, on stderr; its first
+        # import on the timer's thread may take a while on a loaded machine)
+        deadline = time.monotonic() + 10.0
+        while progress.progress is None and time.monotonic() < deadline:
+            time.sleep(0.05)
         assert progress.progress is not None
         rows = progress.rows(result.rows)
         assert sum(sp.count for sp in rows.chunks()) == rows.count == result.rows.count

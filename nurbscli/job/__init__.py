@@ -7,6 +7,8 @@
   :func:`fit_progress` (a bar on a terminal for long fits), :func:`interpolate_progress`
   (for long interpolations: planning, then the rows written);
 * :func:`run_job` (a job file's whole run -> :class:`RunResult`);
+* :func:`stop_turn`, :class:`Turn`, :func:`turn_limits` (the rest-to-rest
+  reorientation at a stop, its joints and limits);
 * :class:`Summary`, :class:`JointSummary`, :class:`ConstantFeedSummary`,
   :func:`human_line`, :func:`run_line` (the figures of merit and their lines);
 * :func:`parse_limits`, :func:`parse_value` (option values through the unit parser,
@@ -48,8 +50,12 @@ from nurbscli.job.summary import (
     servo_differences,
     summarize,
 )
+from nurbscli.job.turn_stage import Turn, stop_turn, turn_limits
 
 __all__ = [
+    "Turn",
+    "stop_turn",
+    "turn_limits",
     "OrientationJob",
     "PieceFrames",
     "orientation_job",

@@ -248,39 +248,64 @@ def _plan_pieces(fit, limits, robot, policy, settings, start_q=None, ori=None, b
     spacing = grid_spacing(curve.length, limits, settings)
     detected = np.union1d(corner_knots(curve), turn_backs(curve, spacing))
     pieces, start_dwell = path_pieces(curve, fit.stops, detected)
-    plans, paths, bounds, start, frames = [], [], [], start_q, []
-    for piece in pieces:
-        grid = build_grid(curve, spacing, settings, (piece.u0, piece.u1))
-        sources, piece_frames = (), None
-        if ori is not None:
-            piece_frames = ori.piece(piece, grid, frames[-1] if frames else None)
-            frames.append(piece_frames)
-        if robot is not None:
-            from nurbscli.job.joint_stage import solve_piece
+    plans, paths, bounds, start, frames, turns = [], [], [], start_q, [], []
+    from nurbscli.robot.ik import PathPointError
 
-            path, sources = solve_piece(robot, grid, limits, policy, start, settings, piece_frames)
-            paths.append(path)
-            start = path.q[-1]
-        if ori is not None:
-            from nurbscli.job.orientation_stage import angular_sources
+    try:
+        for piece in pieces:
+            grid = build_grid(curve, spacing, settings, (piece.u0, piece.u1))
+            sources, piece_frames = (), None
+            if ori is not None:
+                piece_frames = ori.piece(piece, grid, frames[-1] if frames else None)
+                if frames:
+                    pair = (frames[-1], piece_frames)
+                    turn = _stop_turn(ori, pair, plans, piece, robot, start, limits.period)
+                    if turn is not None:
+                        turns.append(turn)
+                        start = start if turn.end_q is None else turn.end_q
+                frames.append(piece_frames)
+            if robot is not None:
+                from nurbscli.job.joint_stage import solve_piece
 
-            sources = sources + angular_sources(ori, piece_frames, limits, settings)
-        if bound:
-            bounds.append(_piece_bound(fit, limits, piece, sources, settings))
-        plans.append(
-            interpolate_lookahead(
-                curve,
-                limits,
-                sources=sources,
-                grid=grid,
-                piece=piece,
-                feeds=fit.feeds,
-                settings=settings,
+                path, sources = solve_piece(
+                    robot, grid, limits, policy, start, settings, piece_frames
+                )
+                paths.append(path)
+                start = path.q[-1]
+            if ori is not None:
+                from nurbscli.job.orientation_stage import angular_sources
+
+                sources = sources + angular_sources(ori, piece_frames, limits, settings)
+            if bound:
+                bounds.append(_piece_bound(fit, limits, piece, sources, settings))
+            plans.append(
+                interpolate_lookahead(
+                    curve,
+                    limits,
+                    sources=sources,
+                    grid=grid,
+                    piece=piece,
+                    feeds=fit.feeds,
+                    settings=settings,
+                )
             )
-        )
+    except PathPointError as exc:  # named by the taught waypoint nearest to it
+        from nurbscli.job.path_errors import at_waypoint
+
+        s0 = float(curve.arc_length(np.array([piece.u0]))[0])
+        raise at_waypoint(exc, fit, s0) from None
     angular = None if ori is None else ori.angular
-    run = plan_run(plans, pieces, paths, robot, limits, start_dwell, settings, frames, angular)
-    return run, bounds
+    args = (plans, pieces, paths, robot, limits, start_dwell, settings, frames, angular, turns)
+    return plan_run(*args), bounds
+
+
+def _stop_turn(ori, frames, plans, piece, robot, start, period: float):
+    """The rest-to-rest turn at the stop before ``piece`` (``frames``: the
+    previous piece's and this one's), from the arriving joints ``start``, or None."""
+    from nurbscli.job.turn_stage import piece_turn
+
+    stop = plans[-1].rows.last  # the stop's row (never the whole piece)
+    return piece_turn(ori, frames, (len(plans) - 1, stop), piece, robot, start, period)
 
 
 def _piece_bound(fit, limits, piece, sources, settings) -> float:
@@ -293,8 +318,10 @@ def _piece_bound(fit, limits, piece, sources, settings) -> float:
 
 
 def _bound_total(run, bounds, period: float) -> float:
-    """The lower bound: the dwells, plus each piece's (summed in path order)."""
+    """The lower bound: the dwells, the turns' shortest times, plus each piece's
+    (summed in path order, as the whole run's)."""
     total = float(run.dwell_rows) * period
+    total += sum(turn.min_time for turn in run.turns)
     for value in bounds:
         total += value
     return total

@@ -4,10 +4,12 @@ The look-ahead plans each piece between two stops once and keeps its
 accepted samples (:class:`nurbscli.plan.rows.SetpointRows`); this module
 lays them out as :func:`nurbscli.plan.path_plan.join_pieces` would (each
 piece from the previous one's last row, the dwell rows at rest after its
-stop, t = k T), adds the joint columns per chunk, and hands out the rows in
-order as often as asked, never holding more than a few chunks. Every
-per-row field of the setpoints flows through (the rest rule: the rates are
-0 on a dwell row, everything else repeats the stop's row).
+stop, then the rest-to-rest turn there if any, t = k T), adds the joint
+columns per chunk, and hands out the rows in order as often as asked, never
+holding more than a few chunks. Every per-row field of the setpoints flows
+through (the rest rule: the rates are 0 on a dwell row, everything else
+repeats the stop's row; a turn's rows are the stop's at rest with the
+turn's orientation, angular speed and joints).
 """
 
 from __future__ import annotations
@@ -39,6 +41,9 @@ class PathRun:
     chunk : int, the most rows :meth:`chunks` yields at once
     frames : the orientation of each piece (PieceFrames), or () (position only)
     angular : the AngularLimits of an orientation, or None
+    turns : the rest-to-rest turns at the stops (:class:`nurbscli.job.turn_stage.Turn`),
+        in path order: each piece's after its stop's dwell, the next piece then
+        keeping its first row (the turn's end)
     """
 
     plans: tuple
@@ -50,15 +55,33 @@ class PathRun:
     chunk: int
     frames: tuple = ()
     angular: object = None
+    turns: tuple = ()
 
     def _dwells(self) -> list[int]:
         return [dwell_periods(p.dwell, self.limits.period) for p in self.pieces]
 
+    def _turn_at(self) -> dict[int, object]:
+        """The turns by the piece whose end stop they are at."""
+        return {int(turn.after): turn for turn in self.turns}
+
+    def _skips(self, i: int, turns: dict) -> bool:
+        """Piece ``i``'s first row is the row before it (no turn in ``turns`` between them)."""
+        return (i > 0 or bool(self.start_dwell)) and (i - 1) not in turns
+
+    def _layout(self) -> list[tuple[int, int, int]]:
+        """Per piece, (its rows kept, its dwell rows, its turn's rows), as join_pieces lays them."""
+        turns = self._turn_at()
+        out = []
+        for i, (plan, dwell) in enumerate(zip(self.plans, self._dwells(), strict=True)):
+            turn = turns.get(i)
+            kept = plan.rows.count - (1 if self._skips(i, turns) else 0)
+            out.append((kept, dwell, 0 if turn is None else turn.rows))
+        return out
+
     @property
     def count(self) -> int:
         """Rows of the joined path."""
-        runs = sum(p.rows.count for p in self.plans) - (len(self.plans) - 1)
-        return runs + self.dwell_rows - (1 if self.start_dwell else 0)
+        return self.start_dwell + sum(sum(rows) for rows in self._layout())
 
     @property
     def dwell_rows(self) -> int:
@@ -68,11 +91,22 @@ class PathRun:
     def stops(self) -> tuple[tuple[float, float], ...]:
         """((t [s], u), ...) of the interior stops."""
         out, count = [], self.start_dwell
-        for i, (plan, dwell) in enumerate(zip(self.plans, self._dwells(), strict=True)):
-            count += plan.rows.count - (1 if count else 0)
+        for i, (plan, rows) in enumerate(zip(self.plans, self._layout(), strict=True)):
+            count += rows[0]
             if i + 1 < len(self.plans):
                 out.append((float((count - 1) * self.limits.period), float(plan.grid.u[-1])))
-            count += dwell
+            count += rows[1] + rows[2]
+        return tuple(out)
+
+    @property
+    def turn_rows(self) -> tuple[np.ndarray, ...]:
+        """One (n_i,) int array per turn, its rows in path order (as PathPlan's)."""
+        out, count, turns = [], self.start_dwell, self._turn_at()
+        for i, (kept, dwell, rows) in enumerate(self._layout()):
+            count += kept + dwell
+            if i in turns:
+                out.append(np.arange(count, count + rows))
+            count += rows
         return tuple(out)
 
     def mask_names(self) -> list[str]:
@@ -95,16 +129,16 @@ class PathRun:
 
     def _raw_parts(self, offset: int):
         names, count, offset_s = self.mask_names(), 0, 0.0
-        T = self.limits.period
+        T, turns = self.limits.period, self._turn_at()
         for i, (plan, dwell) in enumerate(zip(self.plans, self._dwells(), strict=True)):
-            first = count == 0 and not self.start_dwell
+            skip = self._skips(i, turns)
             last = None
             for j, item in enumerate(plan.rows.items()):
                 sp, masks, residual = self._piece_chunk(i, plan, item, names, offset_s)
                 if j == 0 and i == 0 and self.start_dwell:
                     yield self._rest(sp, 0, self.start_dwell, offset + count, names) + (REST,)
                     count += self.start_dwell
-                if j == 0 and not first:
+                if j == 0 and skip:
                     sp, masks = take_rows(sp, 1, sp.count), {k: m[1:] for k, m in masks.items()}
                 if sp.count:
                     yield replace(sp, t=(offset + count + np.arange(sp.count)) * T), masks, residual
@@ -116,6 +150,9 @@ class PathRun:
                     n = min(self.chunk, dwell - lo)
                     yield self._rest(last, last.count - 1, n, offset + count, names) + (REST,)
                     count += n
+            if i in turns:
+                yield from self._turn(turns[i], last, offset + count, names)
+                count += turns[i].rows
 
     def _piece_chunk(self, i, plan, item, names, offset_s):
         sp, *data = item
@@ -160,6 +197,19 @@ class PathRun:
         rows = replace(rows, t=(count + np.arange(n)) * self.limits.period)
         return rows, {k: np.zeros(n, dtype=bool) for k in names}
 
+    def _turn(self, turn, last: Setpoints, count: int, names):
+        """The rows of a turn at the stop (``last``'s last row), from row index
+        ``count``, chunk by chunk: the stop's setpoint at rest with the turn's
+        orientation and joints (its first row is the stop's, its last the next piece's)."""
+        for lo in range(0, turn.rows, self.chunk):
+            n = min(self.chunk, turn.rows - lo)
+            rows, masks = self._rest(last, last.count - 1, n, count + lo, names)
+            k = slice(1 + lo, 1 + lo + n)
+            cols = {"quat": turn.quat[k], "omega": turn.omega[k]}
+            if turn.q is not None:
+                cols.update(q=turn.q[k], dq=turn.dq[k], ddq=turn.ddq[k])
+            yield replace(rows, **cols), masks, REST
+
     def chunks(self, offset: int = 0) -> Iterator[Setpoints]:
         """The joined path's setpoints, in order (t = (k + offset) T)."""
         for sp, _, _ in self.parts(offset):
@@ -188,9 +238,18 @@ class SignCarry:
 
 
 def plan_run(
-    plans, pieces, paths, robot, limits, start_dwell: float, settings, frames=(), angular=None
+    plans,
+    pieces,
+    paths,
+    robot,
+    limits,
+    start_dwell: float,
+    settings,
+    frames=(),
+    angular=None,
+    turns=(),
 ) -> PathRun:
-    """The pieces' plans as one :class:`PathRun`."""
+    """The pieces' plans (and the turns at their stops) as one :class:`PathRun`."""
     return PathRun(
         plans=tuple(plans),
         pieces=tuple(pieces),
@@ -201,6 +260,7 @@ def plan_run(
         chunk=settings.chunk_rows,
         frames=tuple(frames),
         angular=angular,
+        turns=tuple(turns),
     )
 
 

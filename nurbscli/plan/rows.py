@@ -74,9 +74,13 @@ class SetpointRows:
         self._items: list = []  # in memory: the items; spilled: their skeletons
         self._file = None
         self.count = 0
+        self.last = None  # the last row of the setpoints (kept in memory)
 
     def append(self, item: tuple) -> None:
-        self.count += row_count(item[0])
+        n = row_count(item[0])
+        self.count += n
+        if n:
+            self.last = take_rows(item[0], n - 1, n)
         if not self._spill:
             self._items.append(item)
             return
