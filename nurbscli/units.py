@@ -83,6 +83,8 @@ _EXAMPLES = {
 }
 
 _NUMBER = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
+# The longest text a quantity may be ("-1.2345678901234567e-300 mm/s^2" is 31).
+MAX_QUANTITY_CHARS = 100
 _QUANTITY = re.compile(rf"^\s*({_NUMBER})\s*(.*?)\s*$")
 _UNIT = re.compile(r"^([^\s/^]+)(?:\s*/\s*([^\s/^]+?)\s*(?:\^?\s*([23]))?)?$")
 
@@ -195,6 +197,11 @@ def parse_quantity(
         except OverflowError:  # an int beyond the float range (YAML reads digits as int)
             raise InputError(f"{what} is too large", expected="a finite number") from None
     elif isinstance(value, str):
+        if len(value) > MAX_QUANTITY_CHARS:  # and the pattern below would backtrack for long
+            raise InputError(
+                f"{what} is a text of {len(value)} characters",
+                expected=f"{_ARTICLE_NAMES[kind]} ({_EXAMPLES[kind]})",
+            )
         m = _QUANTITY.match(value)
         if not m:
             raise InputError(

@@ -35,12 +35,14 @@ def random_fit(seed: int, m: int = 8, end: str = "natural") -> Fit:
 
 
 def awkward_fit() -> Fit:
-    """Floats whose text forms are easy to get wrong: tiny, huge, -0.0, 1e-05 (YAML 1.1 needs '1.0e-05')."""
+    """Floats whose text forms are easy to get wrong: tiny, large, -0.0, 1e-05 (YAML 1.1 needs
+    '1.0e-05'), within what a curve file may hold (coordinates up to 1e6 m, weights' ratio 1e4;
+    any float at all round-trips through the document: the property test below)."""
     cps = np.array(
         [
             [5e-324, -0.0, 1e-05],
-            [1.7976931348623157e308, 0.1 + 0.2, -2.5e-17],
-            [1e16, 123456789.12345679, 2.2250738585072014e-308],
+            [999999.9999999999, 0.1 + 0.2, -2.5e-17],
+            [1e5, 123456.12345678901, 2.2250738585072014e-308],
             [1.0, 2.0, 3.0],
         ]
     )
@@ -48,7 +50,7 @@ def awkward_fit() -> Fit:
         degree=2,
         knots=[0, 0, 0, 1 / 3, 1, 1, 1],
         control_points=cps,
-        weights=[1.0, 1 / 3, 7e-3, 1e5],
+        weights=[1.0, 1 / 3, 7e-3, 1e1],
     )
     return Fit(
         curve=curve,
@@ -102,7 +104,8 @@ finite = st.floats(allow_nan=False, allow_infinity=False)
 def test_property_any_floats_round_trip_bitwise(cps, knots, weights, as_json):
     knots = np.sort(knots)
     # a domain so short that normalizing its knots overflows is refused (exit 2), tested apart
-    assume(np.all(np.abs(knots) / (knots[5] - knots[3]) < 1e300))
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):  # the test's own check
+        assume(np.all(np.abs(knots) / (knots[5] - knots[3]) < 1e300))
     curve = NurbsCurve(degree=3, knots=knots, control_points=cps, weights=weights)
     fit = Fit(
         curve=curve,

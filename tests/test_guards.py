@@ -12,7 +12,10 @@ import yaml
 from interp_helpers import circle_curve
 from reliability_helpers import DEMO_JOB, ROOT, hidden, nurbs
 
-from nurbscli.job import RANGES, parse_count, parse_limits, planner_settings
+from nurbscli.curve import NurbsCurve
+from nurbscli.errors import InfeasibleError
+from nurbscli.io import load_curve
+from nurbscli.job import RANGES, interpolate, parse_count, parse_limits, planner_settings
 from nurbscli.plan import (
     DEFAULT_PLANNER,
     Limits,
@@ -36,7 +39,8 @@ def curve(tmp_path_factory):
 
 
 def one_error(proc) -> str:
-    lines = proc.stderr.decode().splitlines()
+    """The one error line (after the fit's warnings, which a run prints first)."""
+    lines = [x for x in proc.stderr.decode().splitlines() if not x.startswith("warning: ")]
     assert len(lines) == 1 and lines[0].startswith("error: "), lines
     return lines[0]
 
@@ -66,16 +70,30 @@ def test_run_refuses_the_demo_at_0_02_mm_s_before_planning(tmp_path):
 
 def test_a_grid_denser_than_its_limit_is_refused_before_its_nodes_exist(tmp_path, curve):
     # a weight of 1e-12 bends the curve into a near-cusp whose density asks for
-    # 5e11 nodes: "out of memory" before, after the allocation failed
+    # 5e11 nodes: "out of memory" before, after the allocation failed. A curve
+    # file with it is refused when read (its weights' ratio, issue 15); made in
+    # memory, the grid's own guard refuses it before allocating.
     doc = yaml.safe_load(curve.read_text())
     doc["weights"][0] = 1e-12
     bent = tmp_path / "bent.yaml"
     bent.write_text(yaml.safe_dump(doc))
     proc = nurbs(["interpolate", bent, "-o", tmp_path / "sp.csv"])
-    assert proc.returncode == 1
-    line = one_error(proc)
-    assert line.startswith("error: the path needs ") and "planning nodes (expected at most" in line
+    assert proc.returncode == 2
+    assert one_error(proc) == (
+        f"error: {bent}: weights from 1e-12 to 1 span a ratio of 1e+12 "
+        "(expected a largest / smallest weight of at most 10000)"
+    )
     assert not (tmp_path / "sp.csv").exists()
+    fit = load_curve(str(curve))
+    c = fit.curve
+    weights = np.array(c.weights)
+    weights[0] = 1e-12
+    bent_curve = NurbsCurve(
+        degree=c.degree, knots=c.knots, control_points=c.control_points, weights=weights
+    )
+    limits = Limits(period=2e-3, tol=2e-6, vmax=0.5)
+    with pytest.raises(InfeasibleError, match="planning nodes"):
+        interpolate(replace(fit, curve=bent_curve), limits)
 
 
 def test_the_paper_schedulers_decrement_search_is_guarded(curve):

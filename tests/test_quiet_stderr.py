@@ -18,7 +18,8 @@ STRICT = {"PYTHONWARNINGS": "error"}  # any warning would end the run as an inte
 def test_the_shipped_jobs_print_only_their_line_with_warnings_as_errors(tmp_path, job):
     proc = nurbs(["run", job, "-o", tmp_path / "out"], extra_env=STRICT)
     assert proc.returncode == 0, proc.stderr
-    (line,) = proc.stderr.decode().splitlines()
+    # the fit's own warnings (spec section 9) are lines of their own; nothing else
+    (line,) = [x for x in proc.stderr.decode().splitlines() if not x.startswith("warning: ")]
     assert line.startswith(f"{job.stem}: ")
 
 

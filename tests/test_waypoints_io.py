@@ -88,7 +88,7 @@ def test_units_key_is_validated(tmp_path):
         ("points: [[0, 0, 0], [1, abc, 0]]\n", r"points\[1\]\[1\]"),
         ("points: [[0, 0, 0], [1, 2 s, 0]]\n", "wrong kind"),
         ("points: [[0, 0, 0], [1, true, 0]]\n", r"points\[1\]\[1\]"),
-        ("points: [[0, 0, 1e308], [0, 0, -1e308]]\n", "overflow"),
+        ("points: [[0, 0, 1e308], [0, 0, -1e308]]\n", "waypoint #1 is 1e\\+308 m out"),
         ("format: nurbs-curve/1\npoints: [[0, 0, 0], [1, 0, 0]]\n", "format"),
         ("points: [[0, 0, 0], [1, 0, 0]\n", "malformed YAML"),
     ],
@@ -148,7 +148,7 @@ def test_csv_header_any_order_extra_columns_comments_bom(tmp_path):
         ("x,y,z\n0,0,0\n1,nan,0\n", "not finite", 3),
         ("x,y,z\n0,0,0\n1,0,-inf\n", "not finite", 3),
         ("x,y,z\n0,0,0\n1,0,1e400\n", "not finite", 3),
-        ("x,y,z\n1e308,0,0\n-1e308,0,0\n", "overflow", None),
+        ("x,y,z\n1e308,0,0\n-1e308,0,0\n", "waypoint #1 is 1e\\+308 m out", 2),
         ("x,y,z\n0,0,0\n1,2mm,0\n", "not a number", 3),
     ],
 )

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from nurbscli.constants import MAX_COORDINATE, MAX_WEIGHT_RATIO, MIN_KNOT_SPAN, MIN_PATH_LENGTH
 from nurbscli.curve.fitting import Fit
 from nurbscli.curve.nurbs import NurbsCurve
 from nurbscli.errors import InputError, key_label
@@ -27,7 +28,7 @@ from nurbscli.io.curve_program import (
     read_program_keys,
 )
 from nurbscli.io.curve_text import json_text, yaml_text
-from nurbscli.io.yamlsafe import check_keys, load_yaml, require_kind
+from nurbscli.io.yamlsafe import check_keys, check_numbers, load_yaml, require_kind
 from nurbscli.modes import EndCondition, Parametrization
 from nurbscli.units import parse_unit
 
@@ -96,9 +97,17 @@ def load_curve(path: str) -> Fit:
             ) from None
         except RecursionError:
             raise InputError("JSON nested too deeply", expected="a curve file", file=name) from None
+        except ValueError as exc:  # an integer of more than 4,300 digits
+            reason = str(exc).split(";")[0]
+            raise InputError(
+                f"malformed JSON: {reason}", expected="valid JSON", file=name
+            ) from None
+        check_numbers(doc, name, text)
     else:
         doc = load_yaml(text, name)
-    return curve_from_document(doc, name)
+    fit = curve_from_document(doc, name)
+    check_curve_values(fit.curve, name)  # a document may hold any float; a path may not
+    return fit
 
 
 def curve_from_document(doc, name: str) -> Fit:
@@ -183,6 +192,50 @@ def _curve_arrays(doc: dict, name: str):
             "waypoints or waypoint_params not finite", expected="finite numbers", file=name
         )
     return curve, waypoints, params
+
+
+def check_curve_values(curve: NurbsCurve, name: str) -> None:
+    """Refuse what would break the numerics: control points beyond MAX_COORDINATE,
+    weights spanning more than MAX_WEIGHT_RATIO, knot spans of round-off size,
+    and a curve of no length (its control polygon shorter than MIN_PATH_LENGTH)."""
+    cps, w = curve.control_points, curve.weights
+    far = np.abs(cps).max(axis=1)
+    if far.max() > MAX_COORDINATE:
+        i = int(np.argmax(far))
+        raise InputError(
+            f"control_points[{i}] = {_plain(cps[i])} m is too far out",
+            expected="coordinates within 1000 km (1e6 m)",
+            file=name,
+        )
+    if w.max() / w.min() > MAX_WEIGHT_RATIO:
+        raise InputError(
+            f"weights from {float(w.min()):g} to {float(w.max()):g} span a ratio of "
+            f"{float(w.max() / w.min()):.3g}",
+            expected=f"a largest / smallest weight of at most {MAX_WEIGHT_RATIO:.0f}",
+            file=name,
+        )
+    lo, hi = curve.domain
+    spans = np.diff(curve.knots)
+    short = np.flatnonzero((spans > 0) & (spans < MIN_KNOT_SPAN * (hi - lo)))
+    if short.size:
+        i = int(short[0])
+        raise InputError(
+            f"knots[{i + 1}] - knots[{i}] = {float(spans[i]):g} is round-off, not a knot span",
+            expected=f"nonzero knot spans of at least {MIN_KNOT_SPAN:g} of the domain "
+            "(or a repeated knot)",
+            file=name,
+        )
+    polygon = float(np.linalg.norm(np.diff(cps, axis=0), axis=1).sum())
+    if polygon < MIN_PATH_LENGTH:
+        raise InputError(
+            f"the curve has no length (its control points span {polygon:g} m)",
+            expected=f"a curve at least {MIN_PATH_LENGTH:g} m long",
+            file=name,
+        )
+
+
+def _plain(values) -> str:
+    return "[" + ", ".join(f"{float(v):g}" for v in values) + "]"
 
 
 def _normalized(curve: NurbsCurve) -> NurbsCurve:

@@ -143,6 +143,13 @@ def _job_from_document(doc: dict, path: str, name: str) -> Job:
             expected="waypoints: a path relative to the job file",
             file=name,
         )
+    if doc["waypoints"] is None:  # 'waypoints:' with nothing after it
+        raise InputError(
+            "{waypoints} is empty",
+            expected="waypoints: a path relative to the job file",
+            file=name,
+            fields="waypoints",
+        )
     values: dict = {"source": name, **_paths(doc, path, name)}
     for key, kind in QUANTITY_FIELDS.items():
         if doc.get(key) is not None:

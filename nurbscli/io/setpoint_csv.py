@@ -116,7 +116,7 @@ def parse_metadata(lines: list[str]) -> dict:
         value = value.strip()
         try:
             meta[key.strip()] = json.loads(value)
-        except json.JSONDecodeError:
+        except (ValueError, RecursionError):  # not JSON, a 5,000-digit integer, too deep
             meta[key.strip()] = value
     return meta
 
@@ -124,7 +124,7 @@ def parse_metadata(lines: list[str]) -> dict:
 def check_setpoint_format(meta: dict, name: str) -> None:
     """The metadata's format is one this reader knows (/1 or /2)."""
     fmt = meta.get("format", SETPOINTS_FORMAT)
-    if fmt not in FORMATS:
+    if not isinstance(fmt, str) or fmt not in FORMATS:
         raise InputError(f"format {fmt!r}", expected=" or ".join(FORMATS), file=name)
 
 

@@ -16,6 +16,11 @@ from nurbscli.io.atomic import read_text
 _EXPECTED = "a summary.json with end_q, from nurbs run or interpolate --summary with a robot"
 
 
+def _finite(v: int | float) -> bool:
+    """A finite number that converts to a float (an int of 400 digits does not)."""
+    return abs(v) < 1e300 if isinstance(v, int) else math.isfinite(v)
+
+
 def read_end_q(path: str) -> list[float]:
     """``end_q`` of a summary file: the joints [rad or m] at its last setpoint.
 
@@ -39,6 +44,11 @@ def read_end_q(path: str) -> list[float]:
             expected=_EXPECTED,
             fields="start_from",
         ) from None
+    except (ValueError, RecursionError) as exc:  # a 5,000-digit integer, nesting too deep
+        reason = "nested too deeply" if isinstance(exc, RecursionError) else str(exc).split(";")[0]
+        raise InputError(
+            f"{{start_from}} {name}: not JSON ({reason})", expected=_EXPECTED, fields="start_from"
+        ) from None
     end_q = doc.get("end_q") if isinstance(doc, dict) else None
     if end_q is None:
         raise InputError(
@@ -48,8 +58,7 @@ def read_end_q(path: str) -> list[float]:
         not isinstance(end_q, list)
         or not end_q
         or not all(
-            isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-            for v in end_q
+            isinstance(v, int | float) and not isinstance(v, bool) and _finite(v) for v in end_q
         )
     ):
         raise InputError(

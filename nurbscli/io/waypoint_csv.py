@@ -25,6 +25,9 @@ CSV_FORMATS = {"nurbs-waypoints/1": 1, "nurbs-waypoints/2": 2}
 ATTRIBUTE_COLUMNS = ("stop", "dwell", "feed", "blend")
 RPY_COLUMNS = ("roll", "pitch", "yaw")
 QUAT_COLUMNS = ("quat_w", "quat_x", "quat_y", "quat_z")
+# A waypoint row is x,y,z and a few attributes: a row longer than this is not
+# one (and the csv module refuses a cell over 131,072 characters).
+MAX_ROW_CHARS = 10_000
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -48,7 +51,10 @@ class CsvTable:
 
 
 def _split(row: str) -> list[str]:
-    return [c.strip() for c in next(csv.reader(io.StringIO(row)))]
+    try:
+        return [c.strip() for c in next(csv.reader(io.StringIO(row)), [])]
+    except csv.Error as exc:
+        raise InputError(f"malformed CSV row: {exc}", expected="comma-separated cells") from None
 
 
 def _version(comment: str, name: str, lineno: int) -> int | None:
@@ -79,6 +85,14 @@ def split_table(text: str, name: str) -> CsvTable:
             "no header row and no points",
             expected="a header row x,y,z and at least 2 points",
             file=name,
+        )
+    long = next((i for i in data if len(stripped[i]) > MAX_ROW_CHARS), None)
+    if long is not None:  # the csv module's field limit is 131,072 characters
+        raise InputError(
+            f"a row of {len(stripped[long])} characters",
+            expected=f"rows of at most {MAX_ROW_CHARS} characters (x,y,z and the attributes)",
+            file=name,
+            line=long + 1,
         )
     head = data[0]
     version = 1

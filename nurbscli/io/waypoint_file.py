@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from nurbscli.constants import MAX_COORDINATE
 from nurbscli.curve.taught_program import TaughtProgram
 from nurbscli.errors import InputError, WaypointError, warn
 from nurbscli.io.atomic import read_text
@@ -148,11 +149,12 @@ def validate_waypoints(points: np.ndarray, name: str, lines=None) -> None:
             file=name,
             line=None if lines is None else int(lines[int(bad[0])]) or None,
         )
-    scale = max(1.0, float(np.abs(points).max()))
-    # Below 1e150 no difference or squared distance can overflow (nor warn on stderr).
-    if not scale < 1e150:
+    far = np.abs(points).max(axis=1)
+    if far.max() > MAX_COORDINATE:  # no distance overflows, no spread defeats the fit
+        i = int(np.argmax(far))
         raise InputError(
-            "coordinates too large: distances overflow",
-            expected="coordinates below 1e150",
+            f"waypoint #{i + 1} is {float(far[i]):g} m out",
+            expected="coordinates within 1000 km (1e6 m)",
             file=name,
+            line=None if lines is None else int(lines[i]) or None,
         )

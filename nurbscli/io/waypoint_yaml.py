@@ -38,7 +38,7 @@ def read_yaml_program(text: str, name: str, units: str | None):
     doc = require_kind(doc, "waypoint", name, _SHAPE)
     check_keys(doc, {"format", "units", "points", "name"}, name)
     fmt = doc.get("format")
-    if fmt is not None and fmt not in WAYPOINT_FORMATS:
+    if fmt is not None and (not isinstance(fmt, str) or fmt not in WAYPOINT_FORMATS):
         raise InputError(
             f"format {fmt!r}", expected="nurbs-waypoints/1 or nurbs-waypoints/2", file=name
         )

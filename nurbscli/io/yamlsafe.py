@@ -13,6 +13,8 @@ YAML_MAX_NODES = 2_000_000
 # libyaml parses any depth, and deeper documents are hostile or broken.
 YAML_MAX_DEPTH = 64
 
+FLOAT_MAX = 1.7976931348623157e308  # the largest float: an int above it cannot convert
+
 
 def _children(node) -> list:
     if isinstance(node, dict):
@@ -147,9 +149,36 @@ def _load(text: str, name: str, parse):
         ValueError,
         OverflowError,
     ) as exc:  # a scalar the resolver accepted but cannot convert (2001-13-45)
-        raise InputError(f"malformed YAML value: {exc}", expected="valid YAML", file=name) from None
-    _check_size(result[0] if parse is _safe_compose_load else result, name)
+        reason = str(exc).split(";")[0]  # not python's advice on set_int_max_str_digits
+        raise InputError(
+            f"malformed YAML value: {reason}", expected="valid YAML", file=name
+        ) from None
+    doc = result[0] if parse is _safe_compose_load else result
+    _check_size(doc, name)
+    check_numbers(doc, name, text)
     return result
+
+
+def check_numbers(doc, name: str, text: str) -> None:
+    """Refuse an integer beyond the float range (YAML and JSON read ``1000...0`` as an
+    int, which every later ``float()`` overflows), at its line."""
+    seen: set[int] = set()
+    stack = [doc]
+    while stack:
+        node = stack.pop()
+        if isinstance(node, dict | list | tuple):
+            if id(node) not in seen:
+                seen.add(id(node))
+                stack.extend(_children(node))
+        elif isinstance(node, int) and not isinstance(node, bool) and abs(node) > FLOAT_MAX:
+            digits = str(abs(node))
+            at = text.find(digits)
+            raise InputError(
+                f"the number {digits[:12]}... ({len(digits)} digits) is beyond the float range",
+                expected="numbers between -1e308 and 1e308",
+                file=name,
+                line=text.count("\n", 0, at) + 1 if at >= 0 else None,
+            )
 
 
 def _top_mapping(text: str):
@@ -188,10 +217,12 @@ def sequence_item_lines(node, key: str) -> list[int]:
     document (:func:`load_yaml_node`); [] when there is none."""
     if not isinstance(node, yaml.MappingNode):
         return []
-    for k, v in node.value:
-        if isinstance(k, yaml.ScalarNode) and k.value == key and isinstance(v, yaml.SequenceNode):
-            return [item.start_mark.line + 1 for item in v.value]
-    return []
+    lines: list[int] = []
+    for k, v in node.value:  # a key given twice: YAML keeps the last one
+        if isinstance(k, yaml.ScalarNode) and k.value == key:
+            seq = isinstance(v, yaml.SequenceNode)
+            lines = [item.start_mark.line + 1 for item in v.value] if seq else []
+    return lines
 
 
 def item_lines(text: str, key: str) -> list[int]:
