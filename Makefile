@@ -10,7 +10,7 @@ STAMP_DEV := $(VENV)/.installed-dev
 FLOOR_VENV := .venv-floor
 FLOOR_BIN := $(FLOOR_VENV)/bin
 
-.PHONY: run test floor bench lint clean docs
+.PHONY: run test floor bench lint clean docs fuzz
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -61,3 +61,8 @@ docs: $(STAMP_RUN)
 clean:
 	rm -rf $(VENV) $(FLOOR_VENV) out .pytest_cache .ruff_cache .hypothesis benchmarks/results
 	find . -name __pycache__ -type d -prune -exec rm -rf {} +
+
+# The whole fuzz corpus (tests/fuzz/, issue 15): every case, not only the CI subset
+# that `make test` runs.
+fuzz: $(STAMP_DEV)
+	$(BIN)/python -m pytest tests/test_fuzz.py --fuzz-all

@@ -104,7 +104,19 @@ class NurbsError(Exception):
         elif self.line is not None:
             where = f"{self.line}: "
         tail = f" (expected {self._render(self.expected)})" if self.expected else ""
-        return " ".join(f"{where}{self.message}{tail}".split())
+        text = " ".join(_shortened(w) for w in f"{self.message}{tail}".split())
+        return " ".join(f"{where}{text}".split())
+
+
+# A word of a message (not its location) longer than this (a 5,000-digit number,
+# a 200,000-character cell echoed back) is cut: the line stays one readable line.
+MAX_WORD_CHARS = 200
+
+
+def _shortened(word: str) -> str:
+    if len(word) <= MAX_WORD_CHARS:
+        return word
+    return f"{word[:60]}...({len(word)} characters)"
 
 
 class InputError(NurbsError, ValueError):

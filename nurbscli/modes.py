@@ -25,7 +25,10 @@ class Mode(StrEnum):
             if value == member.value:
                 return member
         raise InputError(
-            f"{{{field}}} is {value!r}, not {cls.noun()}", expected=cls.expected(), fields=field
+            f"{{{field}}} is {shown if len(shown := repr(value)) <= 60 else shown[:57] + '...'}, "
+            f"not {cls.noun()}",
+            expected=cls.expected(),
+            fields=field,
         )
 
     @classmethod

@@ -38,3 +38,23 @@ def run_nurbs(capsys, monkeypatch):
         return (0 if code is None else int(code)), out, err
 
     return run
+
+
+def pytest_addoption(parser):
+    parser.addoption(
+        "--fuzz-all", action="store_true", help="run every case of the fuzz corpus (make fuzz)"
+    )
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "fuzz_all: a fuzz case that only --fuzz-all runs")
+
+
+def pytest_collection_modifyitems(config, items):
+    """Without --fuzz-all, the corpus's cases outside its CI subset are deselected."""
+    if config.getoption("--fuzz-all"):
+        return
+    keep = [item for item in items if item.get_closest_marker("fuzz_all") is None]
+    if len(keep) != len(items):
+        config.hook.pytest_deselected(items=[i for i in items if i not in keep])
+        items[:] = keep

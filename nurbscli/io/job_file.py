@@ -178,11 +178,25 @@ def _job_from_document(doc: dict, path: str, name: str) -> Job:
             )
         values["units"] = doc["units"]
     job_name = doc.get("name", Path(path).stem if path != "-" else "job")
-    if not isinstance(job_name, str) or not job_name or "/" in job_name:
+    if (
+        not isinstance(job_name, str)
+        or not job_name
+        or "/" in job_name
+        or not job_name.isprintable()  # a newline would split the summary line
+        or len(job_name) > 200
+    ):
         raise InputError(
-            f"{{name}} is {job_name!r}", expected="a plain name (no '/')", file=name, fields="name"
+            f"{{name}} is {_short(job_name)}",
+            expected="a plain name (no '/', no control characters, at most 200 characters)",
+            file=name,
+            fields="name",
         )
     return Job(name=job_name, **values)
+
+
+def _short(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else f"{text[:57]}..."
 
 
 def _paths(doc: dict, path: str, name: str) -> dict:

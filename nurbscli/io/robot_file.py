@@ -49,6 +49,28 @@ def _warn_unknown(doc: dict, known: set[str], name: str, where: str) -> None:
     check_keys(doc, known, f"{name}: {where}".rstrip(": "), "key")
 
 
+# The largest length in a robot file [m] (links, offsets, the tool and the base,
+# a prismatic stroke) and the widest joint range [rad] (about 160 turns): past
+# these no arm exists, and the kinematics' products overflow (a tool 1e308 m out
+# gave 'reach: ~inf mm').
+MAX_LENGTH = 1e3
+MAX_ANGLE = 1e3
+
+
+def _bounded(value: float, kind: str, what: str, name: str) -> float:
+    """``value`` [SI] when within the robot file's range of its kind, else an InputError."""
+    top = MAX_LENGTH if kind == "length" else MAX_ANGLE
+    if abs(value) > top:
+        unit = "m" if kind == "length" else "rad"
+        raise InputError(
+            f"{what} is {value:g} {unit}",
+            expected=f"at most {top:g} {unit} in size"
+            + (" (1 km: no arm is larger)" if kind == "length" else " (about 160 turns)"),
+            file=name,
+        )
+    return value
+
+
 def _vector3(value, kind: str, name: str, what: str) -> list[float]:
     if not isinstance(value, list) or len(value) != 3:
         raise InputError(
@@ -56,7 +78,10 @@ def _vector3(value, kind: str, name: str, what: str) -> list[float]:
             expected=f"[x, y, z] ({kind})",
             file=name,
         )
-    return [parse_quantity(v, kind, what=f"{what}[{i}]") for i, v in enumerate(value)]
+    return [
+        _bounded(parse_quantity(v, kind, what=f"{what}[{i}]"), kind, f"{what}[{i}]", name)
+        for i, v in enumerate(value)
+    ]
 
 
 def _frame(doc, name: str, what: str):
@@ -128,14 +153,14 @@ def _table_values(doc: dict, where: str, jtype: str, name: str) -> dict:
                 file=name,
             )
     var_kind = "angle" if revolute else "length"
-    return {
-        "a": parse_quantity(doc["a"], "length", what=f"{where}: field 'a'"),
-        "alpha": parse_quantity(doc["alpha"], "angle", what=f"{where}: field 'alpha'"),
-        fixed: parse_quantity(
-            doc[fixed], "length" if fixed == "d" else "angle", what=f"{where}: field {fixed!r}"
-        ),
-        "offset": parse_quantity(doc.get("offset", 0), var_kind, what=f"{where}: field 'offset'"),
-    }
+    kinds = {"a": "length", "alpha": "angle", fixed: "length" if fixed == "d" else "angle"}
+    kinds["offset"] = var_kind
+    values = {}
+    for key, kind in kinds.items():
+        what = f"{where}: field {key!r}"
+        value = parse_quantity(doc.get(key, 0), kind, what=what)
+        values[key] = _bounded(value, kind, what, name)
+    return values
 
 
 def _joint_limits(limits, where: str, var_kind: str, name: str) -> tuple[float, float]:
@@ -146,8 +171,15 @@ def _joint_limits(limits, where: str, var_kind: str, name: str) -> tuple[float, 
             expected=f"[lo, hi] ({var_kind}s)",
             file=name,
         )
-    lo = parse_quantity(limits[0], var_kind, what=f"{where}: field 'limits' lower")
-    hi = parse_quantity(limits[1], var_kind, what=f"{where}: field 'limits' upper")
+    lo, hi = (
+        _bounded(
+            parse_quantity(v, var_kind, what=f"{where}: field 'limits' {end}"),
+            var_kind,
+            f"{where}: field 'limits' {end}",
+            name,
+        )
+        for v, end in zip(limits, ("lower", "upper"), strict=True)
+    )
     if not lo < hi:
         raise InputError(
             f"{where}: field 'limits' [{limits[0]}, {limits[1]}] is reversed or empty",

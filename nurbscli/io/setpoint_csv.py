@@ -11,6 +11,7 @@ import json
 
 import numpy as np
 
+from nurbscli.constants import MAX_COORDINATE
 from nurbscli.errors import InputError
 from nurbscli.io.atomic import read_text, write_output
 from nurbscli.io.numformat import format_pieces
@@ -176,4 +177,29 @@ def parse_setpoints(text: str, name: str) -> tuple[dict[str, np.ndarray], dict]:
         )
     if not np.all(np.isfinite(data)):
         raise InputError("a value is not finite", expected="finite numbers", file=name)
-    return {h: data[:, k] for k, h in enumerate(header)}, meta
+    columns = {h: data[:, k] for k, h in enumerate(header)}
+    check_setpoint_values(columns, name, first_line=i + 2)
+    return columns, meta
+
+
+# The largest magnitude of a position column [m] (as waypoints) and of any other
+# column: past these the plots' axes and 3-D projection overflow (x = 1e300 was
+# a LinAlgError in matplotlib).
+POSITION_COLUMNS = ("x", "y", "z", "s")
+MAX_VALUE = 1e100
+
+
+def check_setpoint_values(columns: dict, name: str, first_line: int | None = None) -> None:
+    """Every column within its range; ``first_line`` is the first row's line (CSV)."""
+    for key, values in columns.items():
+        top = MAX_COORDINATE if key in POSITION_COLUMNS else MAX_VALUE
+        far = np.flatnonzero(np.abs(values) > top)
+        if far.size:
+            row = int(far[0])
+            raise InputError(
+                f"{key} = {float(values[row]):g} in row {row + 1} is out of range",
+                expected=f"|{key}| at most {top:g}"
+                + (" m (1000 km)" if key in POSITION_COLUMNS else ""),
+                file=name,
+                line=None if first_line is None else first_line + row,
+            )

@@ -20,7 +20,11 @@ import zipfile
 import numpy as np
 
 from nurbscli.errors import InputError
-from nurbscli.io.setpoint_csv import check_setpoint_format, metadata_document
+from nurbscli.io.setpoint_csv import (
+    check_setpoint_format,
+    check_setpoint_values,
+    metadata_document,
+)
 from nurbscli.plan.setpoints import SetpointMeta, Setpoints
 
 METADATA_KEY = "metadata"
@@ -87,4 +91,5 @@ def _columns(arrays: dict, name: str) -> dict[str, np.ndarray]:
             raise InputError(f"array {key!r} has a value that is not finite", file=name)
     if n < 2:
         raise InputError(f"{n} rows", expected="at least 2", file=name)
+    check_setpoint_values(arrays, name)
     return arrays

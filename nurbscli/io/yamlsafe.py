@@ -243,7 +243,8 @@ def check_keys(
             hint = f" (did you mean {near[0]!r}?)" if near else ""
             line = (lines or {}).get(str(key))
             where = f"{name}:{line}" if line else name
-            warn(f"{where}: unknown {what} {key!r} ignored{hint}")
+            shown = repr(key) if len(repr(key)) <= 60 else f"{repr(key)[:57]}..."
+            warn(f"{where}: unknown {what} {shown} ignored{hint}")
 
 
 _FILE_KINDS = {

@@ -1,0 +1,1 @@
+"""The fuzz corpus (issue 15): seeded mutations of the shipped inputs, run in-process."""
