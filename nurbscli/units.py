@@ -155,6 +155,16 @@ def parse_unit(unit: str, kind: str, *, what: str = "unit") -> float:
     return scale
 
 
+def _short_text(value: str, kind: str, what: str) -> str:
+    """``value`` if short enough to be a quantity (the pattern would backtrack for long)."""
+    if len(value) > MAX_QUANTITY_CHARS:
+        raise InputError(
+            f"{what} is a text of {len(value)} characters",
+            expected=f"{_ARTICLE_NAMES[kind]} ({_EXAMPLES[kind]})",
+        )
+    return value
+
+
 def parse_quantity(
     value: object,
     kind: str,
@@ -197,12 +207,7 @@ def parse_quantity(
         except OverflowError:  # an int beyond the float range (YAML reads digits as int)
             raise InputError(f"{what} is too large", expected="a finite number") from None
     elif isinstance(value, str):
-        if len(value) > MAX_QUANTITY_CHARS:  # and the pattern below would backtrack for long
-            raise InputError(
-                f"{what} is a text of {len(value)} characters",
-                expected=f"{_ARTICLE_NAMES[kind]} ({_EXAMPLES[kind]})",
-            )
-        m = _QUANTITY.match(value)
+        m = _QUANTITY.match(_short_text(value, kind, what))
         if not m:
             raise InputError(
                 f"{what} {value!r} is not a number with an optional unit", expected=_EXAMPLES[kind]
