@@ -154,7 +154,8 @@ def long_cell(data: bytes, rng: random.Random) -> bytes:
 
 def wrong_type(data: bytes, rng: random.Random) -> bytes:
     lines = _lines(data)
-    spots = [i for i, line in enumerate(lines) if VALUE.match(line)]
+    # (a line made long by long_cell is skipped: the pattern would backtrack on it)
+    spots = [i for i, line in enumerate(lines) if len(line) < 1000 and VALUE.match(line)]
     if not spots:
         return replace_number(data, rng)
     i = rng.choice(spots)
@@ -164,7 +165,7 @@ def wrong_type(data: bytes, rng: random.Random) -> bytes:
 
 def missing_key(data: bytes, rng: random.Random) -> bytes:
     lines = _lines(data)
-    spots = [i for i, line in enumerate(lines) if re.match(rb"^[A-Za-z_]\w*:", line)]
+    spots = [i for i, line in enumerate(lines) if re.match(rb"^[A-Za-z_]\w{0,80}:", line)]
     if not spots:
         return delete_line(data, rng)
     i = rng.choice(spots)
