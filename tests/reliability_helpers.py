@@ -112,3 +112,10 @@ def without_write_permission() -> list[str] | None:
         return None
     caps = "-dac_override,-dac_read_search"
     return [setpriv, "--bounding-set", caps, "--inh-caps", caps]
+
+
+def own_lines(stderr: bytes) -> str:
+    """stderr without the ``warning:`` lines (the fit's own about the demo's sample
+    come first): what the command says about the failure itself."""
+    text = stderr.decode()
+    return "".join(x for x in text.splitlines(keepends=True) if not x.startswith("warning: "))

@@ -12,7 +12,7 @@ import json
 import signal
 
 import pytest
-from reliability_helpers import ROOT, hidden, nurbs, start, temporaries, wait_for
+from reliability_helpers import ROOT, hidden, nurbs, own_lines, start, temporaries, wait_for
 
 SQUARE = ["run", ROOT / "samples/square.csv", "--units", "mm", "--no-plots"]
 MODES = {"exchange": {}, "two renames": {"NURBS_TEST_NO_EXCHANGE": "1"}}
@@ -69,7 +69,7 @@ def test_an_io_error_at_the_swap_keeps_the_old_folder(tmp_path, old_run, mode):
     out = old_run
     proc = run_into(out, "200mm/s", NURBS_TEST_EIO_AT="swap", **MODES[mode])
     assert proc.returncode == 1
-    assert proc.stderr.decode() == f"error: {out}: could not write: input/output error\n"
+    assert own_lines(proc.stderr) == f"error: {out}: could not write: input/output error\n"
     assert vmax_of(out) == pytest.approx(0.1)
     assert hidden(tmp_path) == []
 

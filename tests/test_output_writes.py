@@ -13,6 +13,7 @@ from reliability_helpers import (
     ROOT,
     hidden,
     nurbs,
+    own_lines,
     temporaries,
     without_write_permission,
 )
@@ -33,7 +34,7 @@ def test_a_file_cut_short_by_ulimit_is_exit_1_and_the_earlier_file_stays(tmp_pat
     target.write_text("previous\n")
     proc = nurbs(["interpolate", curve, "-o", target, "--quiet"], fsize=20_000)
     assert proc.returncode == 1
-    assert proc.stderr.decode() == f"error: {target}: could not write: file too large\n"
+    assert own_lines(proc.stderr) == f"error: {target}: could not write: file too large\n"
     assert target.read_text() == "previous\n"
     assert os.listdir(tmp_path) == ["sp.csv"]  # no temporary left
 
@@ -42,7 +43,7 @@ def test_stdout_cut_short_by_ulimit_is_exit_1_naming_stdout(tmp_path, curve):
     with open(tmp_path / "sp.csv", "wb") as out:
         proc = nurbs(["interpolate", curve, "--quiet"], fsize=20_000, stdout=out)
     assert proc.returncode == 1
-    assert proc.stderr.decode() == "error: <stdout>: could not write: file too large\n"
+    assert own_lines(proc.stderr) == "error: <stdout>: could not write: file too large\n"
 
 
 @pytest.mark.parametrize("command", ["fit", "interpolate"])
@@ -51,13 +52,13 @@ def test_dev_full_as_stdout_is_exit_1_no_space_left(curve, command):
     with open("/dev/full", "wb") as full:
         proc = nurbs([*args, "--quiet"] if command == "interpolate" else args, stdout=full)
     assert proc.returncode == 1
-    assert proc.stderr.decode() == "error: <stdout>: could not write: no space left on device\n"
+    assert own_lines(proc.stderr) == "error: <stdout>: could not write: no space left on device\n"
 
 
 def test_a_closed_stdout_is_one_error_line(curve):
     proc = nurbs(["interpolate", curve, "--quiet"], stdout=None, close_stdout=True)
     assert proc.returncode == 2
-    assert proc.stderr.decode() == (
+    assert own_lines(proc.stderr) == (
         "error: <stdout>: cannot write: stdout is closed (expected an open stdout)\n"
     )
 
@@ -65,7 +66,7 @@ def test_a_closed_stdout_is_one_error_line(curve):
 def test_dev_full_as_the_output_file_is_exit_1(curve):
     proc = nurbs(["interpolate", curve, "-o", "/dev/full", "--quiet"])
     assert proc.returncode == 1
-    assert proc.stderr.decode() == "error: /dev/full: could not write: no space left on device\n"
+    assert own_lines(proc.stderr) == "error: /dev/full: could not write: no space left on device\n"
 
 
 def test_a_crash_at_the_rename_leaves_a_temporary_that_the_next_write_removes(tmp_path, curve):
@@ -127,7 +128,7 @@ def test_run_into_a_folder_nobody_may_write_is_exit_2(tmp_path):
             argv = [*prefix, *NURBS, *map(str, args)]
             proc = subprocess.run(argv, cwd=ROOT, capture_output=True, check=False)
             assert proc.returncode == 2, (command, proc.stderr)
-            (line,) = proc.stderr.decode().splitlines()
+            (line,) = own_lines(proc.stderr).splitlines()
             assert line.startswith(f"error: {locked}/") and "Permission denied" in line, line
         assert os.listdir(locked) == []
     finally:

@@ -14,7 +14,7 @@ import signal
 import subprocess
 
 import pytest
-from reliability_helpers import ROOT, hidden, nurbs, start, temporaries, wait_for
+from reliability_helpers import ROOT, hidden, nurbs, own_lines, start, temporaries, wait_for
 
 SIGNALS = {
     "SIGINT": (signal.SIGINT, 130, "interrupted"),
@@ -54,7 +54,7 @@ def test_a_signal_while_a_file_is_written_removes_its_temporary(tmp_path, curve,
     assert temporaries(out)  # the finished temporary, just before its rename
     proc.send_signal(sig)
     assert proc.wait(timeout=60) == code
-    assert proc.stderr.read().decode() == f"error: {what}\n"
+    assert own_lines(proc.stderr.read()) == f"error: {what}\n"
     assert hidden(out) == [] and target.read_text() == "previous\n"
 
 
@@ -68,7 +68,7 @@ def test_a_signal_during_a_run_leaves_no_temporary_folder(tmp_path, name):
     wait_for(lambda: bool(temporaries(tmp_path)), proc)  # the folder is being filled
     proc.send_signal(sig)
     assert proc.wait(timeout=60) == code
-    assert proc.stderr.read().decode() == f"error: {what}\n"
+    assert own_lines(proc.stderr.read()) == f"error: {what}\n"
     assert hidden(tmp_path) == []
     assert vmax_of(out) == pytest.approx(0.5)  # the earlier run, untouched
 
@@ -90,7 +90,7 @@ def test_a_signal_during_the_swap_leaves_the_old_or_the_new_folder(tmp_path, mod
     wait_for(mark.exists, proc)
     proc.send_signal(signal.SIGTERM)
     assert proc.wait(timeout=60) == 143
-    assert proc.stderr.read().decode() == "error: terminated\n"
+    assert own_lines(proc.stderr.read()) == "error: terminated\n"
     # the signal came mid-swap: the handler (or, between the fallback's two
     # renames, the end of the held-back stretch) leaves DIR the new folder
     assert vmax_of(out) == pytest.approx(0.2)
@@ -103,7 +103,7 @@ def test_a_broken_pipe_on_a_large_output_is_a_quiet_exit_0(curve, output):
     assert proc.stdout.readline().startswith(b"# format:")
     proc.stdout.close()  # as `| head -1` does
     assert proc.wait(timeout=300) == 0
-    assert proc.stderr.read() == b""
+    assert own_lines(proc.stderr.read()) == ""
 
 
 @pytest.mark.parametrize(
@@ -119,4 +119,4 @@ def test_a_pipe_closed_before_a_small_output_is_a_quiet_exit_0(args):
     proc = start(args, stdout=subprocess.PIPE)
     proc.stdout.close()  # as `| true` does
     assert proc.wait(timeout=300) == 0
-    assert proc.stderr.read() == b""
+    assert own_lines(proc.stderr.read()) == ""
