@@ -83,6 +83,8 @@ _EXAMPLES = {
 }
 
 _NUMBER = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
+# The longest text a quantity may be ("-1.2345678901234567e-300 mm/s^2" is 31).
+MAX_QUANTITY_CHARS = 100
 _QUANTITY = re.compile(rf"^\s*({_NUMBER})\s*(.*?)\s*$")
 _UNIT = re.compile(r"^([^\s/^]+)(?:\s*/\s*([^\s/^]+?)\s*(?:\^?\s*([23]))?)?$")
 
@@ -153,6 +155,16 @@ def parse_unit(unit: str, kind: str, *, what: str = "unit") -> float:
     return scale
 
 
+def _short_text(value: str, kind: str, what: str) -> str:
+    """``value`` if short enough to be a quantity (the pattern would backtrack for long)."""
+    if len(value) > MAX_QUANTITY_CHARS:
+        raise InputError(
+            f"{what} is a text of {len(value)} characters",
+            expected=f"{_ARTICLE_NAMES[kind]} ({_EXAMPLES[kind]})",
+        )
+    return value
+
+
 def parse_quantity(
     value: object,
     kind: str,
@@ -195,7 +207,7 @@ def parse_quantity(
         except OverflowError:  # an int beyond the float range (YAML reads digits as int)
             raise InputError(f"{what} is too large", expected="a finite number") from None
     elif isinstance(value, str):
-        m = _QUANTITY.match(value)
+        m = _QUANTITY.match(_short_text(value, kind, what))
         if not m:
             raise InputError(
                 f"{what} {value!r} is not a number with an optional unit", expected=_EXAMPLES[kind]
