@@ -3,12 +3,17 @@
 Cases
 -----
 * A long curve (~400 m of path, ~4e5 setpoints at 2 ms): look-ahead in-process
-  setpoints/s, memory per 1e5 setpoints, whole-process ``nurbs interpolate``
-  wall time against ``--scheduler paper``.
-* Every sample curve: the duration's ratio to an optimum computed here,
-  independently of the planner (quadrature of ds/v_limit for vmax+tol; a
-  per-node phase-plane integration with the exact |a| circle for amax), and
-  the feed fluctuation of both schedulers.
+  setpoints/s without jmax (target >= 1e6/s), the planner's time with jmax
+  (target <= 3 s), memory per 1e5 setpoints, whole-process ``nurbs
+  interpolate`` wall time against ``--scheduler paper``.
+* Every sample curve and the issue's noisy 30-point curve: the duration's
+  ratio to an optimum computed here, independently of the planner
+  (quadrature of ds/v_limit for vmax+tol, with the one-step window rule and
+  with the exact chord, target within 1 % of the latter; a per-node
+  phase-plane integration with the exact |a| circle for amax; for jmax the
+  fine-grid jerk-limited reference of benchmarks/bench_jerk.py, target
+  1.03x + T per piece), and the feed fluctuation of both schedulers.
+* The summary bound's cost on the UR5 spiral (benchmarks/bench_jerk.py).
 * A straight line against the analytic trapezoid and 7-phase S-curve times.
 * IK (benchmarks/bench_ik.py) when present.
 * The fit of taught programs (benchmarks/bench_fit.py): 1e5 and 1e6 waypoints
@@ -36,6 +41,9 @@ from nurbscli.curve import fit_waypoints, segment_arc_lengths  # noqa: E402
 from nurbscli.io import load_waypoints, write_curve  # noqa: E402
 from nurbscli.job import feed_fluctuation  # noqa: E402
 from nurbscli.plan import Limits, interpolate_lookahead, interpolate_paper  # noqa: E402
+
+sys.path.insert(0, str(ROOT / "benchmarks"))
+import bench_jerk  # noqa: E402
 
 T, TOL, VMAX, AMAX, JMAX = 2e-3, 2e-6, 0.5, 5.0, 200.0
 REPEATS = 3
@@ -160,8 +168,14 @@ def phase_plane_optimum(curve, amax=AMAX, vmax=VMAX, nodes: int = 20000) -> floa
 def bench_long(results: dict) -> None:
     fit = fit_waypoints(long_curve_points())
     curve = fit.curve
-    limits = Limits(period=T, tol=TOL, vmax=VMAX, amax=AMAX, jmax=JMAX)
-    interpolate_lookahead(fit_waypoints(long_curve_points(5.0)).curve, limits)  # warm up imports
+    limits = Limits(period=T, tol=TOL, vmax=VMAX, amax=AMAX)
+    jerk_limits = Limits(period=T, tol=TOL, vmax=VMAX, amax=AMAX, jmax=JMAX)
+    interpolate_lookahead(fit_waypoints(long_curve_points(5.0)).curve, jerk_limits)  # warm up
+    jerk_runs = []
+    for _ in range(REPEATS):
+        t0 = time.perf_counter()
+        jerk_plan = interpolate_lookahead(curve, jerk_limits)
+        jerk_runs.append(time.perf_counter() - t0)
     # best and median of REPEATS runs: the other core's load moves single runs by ~15 %
     runs = []
     for _ in range(REPEATS):
@@ -195,6 +209,11 @@ def bench_long(results: dict) -> None:
         "paper_setpoints_per_s": paper.count / dt_paper,
         "max_chord_error_um": plan.setpoints.chord_error.max() * 1e6,
         "paper_max_chord_error_um": paper.chord_error.max() * 1e6,
+        "jmax_planner_seconds": min(jerk_runs),
+        "jmax_planner_seconds_median": float(np.median(jerk_runs)),
+        "jmax_duration": float(jerk_plan.setpoints.t[-1]),
+        "jmax_within_target": bool(min(jerk_runs) <= 3.0),
+        "setpoints_per_s_within_target": bool(n / dt >= 1e6),
     }
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "long.yaml"
@@ -228,14 +247,20 @@ def bench_long(results: dict) -> None:
     )
 
 
-def bench_samples(results: dict) -> None:
-    rows = {}
+def sample_curves():
+    """(name, curve) of every sample, and the issue's noisy 30-point curve."""
     for path in sorted((ROOT / "samples").glob("*")):
-        if path.suffix not in (".yaml", ".csv") or path.stem.startswith("ffsr") and False:
+        if path.suffix not in (".yaml", ".csv"):
             continue
         units = "mm" if path.suffix == ".csv" else None
         points, _ = load_waypoints(str(path), units)
-        curve = fit_waypoints(points).curve
+        yield path.name, fit_waypoints(points).curve
+    yield "noisy30", bench_jerk.noisy30()
+
+
+def bench_samples(results: dict) -> None:
+    rows = {}
+    for name, curve in sample_curves():
         v_opt = velocity_limited_optimum(curve)
         v_exact = velocity_limited_optimum(curve, rule="exact")
         a_opt = phase_plane_optimum(curve)
@@ -255,12 +280,17 @@ def bench_samples(results: dict) -> None:
                 "within_target": bool(sp.t[-1] <= max(1.01 * opt, opt + T))
                 if label != "jmax"
                 else None,
+                "within_exact_chord_target": bool(sp.t[-1] <= max(1.01 * v_exact, v_exact + T))
+                if label == "vmax+tol"
+                else None,
                 "ratio_to_exact_chord_optimum": sp.t[-1] / v_exact if label == "vmax+tol" else None,
                 "max_chord_error_um": sp.chord_error.max() * 1e6,
                 "fluctuation": feed_fluctuation(
                     segment_arc_lengths(curve, sp.u), np.diff(sp.s), VMAX * T
                 ),
             }
+            if label == "jmax":
+                row[label].update(bench_jerk.jerk_row(curve, lim, plan, a_opt))
         paper = interpolate_paper(curve, Limits(period=T, tol=TOL, vmax=VMAX))
         arc = segment_arc_lengths(curve, paper.u)
         row["paper"] = {
@@ -269,8 +299,10 @@ def bench_samples(results: dict) -> None:
             "max_chord_error_um": paper.chord_error.max() * 1e6,
             "fluctuation": feed_fluctuation(arc[:-1], paper.feed[1:-1] * T, VMAX * T),
         }
-        rows[path.name] = row
+        rows[name] = row
+        print(f"  sample {name} done", file=sys.stderr)
     results["samples"] = rows
+    results["bound_cost"] = bench_jerk.bound_cost(ROOT)
 
 
 def bench_line(results: dict) -> None:
@@ -338,12 +370,17 @@ def print_table(results: dict) -> None:
             f"{row['paper']['ratio']:10.4f} {max(r['max_chord_error_um'] for k, r in row.items() if k != 'paper'):8.3f} "
             f"{row['paper']['max_chord_error_um']:9.3f} {max(r['fluctuation'] for k, r in row.items() if k != 'paper'):9.1e} {row['paper']['fluctuation']:11.1e}"
         )
+    bench_jerk.print_rows(results)
     lc = results["long_curve"]
     print(f"\nLong curve: {lc['path_length_m']:.1f} m, {lc['setpoints']} setpoints")
     print(
-        f"  look-ahead in-process  best of {REPEATS} {lc['lookahead_seconds']:.3f} s = {lc['lookahead_setpoints_per_s']:.3g} setpoints/s "
+        f"  look-ahead in-process (amax, no jmax)  best of {REPEATS} {lc['lookahead_seconds']:.3f} s = {lc['lookahead_setpoints_per_s']:.3g} setpoints/s "
         f"(median {lc['lookahead_seconds_median']:.3f} s = {lc['setpoints'] / lc['lookahead_seconds_median']:.3g}/s), peak "
         f"{lc['peak_MB_per_1e5_setpoints']:.1f} MB per 1e5 setpoints ({lc['peak_MB_per_1e5_setpoints_quarter_path']:.1f} on a quarter of the path)"
+    )
+    print(
+        f"  jerk-limited planner (jmax 200) in-process best of {REPEATS} {lc['jmax_planner_seconds']:.2f} s "
+        f"(median {lc['jmax_planner_seconds_median']:.2f} s; target <= 3 s), duration {lc['jmax_duration']:.3f} s"
     )
     print(
         f"  paper in-process       {lc['paper_seconds']:.1f} s = {lc['paper_setpoints_per_s']:.3g} setpoints/s"

@@ -95,3 +95,26 @@ def _forward_backward(blim, kap, h, amax):
         room = max(amax * amax - (kap[i] * bwd[i]) ** 2, 0.0)
         bwd[i - 1] = min(fwd[i - 1], bwd[i] + 2 * h * math.sqrt(room))
     return np.array(bwd)
+
+
+def jerk_optimum(curve, *, tol, period, vmax, amax, jmax, nodes: int = 4000) -> float:
+    """The jerk-limited time-optimal traversal, rest to rest: the bench's
+    fine-grid sequential LP (benchmarks/jerk_reference.py, x = s'^2 by finite
+    differences, |a| as a 64-gon) on a uniform grid of ``nodes`` (graded
+    towards the ends), under the TRUE chord limit and vmax. Independent of
+    the planner: its speed limit and curvature come from the curve here.
+    """
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
+    import jerk_reference
+
+    s = jerk_reference.fine_nodes(np.array([0.0, curve.length]), curve.length / nodes, 1e-9, 1.03)
+    v = exact_chord_speed(curve, s, tol=tol, period=period, vmax=vmax)
+    kappa = np.nan_to_num(curve.curvature(curve.param_at_length(s)), nan=0.0, posinf=1e300)
+    x_acc = jerk_reference.acceleration_only(s, v, kappa, amax)
+    _, t_ref, _ = jerk_reference.reference_slp(
+        s, v, kappa, amax, jmax, x_acc, tol=1e-6, max_iter=60
+    )
+    return float(t_ref)

@@ -257,11 +257,11 @@ def test_profile_trapezoid_duration_and_values():
     assert pos[0] == 0.0 and pos[-1] == pytest.approx(L, abs=1e-15)
 
 
-def test_profile_jerk_filtered_straight_line_is_the_s_curve():
+def test_double_s_straight_line_is_the_s_curve():
+    from nurbscli.plan.jerk import DoubleS
+
     L, vmax, amax, jmax = 0.2, 0.5, 5.0, 200.0
-    raw = trapezoid_profile(L, vmax, amax)
-    tj = amax / jmax
-    prof = Profile(tau=raw.tau, s=raw.s, v=raw.v, acc=raw.acc, tj=tj)
+    prof = DoubleS.of(L, vmax, amax, jmax)
     assert prof.duration == pytest.approx(L / vmax + vmax / amax + amax / jmax, rel=1e-12)
     t = np.linspace(-0.01, prof.duration + 0.01, 20001)
     pos, vel, acc, jerk = prof.evaluate(t)
@@ -274,7 +274,7 @@ def test_profile_jerk_filtered_straight_line_is_the_s_curve():
     np.testing.assert_allclose(v_end, 0.0, atol=1e-12)
     np.testing.assert_allclose(a_end, 0.0, atol=1e-9)
     np.testing.assert_allclose(p_end, [0.0, L], atol=1e-13)
-    # the jerk really is the S-curve's +-jmax somewhere (the filter is not idle)
+    # the jerk really is the S-curve's +-jmax somewhere
     assert np.abs(jerk).max() >= jmax * (1 - 1e-9)
     # velocity is the derivative of position, acceleration that of velocity
     mid = (t > 0.05) & (t < prof.duration - 0.05)

@@ -8,7 +8,9 @@ The contract of the package:
 * constraints: :class:`PathLimit` (a source of limits with a check of the
   samples, e.g. the joints), :class:`AccelConstraint` (s'' bounds per node),
   :class:`LinearBounds`, :class:`CirclePolygon`, :class:`SpeedLimit`,
-  :class:`PathConstraints`, :class:`Violations`;
+  :class:`JerkBounds` (jerk rows per node, e.g. a joint's jerk),
+  :class:`PathConstraints`, :class:`Violations`; the checks of the samples
+  :func:`cartesian_violations`, :func:`speed_violations`, :func:`jerk_violations`;
 * schedulers: :func:`interpolate_lookahead` (time-optimal, every limit
   verified on the samples) and :func:`interpolate_paper` (the seed paper's
   baseline); :func:`time_optimal_bound` (the summary's lower bound);
@@ -21,16 +23,19 @@ The contract of the package:
 
 Modules: ``limits``, ``settings``, ``constraints``, ``grid`` (the grid and
 the s -> u map), ``topp`` (the phase-plane prefix scans), ``profile``
-(time profiles, the jerk filter), ``feed_profile``, ``chord_limit``,
-``sampler``, ``lookahead``, ``bound``, ``paper``, ``setpoints``, ``approach``, ``guards``.
+(the acceleration-limited time profile), ``feed_profile`` (the feed:
+TOPP, or with jmax the jerk-limited plan of the subpackage ``jerk``),
+``chord_limit``, ``sampler``, ``lookahead``, ``bound``, ``paper``,
+``setpoints``, ``approach``, ``guards``.
 """
 
 from nurbscli.plan.approach import DoubleS, JointMove, double_s, line_limits, plan_approach
 from nurbscli.plan.bound import time_optimal_bound
-from nurbscli.plan.chord_limit import chord_limit_on_grid, chord_speed_limit, peak_curvature
+from nurbscli.plan.chord_limit import chord_limit, chord_speed_limit, peak_curvature
 from nurbscli.plan.constraints import (
     AccelConstraint,
     CirclePolygon,
+    JerkBounds,
     LinearBounds,
     PathConstraints,
     PathLimit,
@@ -53,9 +58,11 @@ from nurbscli.plan.lookahead import (
     cartesian_violations,
     grid_spacing,
     interpolate_lookahead,
+    jerk_violations,
+    speed_violations,
 )
 from nurbscli.plan.paper import interpolate_paper, paper_chord_estimate
-from nurbscli.plan.profile import Profile, profile_from_speed, rest_to_rest_caps
+from nurbscli.plan.profile import Profile, profile_from_speed
 from nurbscli.plan.setpoints import Setpoints
 from nurbscli.plan.settings import DEFAULT_PLANNER, PlannerSettings
 from nurbscli.plan.topp import (
@@ -73,6 +80,7 @@ __all__ = [
     "DoubleS",
     "JointMove",
     "Limits",
+    "JerkBounds",
     "LinearBounds",
     "PathConstraints",
     "PathGrid",
@@ -89,12 +97,14 @@ __all__ = [
     "affine_min_scan",
     "build_grid",
     "cartesian_violations",
-    "chord_limit_on_grid",
     "check_schedule",
+    "chord_limit",
     "chord_speed_limit",
     "grid_spacing",
     "interpolate_lookahead",
     "interpolate_paper",
+    "jerk_violations",
+    "speed_violations",
     "max_velocity_curve",
     "min_plus_scan",
     "node_estimate",
@@ -103,7 +113,6 @@ __all__ = [
     "peak_curvature",
     "plan_speed",
     "profile_from_speed",
-    "rest_to_rest_caps",
     "setpoint_estimate",
     "shortest_duration",
     "time_optimal_bound",

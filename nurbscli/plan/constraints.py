@@ -47,17 +47,47 @@ class SpeedLimit:
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
+class JerkBounds:
+    """Rows  |k*s_k + a*s'' + x*s'^2| * s' <= c  at every node; arrays broadcast to (M, R).
+
+    With s_k = ds''/ds (the tangential jerk is s_k*s'), a joint's jerk is
+    d3q/dt3 = s' (q_s s_k + 3 q_ss s'' + q_sss s'^2): k = q_s, a = 3 q_ss,
+    x = q_sss, c = the joint's jmax. A jerk-limited plan honours them.
+    """
+
+    k: np.ndarray
+    a: np.ndarray
+    x: np.ndarray
+    c: np.ndarray
+    name: str = "jerk"
+
+    def take(self, idx: np.ndarray) -> JerkBounds:
+        pick = [
+            v if np.ndim(v) < 2 or v.shape[0] == 1 else v[idx]
+            for v in (self.k, self.a, self.x, self.c)
+        ]
+        return JerkBounds(k=pick[0], a=pick[1], x=pick[2], c=pick[3], name=self.name)
+
+    def rows(self, m: int) -> tuple[np.ndarray, ...]:
+        """k, a, x, c broadcast to (m, R) each."""
+        r = np.shape(self.k)[-1]
+        return tuple(np.broadcast_to(v, (m, r)) for v in (self.k, self.a, self.x, self.c))
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
 class PathConstraints:
-    """What the planner honours on the grid: speed limits and s'' bounds.
+    """What the planner honours on the grid: speed limits, s'' bounds and jerk rows.
 
     Attributes
     ----------
     speeds : tuple of SpeedLimit, each (M,) [m/s]
     bounds : tuple of AccelConstraint
+    jerks : tuple of JerkBounds (honoured by a jerk-limited plan)
     """
 
     speeds: tuple[SpeedLimit, ...] = ()
     bounds: tuple[AccelConstraint, ...] = ()
+    jerks: tuple[JerkBounds, ...] = ()
 
     def speed_limit(self, m: int) -> np.ndarray:
         """The smallest of the speed limits at each of the m nodes, (M,) [m/s]."""
@@ -67,7 +97,11 @@ class PathConstraints:
         return out
 
     def __add__(self, other: PathConstraints) -> PathConstraints:
-        return PathConstraints(speeds=self.speeds + other.speeds, bounds=self.bounds + other.bounds)
+        return PathConstraints(
+            speeds=self.speeds + other.speeds,
+            bounds=self.bounds + other.bounds,
+            jerks=self.jerks + other.jerks,
+        )
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -76,14 +110,20 @@ class Violations:
 
     Attributes
     ----------
-    index : (K,) int, setpoints k whose segment (k-1, k) or second difference is over a limit
+    index : (K,) int, setpoints k whose difference over k-span..k is over a limit
     factor : (K,) the speed factor < 1 each needs
     data : what the check computed on the way (the joints, for reuse), or None
+    span : how many setpoints before k the failed difference reaches (1: a
+        segment; 2: a second difference; 3: a third difference)
+    jerk : the setpoints over a jerk limit (third differences), honoured by
+        a jerk-limited plan only, or None
     """
 
     index: np.ndarray
     factor: np.ndarray
     data: object = field(default=None)
+    span: int = 1
+    jerk: Violations | None = None
 
     @staticmethod
     def none(data: object = None) -> Violations:

@@ -1,104 +1,145 @@
-"""The feed profile on the grid: time-optimal under the constraints, jerk-filtered with jmax.
+"""The feed profile on the grid: time-optimal under the constraints, jerk-limited with jmax.
 
-Without a jerk limit the profile is the TOPP solution itself. With one, the
-acceleration-limited profile is filtered by a moving average of length
-Tj >= max|a(t) - a(t - Tj)|/jmax (nurbscli.plan.profile), planned under speed
-limits eroded and curvature dilated by the filter's reach so the averaged
-profile still respects them.
+Without a jerk limit the profile is the TOPP solution itself (constant
+acceleration per interval). With one, it is the jerk-limited plan of
+nurbscli.plan.jerk: the analytic double-S where that meets every limit of
+the piece (then it is the piece's optimum: it is the optimum of the
+tangential limits alone), else the sequential LP near the jerk-limited
+optimum; a re-plan after a failed check of the samples starts from the
+previous plan (the speed only comes down).
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-from nurbscli.plan.chord_limit import window_max
-from nurbscli.plan.constraints import AccelConstraint, CirclePolygon
+from nurbscli.curve.nurbs import curvature_from_derivatives
+from nurbscli.plan.constraints import CirclePolygon, PathConstraints, accel_interval
 from nurbscli.plan.grid import PathGrid
+from nurbscli.plan.jerk import DoubleS, JerkPlan, JerkProblem, JerkProfile, plan_jerk, replan
 from nurbscli.plan.limits import Limits
-from nurbscli.plan.profile import Profile, accel_jump, profile_from_speed, rest_to_rest_caps
+from nurbscli.plan.profile import Profile, profile_from_speed
 from nurbscli.plan.settings import PlannerSettings
-from nurbscli.plan.topp import plan_speed, variable_min_filter
+from nurbscli.plan.topp import plan_speed
+
+# The double-S is the plan of a piece when it meets every row at the nodes
+# within this share of the row's size (round-off: on a line its acceleration
+# IS amax, the polygon's pure-tangential vertex).
+DOUBLE_S_ROUNDOFF = 1e-9
+
+# Bisection steps locating the double-S's node times (2^-60 of its duration).
+NODE_TIME_STEPS = 60
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class FeedPlan:
+    """A planned feed: the time profile, and the jerk-limited plan behind it.
+
+    Attributes
+    ----------
+    profile : Profile (acceleration-limited), DoubleS or JerkProfile (jerk-limited)
+    jerk : the sequential-LP plan (for a re-plan), None otherwise
+    """
+
+    profile: Profile | DoubleS | JerkProfile
+    jerk: JerkPlan | None = None
 
 
 def plan_profile(
     grid: PathGrid,
     speed: np.ndarray,
     limits: Limits,
-    extra_bounds: tuple[AccelConstraint, ...],
+    cons: PathConstraints,
     settings: PlannerSettings,
-    stops: tuple[bool, bool] = (False, False),
-) -> Profile:
-    """The time profile on the grid under the speed limit (M,) [m/s] and the bounds.
+    previous: FeedPlan | None = None,
+) -> FeedPlan:
+    """The time profile on the grid under the speed limit (M,) [m/s] and the constraints.
 
     With an acceleration bound (Cartesian or a joint's) the profile starts
-    and ends at rest: a standing robot cannot jump to speed. Without one it
-    runs at its limit to the very end, and a stop is a step of the feed to
-    0 there (the sampler writes it; ``stops`` is kept for the callers' record).
+    and ends at rest: a standing robot cannot jump to speed; with a jerk
+    limit also at zero acceleration. Without one it runs at its limit to the
+    very end, and a stop is a step of the feed to 0 there (the sampler
+    writes it). ``previous`` is the last round's plan when this is a re-plan.
     """
     s = grid.s
-    bounded = limits.amax is not None or bool(extra_bounds)
-    rest = bounded
-    if limits.jmax is None:
-        bounds = (
-            (CirclePolygon(kappa=grid.kappa, amax=limits.amax, edges=settings.accel_polygon_edges),)
-            if limits.amax is not None
-            else ()
+    bounds = cons.bounds
+    if limits.amax is not None:
+        circle = CirclePolygon(
+            kappa=grid.kappa, amax=limits.amax, edges=settings.accel_polygon_edges
         )
-        b = plan_speed(s, speed, bounds + extra_bounds, rest_ends=rest, settings=settings)
-        return profile_from_speed(s, b)
-    full = _jerk_plan(grid, speed, limits, extra_bounds, settings, np.inf, limits.amax)
-    # a move too short for vmax or amax under the jerk limit is faster with
-    # lower peaks (exactly the double-S optimum on a line); both plans meet
-    # every limit, so keep the faster
-    v_cap, a_cap = rest_to_rest_caps(grid.length, limits.vmax, limits.amax, limits.jmax)
-    if v_cap >= limits.vmax * (1.0 - 1e-12) and a_cap >= limits.amax * (1.0 - 1e-12):
-        return full
-    # a little under the peak speed, so that the raw cruise outlasts Tj by a
-    # few grid intervals: the window then never spans both the end of the
-    # acceleration and the start of the braking (that would double Tj). On a
-    # line the raw cruise lasts L/v - v/a, so dv = dt/(L/v^2 + 1/a).
-    margin = settings.short_move_cruise_intervals * float(np.max(np.diff(s))) / v_cap
-    v_short = v_cap - margin / (grid.length / v_cap**2 + 1.0 / a_cap)
-    if v_short <= 0.5 * v_cap:
-        return full
-    short = _jerk_plan(grid, speed, limits, extra_bounds, settings, v_short, a_cap)
-    return short if short.duration < full.duration else full
-
-
-def _raw_plan(grid, speed, extra_bounds, settings, tj: float, speed_cap: float, amax: float):
-    """The acceleration-limited profile that a filter of length tj keeps within the limits.
-
-    Speed limits eroded and curvature dilated by the filter's reach keep the
-    averaged speed and centripetal term under their limits (see the module
-    docstring of nurbscli.plan.profile); joint terms are checked on the samples.
-    """
-    s = grid.s
-    capped = np.minimum(speed, speed_cap)
-    eroded = variable_min_filter(capped, s, capped * tj)
-    # the window at a node covers the arc its filtered speed travels in tj,
-    # and that speed is at most the centripetal limit there: a node next to
-    # a cusp (huge curvature, tiny speed) spreads its curvature over microns
-    with np.errstate(divide="ignore"):
-        reach = np.minimum(capped, np.sqrt(amax / grid.kappa)) * tj
-    dilated = CirclePolygon(
-        kappa=window_max(grid.kappa, s, reach), amax=amax, edges=settings.accel_polygon_edges
+        bounds = (circle, *bounds)
+    if limits.jmax is None:
+        rest = limits.amax is not None or bool(cons.bounds)
+        b = plan_speed(s, speed, bounds, rest_ends=rest, settings=settings)
+        return FeedPlan(profile=profile_from_speed(s, b))
+    prob = JerkProblem(
+        s=s,
+        speed_limit=speed,
+        bounds=bounds,
+        jerks=cons.jerks,
+        jmax=limits.jmax,
+        amax=limits.amax,
+        kappa_at=curvature_at(grid),
     )
-    b = plan_speed(s, eroded, (dilated, *extra_bounds), rest_ends=True, settings=settings)
-    return profile_from_speed(s, b)
+    if previous is not None and previous.jerk is not None:
+        plan = replan(previous.jerk, prob, settings)
+        return FeedPlan(profile=plan.profile, jerk=plan)
+    line = double_s_plan(prob)
+    if line is not None:
+        return FeedPlan(profile=line)
+    plan = plan_jerk(prob, settings)
+    return FeedPlan(profile=plan.profile, jerk=plan)
 
 
-def _jerk_plan(grid, speed, limits, extra_bounds, settings, speed_cap: float, amax: float):
-    """Iterate the filter length until it covers the raw profile's largest acceleration jump."""
-    # the moving-average length must cover the largest acceleration jump of
-    # the raw profile within one window (see nurbscli.plan.profile's docstring)
-    tj = amax / limits.jmax
-    for _ in range(4):
-        raw = _raw_plan(grid, speed, extra_bounds, settings, tj, speed_cap, amax)
-        need = accel_jump(raw, tj) / limits.jmax
-        if need <= tj * (1.0 + 1e-9):
-            return Profile(tau=raw.tau, s=raw.s, v=raw.v, acc=raw.acc, tj=tj)
-        tj = need
-    # the jump of an acceleration bounded by amax never exceeds 2*amax
-    tj = 2.0 * amax / limits.jmax
-    raw = _raw_plan(grid, speed, extra_bounds, settings, tj, speed_cap, amax)
-    return Profile(tau=raw.tau, s=raw.s, v=raw.v, acc=raw.acc, tj=tj)
+def curvature_at(grid: PathGrid):
+    """s (N,) -> the curve's curvature there (N,) [1/m], through the grid's map u(s)."""
+
+    def kappa_at(s: np.ndarray) -> np.ndarray:
+        _, d1, d2 = grid.curve.derivatives(grid.param_at(s), 2)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            kappa = curvature_from_derivatives(d1, d2)
+        return np.where(np.isfinite(kappa), kappa, 0.0)
+
+    return kappa_at
+
+
+def double_s_plan(prob: JerkProblem) -> DoubleS | None:
+    """The analytic double-S over the piece, when it meets every limit at the nodes.
+
+    It is the time-optimal move under the tangential limits alone (a
+    constant speed limit, |s''| <= amax, |s'''| <= jmax), a relaxation of
+    the piece's problem, so where it also meets the |a| polygon (a straight
+    piece), the joints' rows and their jerk rows at every node, it is the
+    piece's optimum. None where the speed limit varies along the piece or a
+    row fails (the sequential LP plans it then).
+    """
+    v_top = float(np.min(prob.speed_limit))
+    if not (np.max(prob.speed_limit) <= v_top * (1.0 + 1e-12) and np.isfinite(v_top)):
+        return None
+    line = DoubleS.of(float(prob.s[-1]), v_top, prob.amax, prob.jmax)
+    _, v, a, jerk = line.evaluate(node_times(line, prob.s))
+    b = v * v
+    lo, hi = accel_interval(prob.bounds, b)
+    slack = DOUBLE_S_ROUNDOFF * prob.amax
+    if np.any(a > hi + slack) or np.any(a < lo - slack):
+        return None
+    moving = v > 0.0
+    for rows in prob.jerks:
+        k, ca, cx, c = (r[moving] for r in rows.rows(len(prob.s)))
+        dads = (jerk[moving] / v[moving])[:, None]
+        value = np.abs(k * dads + ca * a[moving, None] + cx * b[moving, None]) * v[moving, None]
+        if np.any(value > c * (1.0 + DOUBLE_S_ROUNDOFF)):
+            return None
+    return line
+
+
+def node_times(line: DoubleS, s: np.ndarray) -> np.ndarray:
+    """The times at which the double-S passes the positions s (N,), by bisection."""
+    lo, hi = np.zeros(len(s)), np.full(len(s), line.duration)
+    for _ in range(NODE_TIME_STEPS):
+        mid = 0.5 * (lo + hi)
+        ahead = line.evaluate(mid)[0] < s
+        lo, hi = np.where(ahead, mid, lo), np.where(ahead, hi, mid)
+    return 0.5 * (lo + hi)

@@ -206,6 +206,61 @@ def build_grid(
     return replace(grid, singular=singular | inexact)
 
 
+def refined(grid: PathGrid, s_new: np.ndarray) -> PathGrid:
+    """The grid with nodes added at the arc lengths s_new, strictly inside its
+    intervals (the planner refines where the chord binds).
+
+    The old nodes keep their values exactly; a new node's parameter is the
+    grid's own map u(s) there (accurate to round-off), its derivatives and
+    curvature the curve's (a cusp is a node, never inside an interval). New
+    nodes lie inside knot spans (every knot of the stretch is a node), so
+    their left-hand limits are their values; the intervals they split keep
+    their singular flag (inverted exactly), and intervals whose new
+    quintic misses the exact arc are inverted exactly, as in build_grid.
+    """
+    s_old = grid.s
+    j = np.clip(interval_index(s_old, s_new) - 1, 0, len(s_old) - 2)
+    s_new = np.unique(s_new[(s_new > s_old[j]) & (s_new < s_old[j + 1])])
+    if s_new.size == 0:
+        return grid
+    s = np.union1d(s_old, s_new)
+    old = np.searchsorted(s, s_old)
+    new = np.searchsorted(s, s_new)
+    u = np.empty(len(s))
+    u[old], u[new] = grid.u, grid.param_at(s_new)
+    point, d1, d2 = (np.empty((len(s), 3)) for _ in range(3))
+    point[old], d1[old], d2[old] = grid.point, grid.d1, grid.d2
+    point[new], d1[new], d2[new] = grid.curve.derivatives(u[new], 2)
+    kappa = np.empty(len(s))
+    kappa[old], kappa[new] = grid.kappa, curvature_from_derivatives(d1[new], d2[new])
+    u_s, u_ss = param_derivatives(d1, d2)
+    left = [u_s.copy(), u_ss.copy()]
+    for out, given in zip(left, (grid.u_s_left, grid.u_ss_left), strict=True):
+        if given is not None:
+            out[old] = given
+    singular = None
+    if grid.singular is not None:
+        parent = np.clip(interval_index(s_old, s[:-1]) - 1, 0, len(s_old) - 2)
+        singular = grid.singular[parent]
+    fine = PathGrid(
+        s=s,
+        u=u,
+        point=point,
+        d1=d1,
+        d2=d2,
+        kappa=kappa,
+        u_s_left=left[0],
+        u_ss_left=left[1],
+        singular=singular,
+        curve=grid.curve,
+    )
+    inexact = _inexact_intervals(fine)
+    if not inexact.any():
+        return fine
+    flags = inexact if singular is None else singular | inexact
+    return replace(fine, singular=flags)
+
+
 # An interval's quintic map is trusted when it misses the exact arc length at
 # its midpoint by less than this share of the interval (the feed fluctuation
 # it would cause is below 1e-7 even on an interval of 8 servo steps).

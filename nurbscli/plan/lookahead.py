@@ -1,9 +1,9 @@
 """The look-ahead interpolator: plan on the grid, sample at the servo period, verify.
 
 Data flow: curve -> grid -> constraints (Cartesian and every PathLimit) ->
-time-optimal (jerk-filtered) profile -> period-locked samples -> u(s) ->
+time-optimal (or jerk-limited) profile -> period-locked samples -> u(s) ->
 true chord check and every limit's check on the samples -> re-plan the few
-places that need it.
+places that need it (a jerk-limited re-plan starts from the previous plan).
 """
 
 from __future__ import annotations
@@ -15,13 +15,12 @@ import numpy as np
 from nurbscli.curve.fitting import SegmentFeed
 from nurbscli.curve.nurbs import NurbsCurve, row_norms
 from nurbscli.errors import InfeasibleError
-from nurbscli.plan.chord_limit import chord_limit_on_grid
+from nurbscli.plan.chord_limit import chord_limit
 from nurbscli.plan.constraints import PathConstraints, PathLimit, SpeedLimit, Violations
-from nurbscli.plan.feed_profile import plan_profile
+from nurbscli.plan.feed_profile import FeedPlan, plan_profile
 from nurbscli.plan.grid import PathGrid, build_grid
 from nurbscli.plan.guards import check_setpoints
 from nurbscli.plan.limits import Limits
-from nurbscli.plan.profile import Profile
 from nurbscli.plan.sampler import sample_profile
 from nurbscli.plan.setpoints import Setpoints
 from nurbscli.plan.settings import DEFAULT_PLANNER, PlannerSettings
@@ -35,7 +34,9 @@ class Plan:
     Attributes
     ----------
     setpoints : the final setpoints
-    grid, profile, time_scale : the planning grid, the profile, the period-lock stretch
+    grid, time_scale : the planning grid, the period-lock stretch
+    feed : the planned feed (its ``profile``: a Profile, or with jmax a
+        DoubleS or JerkProfile; its ``jerk``: the sequential-LP plan)
     chord_speed, speed_limit : (M,) [m/s] the chord limit and the final speed limit
     speeds : the named speed limits on the grid (vmax, chord, joint_vmax, ...)
     rounds : planning rounds used
@@ -44,13 +45,18 @@ class Plan:
 
     setpoints: Setpoints
     grid: PathGrid
-    profile: Profile
+    feed: FeedPlan
     time_scale: float
     chord_speed: np.ndarray
     speed_limit: np.ndarray
     speeds: tuple[SpeedLimit, ...]
     rounds: int
     checks: tuple[Violations, ...] = field(default=())
+
+    @property
+    def profile(self):
+        """The time profile of the planned feed (before the period lock)."""
+        return self.feed.profile
 
 
 def grid_spacing(
@@ -101,7 +107,7 @@ def interpolate_lookahead(
     if grid is None:
         u_range = None if piece is None else (piece.u0, piece.u1)
         grid = build_grid(curve, grid_spacing(curve.length, limits, settings), settings, u_range)
-    v_chord = chord_limit_on_grid(grid, limits, settings)
+    grid, v_chord = chord_limit(grid, limits, settings)
     cons = PathConstraints(
         speeds=(
             SpeedLimit(name="vmax", limit=np.full(len(grid.s), limits.vmax)),
@@ -113,17 +119,18 @@ def interpolate_lookahead(
         cons = cons + source.on_grid(grid)
     speed = cons.speed_limit(len(grid.s))
     cap = np.full(len(grid.s), np.inf)  # re-planning caps on the speed limit [m/s]
+    feed = None
     for rounds in range(1, settings.replan_rounds + 1):
-        profile = plan_profile(grid, np.minimum(speed, cap), limits, cons.bounds, settings, stops)
-        check_setpoints(profile.duration, limits, settings, "the planned feed")
-        sp, lam = sample_profile(curve, grid, profile, limits, stops)
+        feed = plan_profile(grid, np.minimum(speed, cap), limits, cons, settings, feed)
+        check_setpoints(feed.profile.duration, limits, settings, "the planned feed")
+        sp, lam = sample_profile(curve, grid, feed.profile, limits, stops)
         checks = tuple(source.check(sp) for source in sources)
-        over, ratio = _violations(sp, limits, checks, rounds, settings)
+        over, ratio, span = _violations(sp, limits, checks, rounds, settings)
         if over.size == 0:
             return Plan(
                 setpoints=sp,
                 grid=grid,
-                profile=profile,
+                feed=feed,
                 time_scale=lam,
                 chord_speed=v_chord,
                 speed_limit=np.minimum(speed, cap),
@@ -131,7 +138,7 @@ def interpolate_lookahead(
                 rounds=rounds,
                 checks=checks,
             )
-        cap_segments(cap, grid.s, sp, over, ratio)
+        cap_segments(cap, grid.s, sp, over, ratio, span)
     raise _still_over(sp, int(over[0]), limits, settings)
 
 
@@ -146,8 +153,12 @@ def feed_limits(grid: PathGrid, feeds: tuple[SegmentFeed, ...]) -> tuple[SpeedLi
     return (SpeedLimit(name="feed", limit=limit),) if np.isfinite(limit).any() else ()
 
 
-def _violations(sp, limits, checks, rounds, settings) -> tuple[np.ndarray, np.ndarray]:
-    """Setpoints over a limit and the speed factor each needs, with the round's margin."""
+def _violations(sp, limits, checks, rounds, settings):
+    """Setpoints over a limit, the speed factor each needs (with the round's
+    margin) and the span of setpoints before each that its difference reaches.
+
+    With a jerk limit the plan honours jerk, so the speed, the tangential
+    jerk and every check's ``jerk`` part (the joints') are checked too."""
     err = sp.chord_error
     over = np.flatnonzero(err > limits.tol)
     # the margin grows with the rounds (to at most a halving per round):
@@ -161,13 +172,17 @@ def _violations(sp, limits, checks, rounds, settings) -> tuple[np.ndarray, np.nd
     # within the rounds; only a path no feed can follow exhausts them.
     margin = min(settings.chord_tol_margin * 2.0 ** (rounds - 1), 0.5)
     ratio = np.sqrt(limits.tol * (1.0 - margin) / err[over])
+    span = np.ones(over.size, dtype=np.int64)
     found = list(checks)
     if limits.jmax is not None:
-        found.insert(0, cartesian_violations(sp, limits, settings))
+        found += [c.jerk for c in checks if c.jerk is not None]
+        found += [cartesian_violations(sp, limits, settings), jerk_violations(sp, limits, settings)]
+        found.append(speed_violations(sp, limits, settings))
     for check in found:
         over = np.concatenate([over, check.index])
         ratio = np.concatenate([ratio, check.factor * (1.0 - margin)])
-    return over, ratio
+        span = np.concatenate([span, np.full(check.index.size, check.span, dtype=np.int64)])
+    return over, ratio, span
 
 
 def _still_over(sp: Setpoints, k: int, limits: Limits, settings: PlannerSettings):
@@ -184,16 +199,24 @@ def _still_over(sp: Setpoints, k: int, limits: Limits, settings: PlannerSettings
 
 
 def cap_segments(
-    cap: np.ndarray, grid_s: np.ndarray, sp: Setpoints, over: np.ndarray, ratio: np.ndarray
+    cap: np.ndarray,
+    grid_s: np.ndarray,
+    sp: Setpoints,
+    over: np.ndarray,
+    ratio: np.ndarray,
+    span: np.ndarray | int = 1,
 ) -> None:
-    """Cap the speed limit, in place, on the nodes around each offending segment.
+    """Cap the speed limit, in place, on the nodes around each offending difference.
 
-    Segment k runs from setpoint k-1 to k; its cap is ratio times the feed
-    it had, so the re-plan slows it down even where it was not at the limit.
+    The difference at k reaches from setpoint k - span to k (span 1: a
+    segment); its cap is ratio times the largest feed it had there, so the
+    re-plan slows it down even where it was not at the limit.
     """
-    over = np.maximum(over, 1)
-    value = ratio * np.maximum(sp.feed[over], sp.feed[over - 1])
-    first = np.maximum(np.searchsorted(grid_s, sp.s[over - 1], side="right") - 1, 0)
+    span = np.broadcast_to(np.asarray(span, dtype=np.int64), np.shape(over))
+    over = np.maximum(over, span)
+    back = np.maximum(over - span, 0)
+    value = ratio * np.max([sp.feed[np.maximum(over - d, back)] for d in range(4)], axis=0)
+    first = np.maximum(np.searchsorted(grid_s, sp.s[back], side="right") - 1, 0)
     count = np.minimum(np.searchsorted(grid_s, sp.s[over], side="left") + 1, len(grid_s)) - first
     nodes = np.repeat(first, count) + (
         np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
@@ -216,3 +239,29 @@ def cartesian_violations(
     ratio = limits.amax / np.maximum(acc, 1e-300)
     bad = np.flatnonzero(ratio * (1.0 + settings.cartesian_check_margin) < 1.0)
     return Violations(index=bad + 1, factor=np.sqrt(ratio[bad]))
+
+
+def speed_violations(
+    sp: Setpoints, limits: Limits, settings: PlannerSettings = DEFAULT_PLANNER
+) -> Violations:
+    """Segments whose |first difference of x|/T exceeds vmax (factor vmax/speed)."""
+    v = row_norms(np.diff(sp.xyz, axis=0)) / limits.period
+    ratio = limits.vmax / np.maximum(v, 1e-300)
+    bad = np.flatnonzero(ratio * (1.0 + settings.cartesian_check_margin) < 1.0)
+    return Violations(index=bad + 1, factor=ratio[bad])
+
+
+def jerk_violations(
+    sp: Setpoints, limits: Limits, settings: PlannerSettings = DEFAULT_PLANNER
+) -> Violations:
+    """Setpoints whose |third difference of s|/T^3 exceeds jmax.
+
+    The factor (jmax/jerk)^(1/3): the tangential jerk scales with the cube
+    of the speed. Index k names the last setpoint of the difference (span 3).
+    """
+    if limits.jmax is None or len(sp.s) < 4:
+        return Violations.none()
+    jerk = np.abs(np.diff(sp.s, 3)) / limits.period**3
+    ratio = limits.jmax / np.maximum(jerk, 1e-300)
+    bad = np.flatnonzero(ratio * (1.0 + settings.cartesian_check_margin) < 1.0)
+    return Violations(index=bad + 3, factor=np.cbrt(ratio[bad]), span=3)

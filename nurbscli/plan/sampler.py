@@ -8,7 +8,6 @@ from nurbscli.curve.chord import chord_errors
 from nurbscli.curve.nurbs import NurbsCurve, curvature_from_derivatives
 from nurbscli.plan.grid import PathGrid
 from nurbscli.plan.limits import Limits
-from nurbscli.plan.profile import Profile
 from nurbscli.plan.setpoints import Setpoints
 
 
@@ -27,14 +26,16 @@ def _normal_acceleration(feed: np.ndarray, kappa: np.ndarray) -> np.ndarray:
 def sample_profile(
     curve: NurbsCurve,
     grid: PathGrid,
-    profile: Profile,
+    profile,
     limits: Limits,
     stops: tuple[bool, bool] = (False, False),
 ) -> tuple[Setpoints, float]:
     """Period-locked samples: time is stretched by lam >= 1 so the end lands on k*T.
 
     Returns the setpoints (t = k*T; the first row at the curve's start, the
-    last exactly at its end) and lam. At a stop end (``stops``) the feed is
+    last exactly at its end) and lam. ``profile`` is any time profile of
+    the planner (Profile, DoubleS, JerkProfile): ``duration``, ``evaluate``
+    (s, v, a, jerk at times) and ``jerk_limited``. At a stop end (``stops``) the feed is
     0: without an acceleration bound the profile runs to the end at speed,
     and the feed steps to 0 on the stop's row (its acceleration written 0,
     a step not being one).
@@ -68,7 +69,7 @@ def sample_profile(
         feed=feed,
         accel=accel,
         accel_normal=_normal_acceleration(feed, curvature_from_derivatives(d1, d2)),
-        jerk=jerk / lam**3 if profile.tj > 0 else difference_rate(accel, T),
+        jerk=jerk / lam**3 if profile.jerk_limited else difference_rate(accel, T),
         chord_error=chord_errors(curve, u, xyz, d1),
     )
     return sp, lam

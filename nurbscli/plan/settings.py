@@ -6,6 +6,68 @@ from dataclasses import dataclass
 
 
 @dataclass(frozen=True, kw_only=True)
+class JerkSettings:
+    """Tunables of the jerk-limited planner (nurbscli.plan.jerk), each with its
+    reason; the defaults are what the bench measured against its fine-grid
+    jerk-limited reference."""
+
+    # Longest duration [s] of one LP-grid interval where the jerk limit may
+    # bind. The optimum switches its jerk (bang-bang) at arbitrary times, the
+    # plan only at nodes; jerk phases last amax/jmax = 25 ms at the paper's
+    # limits, and 3 ms changed a 1 m line by 0.005 ms against 4 ms.
+    dt_fine: float = 4e-3
+    # Longest relative change of the speed across one interval where the jerk
+    # may bind: the jerk k*v inside an interval whose da/ds = k is constant is
+    # bounded at its faster end, so it sits up to this share below the limit
+    # (~half of it on average); 0.03 halves the excess of 0.05 on a line at
+    # 1.2x the planner time.
+    dv_rel: float = 0.05
+    # Rest piece: the constant-jerk start (stop) covers this share of the
+    # fastest possible first jerk phase, min(amax/jmax, (L/2jmax)^(1/3)): the
+    # optimum starts from rest at full jerk at least that long, so the
+    # analytic piece loses nothing; the LP grid grows geometrically after it.
+    rest_share: float = 0.25
+    # Upper trust region of one SLP step, x <= (1 + trust)*x0: the tangent of
+    # x^(-1/2) (an under-estimate, so every iterate is feasible) is accurate
+    # near x0; below x0 there is no bound (the first step from the
+    # acceleration-only optimum must come down by whatever the jerk needs).
+    trust: float = 0.5
+    # SLP sweeps at most, and the relative change of the traversal time per
+    # sweep below which it has converged (the steps shrink ~10x a sweep: 1e-4
+    # leaves ~1e-5 of the time on the table).
+    max_iter: int = 40
+    converged: float = 1e-4
+    # Halvings of the step in the line search on the true (convex) time.
+    line_search: int = 4
+    # Nodes of the LP grid per window (short windows of separate stretches
+    # are gathered into one LP up to this size) and the overlap of
+    # consecutive windows of one stretch: a bounded LP keeps the cost linear
+    # in path length (HiGHS' dual simplex costs ~0.1 ms a node at 400 nodes,
+    # ~4x that per node at 4000); the overlap (0.2-0.4 s of motion) lets jerk
+    # ramps cross window borders between sweeps.
+    window: int = 400
+    overlap: int = 100
+    # A node belongs to a cruise (held at x = x_lim, a = 0) when the
+    # acceleration-only optimum sits on a constant speed limit within
+    # v*(amax/jmax + this) [s] on both sides: the jerk-limited plan leaves a
+    # cruise v*amax/(2*jmax) before a speed change on a line; a plan pinned at
+    # a cruise border doubles this and is solved again.
+    cruise_margin: float = 0.02
+    # Interior nodes whose acceleration-only speed is below this share of
+    # vmax become rest nodes (the piece is cut there): passing a near-cusp at
+    # 1e-3*vmax instead of stopping saves nothing measurable, and x = 0 keeps
+    # the tangent of x^(-1/2) away from its pole.
+    rest_speed_share: float = 1e-3
+    # HiGHS feasibility tolerance: the node equations hold to it, and the
+    # time profile's speed is continuous at nodes to ~ its square root.
+    lp_tolerance: float = 1e-9
+    # Motion [s] around a lowered limit that a re-plan solves again (at the
+    # top speed): a cap a few per cent down needs a jerk ramp of ~amax/jmax
+    # on each side; a window that cannot meet it is doubled.
+    repair_reach: float = 0.1
+
+
+@dataclass(frozen=True, kw_only=True)
 class PlannerSettings:
     """Numerical settings of the look-ahead planner.
 
@@ -65,9 +127,10 @@ class PlannerSettings:
     # whole-array steps, plus a short scan over the blocks' totals (32 measured
     # ~15 % faster than 256 on 1e5 nodes).
     scan_block: int = 32
-    # With the jerk filter, |a| (centripetal included) is verified on the
-    # samples and the feed capped where the second differences exceed amax by
-    # more than this (under the 1 % acceptance slack).
+    # With a jerk limit, the speed, |a| (centripetal included) and the
+    # tangential jerk are verified on the samples (first and second
+    # differences of the points, third differences of s) and the feed capped
+    # where one exceeds its limit by more than this (under the 1 % slack).
     cartesian_check_margin: float = 0.005
     # Joint limits are verified on the polished joint setpoints; a segment is
     # re-planned when a finite-difference rate exceeds its limit by more than
@@ -76,10 +139,8 @@ class PlannerSettings:
     # The lower-bound planner's grid is this many times finer than the planning
     # grid, so its discretization error sits below the 1 % optimality figure.
     bound_grid_refine: float = 2.0
-    # Grid intervals by which the raw cruise of a short jerk-limited move must
-    # outlast the filter length: the grid's partial intervals at the ends of the
-    # acceleration stretch the needed filter by up to about one interval.
-    short_move_cruise_intervals: float = 2.0
+    # The jerk-limited planner's own tunables.
+    jerk: JerkSettings = JerkSettings()
 
 
 DEFAULT_PLANNER = PlannerSettings()

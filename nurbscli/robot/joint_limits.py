@@ -7,6 +7,12 @@ enter the look-ahead through the same interface as the Cartesian ones:
 linear (s'', s'^2) rows per joint. After sampling, the servo's view (finite
 differences of the polished joint setpoints) is checked and the feed is
 lowered where a joint would exceed its limit by more than the margin.
+
+A joint's jerk limit (the robot file's optional ``jmax``) is honoured by a
+jerk-limited plan (the job's jmax given): d3q/dt3 = s' (q_s s_k + 3 q_ss s''
++ q_sss s'^2) with s_k = ds''/ds, as JerkBounds rows, q_sss the slope of the
+C2 spline through q_ss; its check (third differences of the joints) is the
+``jerk`` part of the Violations.
 """
 
 from __future__ import annotations
@@ -17,10 +23,16 @@ import numpy as np
 
 from nurbscli.constants import BIND_FRACTION, LIMIT_CHECK_SLACK
 from nurbscli.errors import InfeasibleError
-from nurbscli.plan.constraints import LinearBounds, PathConstraints, SpeedLimit, Violations
+from nurbscli.plan.constraints import (
+    JerkBounds,
+    LinearBounds,
+    PathConstraints,
+    SpeedLimit,
+    Violations,
+)
 from nurbscli.plan.grid import PathGrid
 from nurbscli.plan.setpoints import Setpoints
-from nurbscli.robot.ik import JointPath, feed_limit_from_joints, hermite, joints_at
+from nurbscli.robot.ik import JointPath, feed_limit_from_joints, hermite, joints_at, spline_slopes
 from nurbscli.robot.model import Robot
 
 
@@ -41,6 +53,20 @@ def joint_bounds(q_s: np.ndarray, q_ss: np.ndarray, amax: np.ndarray) -> LinearB
         b=np.hstack([qss, -qss]),
         c=np.concatenate([am, am])[None, :],
         name="joint_amax",
+    )
+
+
+def joint_jerk_bounds(s: np.ndarray, q_s: np.ndarray, q_ss: np.ndarray, jmax) -> JerkBounds:
+    """|s' (q_s s_k + 3 q_ss s'' + q_sss s'^2)| <= jmax_j per joint with a jerk
+    limit, (M, n') rows; q_sss is the slope of the C2 spline through q_ss (s (M,))."""
+    keep = np.isfinite(jmax)
+    q_sss = spline_slopes(s, q_ss[:, keep])
+    return JerkBounds(
+        k=q_s[:, keep],
+        a=3.0 * q_ss[:, keep],
+        x=q_sss,
+        c=np.asarray(jmax)[keep][None, :],
+        name="joint_jmax",
     )
 
 
@@ -77,7 +103,11 @@ class JointLimits:
         )
         amax = self.robot.amax
         bounds = (joint_bounds(path.q_s, path.q_ss, amax),) if np.isfinite(amax).any() else ()
-        return PathConstraints(speeds=speeds, bounds=bounds)
+        jmax = self.robot.jmax
+        jerks = ()
+        if np.isfinite(jmax).any():
+            jerks = (joint_jerk_bounds(path.s, path.q_s, path.q_ss, jmax),)
+        return PathConstraints(speeds=speeds, bounds=bounds, jerks=jerks)
 
     def check(self, sp: Setpoints) -> Violations:
         """Setpoint segments whose finite-difference joint rates exceed the limits.
@@ -100,7 +130,24 @@ class JointLimits:
         factor[1:-1] = np.minimum(factor[1:-1], acc_factor)
         factor[2:] = np.minimum(factor[2:], acc_factor)
         bad = np.flatnonzero(factor < 1.0)
-        return Violations(index=bad, factor=factor[bad], data=JointSamples(q=q, residual=residual))
+        return Violations(
+            index=bad,
+            factor=factor[bad],
+            data=JointSamples(q=q, residual=residual),
+            jerk=self._jerk_check(q),
+        )
+
+    def _jerk_check(self, q: np.ndarray) -> Violations | None:
+        """Third differences of the joints over their jmax (index: the last
+        setpoint of the difference; factor (jmax/jerk)^(1/3))."""
+        jmax = self.robot.jmax
+        if not np.isfinite(jmax).any() or len(q) < 4:
+            return None
+        d3 = np.abs(np.diff(q, 3, axis=0)) / self.period**3
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.min(np.where(np.isfinite(jmax), jmax / d3, np.inf), axis=1)
+        bad = np.flatnonzero(ratio * (1.0 + self.margin) < 1.0)
+        return Violations(index=bad + 3, factor=np.cbrt(ratio[bad]), span=3)
 
 
 def joint_rates_at(path: JointPath, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
