@@ -64,7 +64,7 @@ from nurbscli.plan.lookahead import (
 from nurbscli.plan.paper import interpolate_paper, paper_chord_estimate
 from nurbscli.plan.profile import Profile, profile_from_speed
 from nurbscli.plan.setpoints import Setpoints
-from nurbscli.plan.settings import DEFAULT_PLANNER, PlannerSettings
+from nurbscli.plan.settings import DEFAULT_PLANNER, JerkSettings, PlannerSettings
 from nurbscli.plan.topp import (
     affine_min_scan,
     max_velocity_curve,
@@ -81,6 +81,7 @@ __all__ = [
     "JointMove",
     "Limits",
     "JerkBounds",
+    "JerkSettings",
     "LinearBounds",
     "PathConstraints",
     "PathGrid",

@@ -5,6 +5,9 @@ The contract of the package:
 * :func:`plan_jerk` (a :class:`JerkProblem` on the planning grid to a
   :class:`JerkPlan`) and :func:`replan` (the same after some limits came
   down, from the previous plan);
+* :func:`slp_on_nodes` (:class:`NodePlan`): the same sequential LP on a
+  problem's own nodes, for comparisons with other solvers (the tests'
+  brute force); :func:`interval_time`;
 * :class:`JerkProfile`, the plan as s(t) in closed form per interval
   (:func:`interval_jerk_max`: the exact largest jerk of each interval);
 * :class:`DoubleS`, :func:`double_s_duration`, :func:`double_s_phases`: the
@@ -18,10 +21,11 @@ nodes, rest pieces, the first iterate), ``lp`` (one SLP step) and ``slp``
 (windows, sweeps, line search, trust region).
 """
 
+from nurbscli.plan.jerk.lp import interval_time
 from nurbscli.plan.jerk.problem import InnerNodes, JerkProblem
 from nurbscli.plan.jerk.scurve import DoubleS, double_s_duration, double_s_phases
-from nurbscli.plan.jerk.slp import JerkPlan, plan_jerk, replan
-from nurbscli.plan.jerk.timeprofile import JerkProfile, interval_jerk_max
+from nurbscli.plan.jerk.slp import JerkPlan, NodePlan, plan_jerk, replan, slp_on_nodes
+from nurbscli.plan.jerk.timeprofile import NORMAL, JerkProfile, interval_jerk_max
 
 __all__ = [
     "DoubleS",
@@ -29,9 +33,13 @@ __all__ = [
     "JerkPlan",
     "JerkProblem",
     "JerkProfile",
+    "NORMAL",
+    "NodePlan",
     "double_s_duration",
     "double_s_phases",
     "interval_jerk_max",
+    "interval_time",
     "plan_jerk",
     "replan",
+    "slp_on_nodes",
 ]

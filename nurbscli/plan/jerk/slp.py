@@ -20,7 +20,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nurbscli.plan.jerk.layout import Layout, first_iterate, layout, limits_on_grid
+from nurbscli.plan.jerk.layout import (
+    Layout,
+    first_iterate,
+    kinds,
+    layout,
+    limits_on_grid,
+    rest_caps,
+)
 from nurbscli.plan.jerk.lp import StepState, interval_time, solve_step
 from nurbscli.plan.jerk.problem import JerkProblem
 from nurbscli.plan.jerk.timeprofile import JerkProfile
@@ -61,6 +68,50 @@ class JerkPlan:
     profile: JerkProfile
     iterations: int
     lp_nodes: int
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class NodePlan:
+    """The sequential LP on a problem's own nodes (no LP grid, no cruises).
+
+    Attributes
+    ----------
+    x, a : (n,)          squared speeds [m^2/s^2], accelerations [m/s^2]
+    kind : (n-1,)        interval kinds (NORMAL, REST_START, REST_END)
+    rest_cap : (n,)      |a| bound at the moving node of each rest piece (inf elsewhere)
+    time : float [s]     the traversal time of the node equations' motion
+    """
+
+    x: np.ndarray
+    a: np.ndarray
+    kind: np.ndarray
+    rest_cap: np.ndarray
+    time: float
+
+
+def slp_on_nodes(
+    prob: JerkProblem,
+    rest: np.ndarray,
+    x0: np.ndarray,
+    settings: PlannerSettings = DEFAULT_PLANNER,
+) -> NodePlan:
+    """The sequential LP of ``prob`` on its own nodes, from the iterate x0 (n,),
+    with the nodes ``rest`` (n,) bool at rest: the method of plan_jerk without
+    its layout, for a comparison with another solver of the same problem."""
+    kind = kinds(rest)
+    rest_cap = rest_caps(prob, kind, np.diff(prob.s))
+    x_cap = np.where(rest, 0.0, np.square(prob.speed_limit))
+    st = StepState(
+        x=np.where(rest, 0.0, x0),
+        a=np.zeros(len(x0)),
+        free=~rest,
+        x_cap=x_cap,
+        kind=kind,
+        rest_cap=rest_cap,
+    )
+    x, a, _, _ = _slp(prob, st, settings, open_first=True)
+    time = float(np.sum(interval_time(prob.s, x, kind)))
+    return NodePlan(x=x, a=a, kind=kind, rest_cap=rest_cap, time=time)
 
 
 def _windows(free: np.ndarray, size: int, overlap: int) -> list[list[tuple[int, int]]]:
