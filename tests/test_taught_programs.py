@@ -397,12 +397,6 @@ def test_format_2_knots_normalize_with_stops_and_feeds(tmp_path, run_nurbs):
     np.testing.assert_allclose([f.u1 for f in b.feeds], [f.u1 for f in a.feeds], rtol=0, atol=1e-15)
 
 
-@pytest.mark.xfail(
-    reason="under the job's jerk limit (50 m/s^3) the planner takes the 1 mm blends (459 1/m "
-    "at 90 deg) more slowly than it stops: 3.11 s against 3.064 s; with 5 mm blends or "
-    "500 m/s^3 the blends win (next test)",
-    strict=False,
-)
 def test_blended_rectangle_is_faster_than_stopping_at_every_corner(repo):
     from nurbscli.io import load_job
     from nurbscli.job import run_job
