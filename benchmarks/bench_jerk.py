@@ -3,8 +3,8 @@
 References, computed here and named in the table and JSON:
 
 * ``jerk_reference`` (benchmarks/jerk_reference.py): the jerk-limited optimum
-  on a fine grid (the planning grid, 0.5 mm uniform nodes, a geometric
-  grading towards both ends), x = s'^2 only, finite differences, |a| as a
+  on a fine grid (the planning grid's nodes, 0.5 mm uniform nodes, a
+  geometric grading towards both ends), x = s'^2 only, finite differences, |a| as a
   64-gon, one LP over the whole path per iteration until the time changes by
   < 1e-7; it shares nothing with nurbscli.plan.jerk but the speed limit (vmax
   and the planner's chord limit on its own grid). It reports its own ratio
@@ -44,12 +44,14 @@ def noisy30():
 def jerk_reference(curve, limits) -> dict:
     """The fine-grid jerk-limited reference of a curve under limits (with amax, jmax)."""
     grid = build_grid(curve, grid_spacing(curve.length, limits), DEFAULT_PLANNER)
-    grid, v_chord = chord_limit(grid, limits, DEFAULT_PLANNER)
+    # the chord limit on the planner's grid, refined where it binds; the fine
+    # grid takes the unrefined nodes (the LP's size), the limit interpolated
+    fine, v_chord = chord_limit(grid, limits, DEFAULT_PLANNER)
     spacing = min(REF_SPACING, curve.length / REF_NODES)
     s = reference.fine_nodes(grid.s, spacing, REF_FIRST, REF_GRADING)
     _, d1, d2 = curve.derivatives(grid.param_at(s), 2)
     kappa = curvature_from_derivatives(d1, d2)
-    v_lim = np.interp(s, grid.s, np.minimum(limits.vmax, v_chord))
+    v_lim = np.interp(s, fine.s, np.minimum(limits.vmax, v_chord))
     x_acc = reference.acceleration_only(s, v_lim, kappa, limits.amax)
     v_acc = np.sqrt(x_acc)
     t_acc = float(np.sum(2.0 * np.diff(s) / np.maximum(v_acc[1:] + v_acc[:-1], 1e-300)))

@@ -258,10 +258,10 @@ def test_profile_trapezoid_duration_and_values():
 
 
 def test_double_s_straight_line_is_the_s_curve():
-    from nurbscli.plan.jerk import DoubleS
+    from nurbscli.plan import DoubleSProfile
 
     L, vmax, amax, jmax = 0.2, 0.5, 5.0, 200.0
-    prof = DoubleS.of(L, vmax, amax, jmax)
+    prof = DoubleSProfile.of(L, vmax, amax, jmax)
     assert prof.duration == pytest.approx(L / vmax + vmax / amax + amax / jmax, rel=1e-12)
     t = np.linspace(-0.01, prof.duration + 0.01, 20001)
     pos, vel, acc, jerk = prof.evaluate(t)

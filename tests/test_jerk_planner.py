@@ -16,18 +16,16 @@ from scipy.optimize import minimize
 
 from nurbscli.curve import fit_waypoints
 from nurbscli.plan import (
+    NORMAL,
     CirclePolygon,
+    DoubleSProfile,
+    JerkProblem,
     JerkSettings,
     Limits,
     PlannerSettings,
     accel_polygon,
-    interpolate_lookahead,
-)
-from nurbscli.plan.jerk import (
-    NORMAL,
-    DoubleS,
-    JerkProblem,
     double_s_duration,
+    interpolate_lookahead,
     interval_time,
     slp_on_nodes,
 )
@@ -61,7 +59,7 @@ def test_straight_line_is_the_exact_s_curve(length):
     plan = interpolate_lookahead(line_curve(length, rng.normal(size=3)), LIMITS)
     exact = double_s_duration(length, VMAX, AMAX, JMAX)
     # the plan IS the analytic double-S; the period lock stretches it to N*T
-    assert isinstance(plan.profile, DoubleS)
+    assert isinstance(plan.profile, DoubleSProfile)
     assert plan.profile.duration == pytest.approx(exact, rel=1e-12)
     sp = plan.setpoints
     assert sp.t[-1] == pytest.approx(np.ceil(exact / LIMITS.period - 1e-9) * LIMITS.period)

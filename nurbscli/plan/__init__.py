@@ -17,6 +17,11 @@ The contract of the package:
 * the approach move: :func:`plan_approach` (a synchronized, time-optimal,
   jerk-limited joint-space line, :class:`JointMove`), :func:`double_s`
   (:class:`DoubleS`), :func:`line_limits`.
+* the jerk-limited plan (subpackage ``jerk``): :func:`plan_jerk` on a
+  :class:`JerkProblem` to a :class:`JerkPlan` (its :class:`JerkProfile`),
+  :func:`slp_on_nodes` (:class:`NodePlan`, :func:`interval_time`, interval
+  kind :data:`NORMAL`), the line's analytic :class:`DoubleSProfile` and
+  :func:`double_s_duration`;
 * guards: :func:`check_schedule` (refuse a schedule too large before any
   work: :class:`ScheduleTooLarge`), :func:`setpoint_estimate`,
   :func:`node_estimate`, :func:`shortest_duration`.
@@ -52,6 +57,18 @@ from nurbscli.plan.guards import (
     setpoint_estimate,
     shortest_duration,
 )
+from nurbscli.plan.jerk import (
+    NORMAL,
+    DoubleSProfile,
+    JerkPlan,
+    JerkProblem,
+    JerkProfile,
+    NodePlan,
+    double_s_duration,
+    interval_time,
+    plan_jerk,
+    slp_on_nodes,
+)
 from nurbscli.plan.limits import Limits
 from nurbscli.plan.lookahead import (
     Plan,
@@ -78,6 +95,12 @@ __all__ = [
     "AccelConstraint",
     "CirclePolygon",
     "DoubleS",
+    "DoubleSProfile",
+    "JerkPlan",
+    "JerkProblem",
+    "JerkProfile",
+    "NORMAL",
+    "NodePlan",
     "JointMove",
     "Limits",
     "JerkBounds",
@@ -98,6 +121,10 @@ __all__ = [
     "affine_min_scan",
     "build_grid",
     "cartesian_violations",
+    "double_s_duration",
+    "interval_time",
+    "plan_jerk",
+    "slp_on_nodes",
     "check_schedule",
     "chord_limit",
     "chord_speed_limit",

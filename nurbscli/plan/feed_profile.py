@@ -18,7 +18,7 @@ import numpy as np
 from nurbscli.curve.nurbs import curvature_from_derivatives
 from nurbscli.plan.constraints import CirclePolygon, PathConstraints, accel_interval
 from nurbscli.plan.grid import PathGrid
-from nurbscli.plan.jerk import DoubleS, JerkPlan, JerkProblem, JerkProfile, plan_jerk, replan
+from nurbscli.plan.jerk import DoubleSProfile, JerkPlan, JerkProblem, JerkProfile, plan_jerk, replan
 from nurbscli.plan.limits import Limits
 from nurbscli.plan.profile import Profile, profile_from_speed
 from nurbscli.plan.settings import PlannerSettings
@@ -39,11 +39,11 @@ class FeedPlan:
 
     Attributes
     ----------
-    profile : Profile (acceleration-limited), DoubleS or JerkProfile (jerk-limited)
+    profile : Profile (acceleration-limited), DoubleSProfile or JerkProfile (jerk-limited)
     jerk : the sequential-LP plan (for a re-plan), None otherwise
     """
 
-    profile: Profile | DoubleS | JerkProfile
+    profile: Profile | DoubleSProfile | JerkProfile
     jerk: JerkPlan | None = None
 
 
@@ -105,7 +105,7 @@ def curvature_at(grid: PathGrid):
     return kappa_at
 
 
-def double_s_plan(prob: JerkProblem) -> DoubleS | None:
+def double_s_plan(prob: JerkProblem) -> DoubleSProfile | None:
     """The analytic double-S over the piece, when it meets every limit at the nodes.
 
     It is the time-optimal move under the tangential limits alone (a
@@ -118,7 +118,7 @@ def double_s_plan(prob: JerkProblem) -> DoubleS | None:
     v_top = float(np.min(prob.speed_limit))
     if not (np.max(prob.speed_limit) <= v_top * (1.0 + 1e-12) and np.isfinite(v_top)):
         return None
-    line = DoubleS.of(float(prob.s[-1]), v_top, prob.amax, prob.jmax)
+    line = DoubleSProfile.of(float(prob.s[-1]), v_top, prob.amax, prob.jmax)
     _, v, a, jerk = line.evaluate(node_times(line, prob.s))
     b = v * v
     lo, hi = accel_interval(prob.bounds, b)
@@ -135,7 +135,7 @@ def double_s_plan(prob: JerkProblem) -> DoubleS | None:
     return line
 
 
-def node_times(line: DoubleS, s: np.ndarray) -> np.ndarray:
+def node_times(line: DoubleSProfile, s: np.ndarray) -> np.ndarray:
     """The times at which the double-S passes the positions s (N,), by bisection."""
     lo, hi = np.zeros(len(s)), np.full(len(s), line.duration)
     for _ in range(NODE_TIME_STEPS):

@@ -36,7 +36,7 @@ class Plan:
     setpoints : the final setpoints
     grid, time_scale : the planning grid, the period-lock stretch
     feed : the planned feed (its ``profile``: a Profile, or with jmax a
-        DoubleS or JerkProfile; its ``jerk``: the sequential-LP plan)
+        DoubleSProfile or JerkProfile; its ``jerk``: the sequential-LP plan)
     chord_speed, speed_limit : (M,) [m/s] the chord limit and the final speed limit
     speeds : the named speed limits on the grid (vmax, chord, joint_vmax, ...)
     rounds : planning rounds used

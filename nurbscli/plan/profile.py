@@ -1,6 +1,6 @@
 """The acceleration-limited feed profile in time: constant acceleration per interval.
 
-The jerk-limited profiles (nurbscli.plan.jerk: JerkProfile, DoubleS) have
+The jerk-limited profiles (nurbscli.plan.jerk: JerkProfile, DoubleSProfile) have
 the same interface: ``duration``, ``evaluate(t)`` -> (s, v, a, jerk) and
 ``jerk_limited``.
 """

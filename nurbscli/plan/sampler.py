@@ -34,7 +34,7 @@ def sample_profile(
 
     Returns the setpoints (t = k*T; the first row at the curve's start, the
     last exactly at its end) and lam. ``profile`` is any time profile of
-    the planner (Profile, DoubleS, JerkProfile): ``duration``, ``evaluate``
+    the planner (Profile, DoubleSProfile, JerkProfile): ``duration``, ``evaluate``
     (s, v, a, jerk at times) and ``jerk_limited``. At a stop end (``stops``) the feed is
     0: without an acceleration bound the profile runs to the end at speed,
     and the feed steps to 0 on the stop's row (its acceleration written 0,

@@ -4,9 +4,9 @@ The constraints (nurbscli.plan.constraints) are speed limits and linear bounds i
 (s'', s'^2) per node. The forward and backward passes are prefix scans over
 the whole path: min-plus with ``np.minimum.accumulate`` for fixed bounds,
 and an affine-min scan for speed-dependent ones, linearized and iterated to
-the exact sequential recurrence; never a loop over nodes. The speed limits
-are eroded (and curvature dilated) by the jerk filter's reach with an exact
-variable-radius window (nurbscli.plan.profile has the filter).
+the exact sequential recurrence; never a loop over nodes. The exact
+variable-radius window minimum (variable_min_filter) serves the jerk-limited
+planner's cruise detection (nurbscli.plan.jerk).
 """
 
 from __future__ import annotations

@@ -10,7 +10,7 @@ The contract of the package:
   brute force); :func:`interval_time`;
 * :class:`JerkProfile`, the plan as s(t) in closed form per interval
   (:func:`interval_jerk_max`: the exact largest jerk of each interval);
-* :class:`DoubleS`, :func:`double_s_duration`, :func:`double_s_phases`: the
+* :class:`DoubleSProfile`, :func:`double_s_duration`, :func:`double_s_phases`: the
   analytic rest-to-rest 7-phase move on a line.
 
 Modules: ``scurve`` (the double-S; the rest piece's caps), ``timeprofile``
@@ -23,12 +23,12 @@ nodes, rest pieces, the first iterate), ``lp`` (one SLP step) and ``slp``
 
 from nurbscli.plan.jerk.lp import interval_time
 from nurbscli.plan.jerk.problem import InnerNodes, JerkProblem
-from nurbscli.plan.jerk.scurve import DoubleS, double_s_duration, double_s_phases
+from nurbscli.plan.jerk.scurve import DoubleSProfile, double_s_duration, double_s_phases
 from nurbscli.plan.jerk.slp import JerkPlan, NodePlan, plan_jerk, replan, slp_on_nodes
 from nurbscli.plan.jerk.timeprofile import NORMAL, JerkProfile, interval_jerk_max
 
 __all__ = [
-    "DoubleS",
+    "DoubleSProfile",
     "InnerNodes",
     "JerkPlan",
     "JerkProblem",

@@ -4,7 +4,7 @@ Biagiotti & Melchiorri, Trajectory Planning for Automatic Machines and
 Robots, sec. 3.4 (v0 = v1 = 0, symmetric limits): the time-optimal move of
 a length L under |v| <= vmax, |a| <= amax, |j| <= jmax. It is the optimum of
 a relaxation of every piece (the tangential limits only), so where it meets
-all of a piece's limits it is that piece's plan (:class:`DoubleS`); and it
+all of a piece's limits it is that piece's plan (:class:`DoubleSProfile`); and it
 sets the caps of the constant-jerk piece that starts (stops) every piece of
 the sequential-LP plan at rest.
 """
@@ -71,7 +71,7 @@ def rest_piece_accel_cap(h, jerk_cap):
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
-class DoubleS:
+class DoubleSProfile:
     """The double-S move as a time profile: s(t) piecewise cubic over its seven phases.
 
     Attributes
@@ -91,7 +91,7 @@ class DoubleS:
     jerk_limited = True
 
     @classmethod
-    def of(cls, length: float, vmax: float, amax: float, jmax: float) -> DoubleS:
+    def of(cls, length: float, vmax: float, amax: float, jmax: float) -> DoubleSProfile:
         tj, ta, tv = double_s_phases(length, vmax, amax, jmax)
         return cls(length=length, jmax=jmax, tj=tj, ta=ta, tv=tv)
 
