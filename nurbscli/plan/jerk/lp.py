@@ -7,6 +7,7 @@ Variables per node: x = s'^2 and a = s''. Rows (all vectorized over nodes):
   the moving end of a rest piece (constant jerk from rest: x ~ s^(4/3));
 * tangential jerk, |k_j| v <= jmax with k_j = (a_{j+1} - a_j)/h_j, at both ends
   e of the interval: |a_{j+1} - a_j| <= h_j jmax x_e^(-1/2);
+* x >= 0 inside every interval, x_e >= (a_{j+1} - a_j) h/4 at both ends;
 * the jerk rows (a joint's jerk), |c_k k + c_a a_e + c_x x_e| <= c x_e^(-1/2) at both ends;
 * the acceleration rows of every node (|a| polygon, joint amax) and the
   speed limit as a bound on x.
@@ -158,6 +159,11 @@ def _jerk_rows(ub: _Rows, prob: JerkProblem, st: StepState, xs, pos, m, js) -> N
                 ub.add([m + hi, m + lo, pos[e]], [sg * c, -sg * c, 0.5 / yy], np.full(nj.size, 1.5))
         if prob.jerks:
             _jerk_bound_rows(ub, prob, st, nj, e, e_off, h, ve, tangent, pos, m, lo, hi)
+        # x(s) stays >= 0 inside the interval: x = L - k d (h - d) with L the
+        # chord of x, so x >= min(x_e) - (a_{j+1} - a_j) h/4; per end, divided
+        # by the iterate's x (a convex dip to rest is a rest node's business)
+        sc = 1.0 / xe
+        ub.add([m + hi, m + lo, pos[e]], [0.25 * h * sc, -0.25 * h * sc, -sc], np.zeros(nj.size))
 
 
 def _jerk_bound_rows(ub, prob, st, nj, e, e_off, h, ve, tangent, pos, m, lo, hi) -> None:
