@@ -34,6 +34,7 @@ TOPP, or with jmax the jerk-limited plan of the subpackage ``jerk``),
 ``setpoints``, ``approach``, ``guards``.
 """
 
+from nurbscli.plan.angular_limits import AngularLimits, OrientationLimit, alpha_rows, fd_rates
 from nurbscli.plan.approach import DoubleS, JointMove, double_s, line_limits, plan_approach
 from nurbscli.plan.bound import time_optimal_bound
 from nurbscli.plan.chord_limit import chord_limit, chord_speed_limit, peak_curvature
@@ -102,9 +103,13 @@ __all__ = [
     "NORMAL",
     "NodePlan",
     "JointMove",
+    "AngularLimits",
     "Limits",
     "JerkBounds",
     "JerkSettings",
+    "OrientationLimit",
+    "alpha_rows",
+    "fd_rates",
     "LinearBounds",
     "PathConstraints",
     "PathGrid",
