@@ -31,7 +31,8 @@ the s -> u map), ``topp`` (the phase-plane prefix scans), ``profile``
 (the acceleration-limited time profile), ``feed_profile`` (the feed:
 TOPP, or with jmax the jerk-limited plan of the subpackage ``jerk``),
 ``chord_limit``, ``sampler``, ``lookahead``, ``bound``, ``paper``,
-``setpoints``, ``approach``, ``guards``.
+``setpoints``, ``approach``, ``guards``, ``reorientation`` (a rest-to-rest
+turn at a stop: :func:`rest_to_rest`).
 """
 
 from nurbscli.plan.angular_limits import AngularLimits, OrientationLimit, alpha_rows, fd_rates
@@ -81,6 +82,13 @@ from nurbscli.plan.lookahead import (
 )
 from nurbscli.plan.paper import interpolate_paper, paper_chord_estimate
 from nurbscli.plan.profile import Profile, profile_from_speed
+from nurbscli.plan.reorientation import (
+    DEFAULT_ALPHAMAX,
+    DEFAULT_WMAX,
+    TurnProfile,
+    rest_to_rest,
+    trapezoid_time,
+)
 from nurbscli.plan.setpoints import Setpoints
 from nurbscli.plan.settings import DEFAULT_PLANNER, JerkSettings, PlannerSettings
 from nurbscli.plan.topp import (
@@ -110,6 +118,11 @@ __all__ = [
     "OrientationLimit",
     "alpha_rows",
     "fd_rates",
+    "DEFAULT_ALPHAMAX",
+    "DEFAULT_WMAX",
+    "TurnProfile",
+    "rest_to_rest",
+    "trapezoid_time",
     "LinearBounds",
     "PathConstraints",
     "PathGrid",
