@@ -163,7 +163,7 @@ def _case_params():
             yield pytest.param(case, limit, id=f"{case}-{limit}")
 
 
-@pytest.mark.parametrize(("case", "limit"), _case_params())
+@pytest.mark.parametrize(("case", "limit"), list(_case_params()))
 def test_degenerate_geometry_keeps_every_promise(case, limit):
     fit = fit_waypoints(CASES[case]())
     res = interpolate(fit, LIMITS[limit], bound=True)
