@@ -114,7 +114,8 @@ def without_write_permission() -> list[str] | None:
     return [setpriv, "--bounding-set", caps, "--inh-caps", caps]
 
 
-def not_warnings(stderr: bytes | str) -> str:
-    """stderr without its ``warning:`` lines (the fit's warnings on the shipped samples)."""
-    text = stderr.decode() if isinstance(stderr, bytes) else stderr
-    return "".join(ln for ln in text.splitlines(keepends=True) if not ln.startswith("warning: "))
+def own_lines(stderr: bytes) -> str:
+    """stderr without the ``warning:`` lines (the fit's own about the demo's sample
+    come first): what the command says about the failure itself."""
+    text = stderr.decode()
+    return "".join(x for x in text.splitlines(keepends=True) if not x.startswith("warning: "))
