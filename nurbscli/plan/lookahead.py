@@ -1,9 +1,9 @@
 """The look-ahead interpolator: plan on the grid, sample at the servo period, verify.
 
 Data flow: curve -> grid -> constraints (Cartesian and every PathLimit) ->
-time-optimal (jerk-filtered) profile -> period-locked samples -> u(s) ->
+time-optimal (or jerk-limited) profile -> period-locked samples -> u(s) ->
 true chord check and every limit's check on the samples -> re-plan the few
-places that need it.
+places that need it (a jerk-limited re-plan starts from the previous plan).
 """
 
 from __future__ import annotations
@@ -15,19 +15,18 @@ import numpy as np
 from nurbscli.curve.fitting import SegmentFeed
 from nurbscli.curve.nurbs import NurbsCurve
 from nurbscli.errors import InfeasibleError
-from nurbscli.plan.chord_limit import chord_limit_on_grid
+from nurbscli.plan.chord_limit import chord_limit
 from nurbscli.plan.constraints import PathConstraints, PathLimit, SpeedLimit, Violations
-from nurbscli.plan.feed_profile import plan_profile
+from nurbscli.plan.feed_profile import FeedPlan, plan_profile
 from nurbscli.plan.grid import PathGrid, build_grid
 from nurbscli.plan.guards import check_setpoints
 from nurbscli.plan.limits import Limits
-from nurbscli.plan.profile import Profile
 from nurbscli.plan.rows import SetpointRows
 from nurbscli.plan.sampler import period_lock
 from nurbscli.plan.setpoints import Setpoints
 from nurbscli.plan.settings import DEFAULT_PLANNER, PlannerSettings
 from nurbscli.plan.stops import Piece
-from nurbscli.plan.verify import check_round
+from nurbscli.plan.verify import check_round, difference_segments
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -39,7 +38,9 @@ class Plan:
     rows : the final setpoints and each source's check data at them, chunk by
         chunk (:class:`~nurbscli.plan.rows.SetpointRows`)
     setpoints : the final setpoints, whole (joined from ``rows`` when asked)
-    grid, profile, time_scale : the planning grid, the profile, the period-lock stretch
+    grid, time_scale : the planning grid, the period-lock stretch
+    feed : the planned feed (its ``profile``: a Profile, or with jmax a
+        DoubleSProfile or JerkProfile; its ``jerk``: the sequential-LP plan)
     chord_speed, speed_limit : (M,) [m/s] the chord limit and the final speed limit
     speeds : the named speed limits on the grid (vmax, chord, joint_vmax, ...)
     rounds : planning rounds used
@@ -48,7 +49,7 @@ class Plan:
 
     rows: SetpointRows
     grid: PathGrid
-    profile: Profile
+    feed: FeedPlan
     time_scale: float
     chord_speed: np.ndarray
     speed_limit: np.ndarray
@@ -62,6 +63,11 @@ class Plan:
     @property
     def checks(self) -> tuple[Violations, ...]:
         return tuple(Violations.none(data) for data in self.rows.joined()[1:])
+
+    @property
+    def profile(self):
+        """The time profile of the planned feed (before the period lock)."""
+        return self.feed.profile
 
 
 def grid_spacing(
@@ -112,7 +118,7 @@ def interpolate_lookahead(
     if grid is None:
         u_range = None if piece is None else (piece.u0, piece.u1)
         grid = build_grid(curve, grid_spacing(curve.length, limits, settings), settings, u_range)
-    v_chord = chord_limit_on_grid(grid, limits, settings)
+    grid, v_chord = chord_limit(grid, limits, settings)
     cons = PathConstraints(
         speeds=(
             SpeedLimit(name="vmax", limit=np.full(len(grid.s), limits.vmax)),
@@ -124,16 +130,17 @@ def interpolate_lookahead(
         cons = cons + source.on_grid(grid)
     speed = cons.speed_limit(len(grid.s))
     cap = np.full(len(grid.s), np.inf)  # re-planning caps on the speed limit [m/s]
+    feed = None
     for rounds in range(1, settings.replan_rounds + 1):
-        profile = plan_profile(grid, np.minimum(speed, cap), limits, cons.bounds, settings, stops)
-        check_setpoints(profile.duration, limits, settings, "the planned feed")
-        result = check_round(curve, grid, profile, limits, stops, sources, rounds, settings)
+        feed = plan_profile(grid, np.minimum(speed, cap), limits, cons, settings, feed)
+        check_setpoints(feed.profile.duration, limits, settings, "the planned feed")
+        result = check_round(curve, grid, feed.profile, limits, stops, sources, rounds, settings)
         if result.over.size == 0:
             return Plan(
                 rows=result.rows,
                 grid=grid,
-                profile=profile,
-                time_scale=period_lock(profile.duration, limits.period)[1],
+                feed=feed,
+                time_scale=period_lock(feed.profile.duration, limits.period)[1],
                 chord_speed=v_chord,
                 speed_limit=np.minimum(speed, cap),
                 speeds=cons.speeds,
@@ -170,20 +177,25 @@ def _still_over(first: tuple[float, float], limits: Limits, settings: PlannerSet
 
 
 def cap_segments(
-    cap: np.ndarray, grid_s: np.ndarray, sp: Setpoints, over: np.ndarray, ratio: np.ndarray
+    cap: np.ndarray,
+    grid_s: np.ndarray,
+    sp: Setpoints,
+    over: np.ndarray,
+    ratio: np.ndarray,
+    span: np.ndarray | int = 1,
 ) -> None:
-    """Cap the speed limit, in place, on the nodes around each offending segment.
+    """Cap the speed limit, in place, on the nodes around each offending difference.
 
-    Segment k runs from setpoint k-1 to k; its cap is ratio times the feed
-    it had, so the re-plan slows it down even where it was not at the limit.
+    The difference at k reaches from setpoint k - span to k (span 1: a
+    segment); its cap is ratio times the largest feed it had there, so the
+    re-plan slows it down even where it was not at the limit.
     """
-    over = np.maximum(over, 1)
-    segments = np.column_stack([sp.feed[over - 1], sp.feed[over], sp.s[over - 1], sp.s[over]])
-    cap_values(cap, grid_s, segments, ratio)
+    cap_values(cap, grid_s, difference_segments(sp, over, span), ratio)
 
 
 def cap_values(cap: np.ndarray, grid_s: np.ndarray, segments: np.ndarray, ratio) -> None:
-    """:func:`cap_segments` from each segment's (feed0, feed1, s0, s1), (K, 4) [m/s, m]."""
+    """:func:`cap_segments` from each difference's (feed0, feed1, s0, s1), (K, 4)
+    [m/s, m] (:func:`~nurbscli.plan.verify.difference_segments`)."""
     value = ratio * np.maximum(segments[:, 1], segments[:, 0])
     first = np.maximum(np.searchsorted(grid_s, segments[:, 2], side="right") - 1, 0)
     count = (

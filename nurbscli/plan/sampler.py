@@ -8,7 +8,6 @@ from nurbscli.curve.chord import chord_errors
 from nurbscli.curve.nurbs import NurbsCurve, curvature_from_derivatives
 from nurbscli.plan.grid import PathGrid
 from nurbscli.plan.limits import Limits
-from nurbscli.plan.profile import Profile
 from nurbscli.plan.setpoints import Setpoints
 
 
@@ -27,14 +26,16 @@ def _normal_acceleration(feed: np.ndarray, kappa: np.ndarray) -> np.ndarray:
 def sample_profile(
     curve: NurbsCurve,
     grid: PathGrid,
-    profile: Profile,
+    profile,
     limits: Limits,
     stops: tuple[bool, bool] = (False, False),
 ) -> tuple[Setpoints, float]:
     """Period-locked samples: time is stretched by lam >= 1 so the end lands on k*T.
 
     Returns the setpoints (t = k*T; the first row at the curve's start, the
-    last exactly at its end) and lam. At a stop end (``stops``) the feed is
+    last exactly at its end) and lam. ``profile`` is any time profile of
+    the planner (Profile, DoubleSProfile, JerkProfile): ``duration``, ``evaluate``
+    (s, v, a, jerk at times) and ``jerk_limited``. At a stop end (``stops``) the feed is
     0: without an acceleration bound the profile runs to the end at speed,
     and the feed steps to 0 on the stop's row (its acceleration written 0,
     a step not being one).
@@ -53,7 +54,7 @@ def period_lock(duration: float, period: float) -> tuple[int, float]:
 def sample_rows(
     curve: NurbsCurve,
     grid: PathGrid,
-    profile: Profile,
+    profile,
     limits: Limits,
     stops: tuple[bool, bool],
     rows: tuple[int, int],
@@ -91,7 +92,7 @@ def sample_rows(
     for end, row in zip(stops, (0, n), strict=True):
         if end:
             feed[k == row], accel[k == row] = 0.0, 0.0
-    if profile.tj > 0:
+    if profile.jerk_limited:
         jerk = jerk / lam**3
     else:
         jerk = difference_rate(accel, T)

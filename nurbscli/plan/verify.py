@@ -3,7 +3,7 @@
 A piece's samples are produced ``chunk_rows`` rows at a time
 (:func:`nurbscli.plan.sampler.sample_rows`), each chunk checked with the
 last rows of the one before it (the checks look at up to two rows back and
-one ahead), and only the violations are collected. While none has been
+one ahead, a third difference three back and none ahead), and only the violations are collected. While none has been
 found the chunks are kept (:class:`nurbscli.plan.rows.SetpointRows`: in
 memory for a piece of one chunk, in a temporary file beyond), so an
 accepted round is not sampled again.
@@ -23,7 +23,9 @@ from nurbscli.plan.sampler import period_lock, sample_rows
 from nurbscli.plan.setpoints import Setpoints
 from nurbscli.plan.settings import DEFAULT_PLANNER, PlannerSettings
 
-OVERLAP = 3  # rows of the previous chunk a check sees (second differences and one ahead)
+OVERLAP = (
+    3  # rows of the previous chunk a check sees (third differences; second ones and one ahead)
+)
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -34,7 +36,8 @@ class RoundResult:
     ----------
     rows : the setpoints and each source's check data, chunk by chunk
     over, ratio : (K,) the offending setpoints and the speed factor each needs
-    segments : (K, 4) feed and s at the setpoints k-1 and k of each: feed0, feed1, s0, s1
+    segments : (K, 4) of each difference k - span..k: the largest feed of the rows
+        before k, the feed at k, s at k - span and at k (:func:`difference_segments`)
     first : (chord error [m], t [s]) of the first offending setpoint
     """
 
@@ -61,16 +64,16 @@ def check_round(curve, grid, profile, limits: Limits, stops, sources, rounds, se
         window = sp if tail is None else concat_rows([tail, sp])
         base = lo - (window.count - sp.count)
         checks = tuple(source.check(window) for source in sources)
-        first = 0 if lo == 0 else lo - 1
-        last = n + 1 if hi == n + 1 else hi - 1
         parts = window_violations(window, limits, checks, rounds, settings)
-        for j, (over, ratio) in enumerate(parts):
+        for j, (over, ratio, span) in enumerate(parts):
+            # a third difference looks only back, the other checks one row ahead
+            ahead = 0 if span >= 3 else 1
             k = over + base
-            inside = (k >= first) & (k < last)
+            inside = (k >= (0 if lo == 0 else lo - ahead)) & (
+                k < (n + 1 if hi == n + 1 else hi - ahead)
+            )
             over, ratio = over[inside], ratio[inside]
-            prev = np.maximum(over, 1) - 1
-            seg = np.column_stack([window.feed[prev], window.feed[prev + 1]])
-            seg = np.column_stack([seg, window.s[prev], window.s[prev + 1]])
+            seg = difference_segments(window, over, span)
             if len(found) <= j:
                 found.append([])
             found[j].append((over + base, ratio, seg, window.chord_error[over], window.t[over]))
@@ -108,8 +111,11 @@ def _result(rows: SetpointRows, found: list[list]) -> RoundResult:
 
 
 def window_violations(sp: Setpoints, limits, checks, rounds, settings) -> list:
-    """(over, ratio) of each kind of violation on the rows of ``sp``, with the round's margin:
-    the chord error first, then |a| (with jmax), then each check's."""
+    """(over, ratio, span) of each kind of violation on the rows of ``sp``, with
+    the round's margin, in the look-ahead's order: the chord error, each
+    check's; with jmax each check's ``jerk`` part (none where a window is too
+    short for it), |a|, the tangential jerk and the speed. A plan with a jerk
+    limit honours jerk, so those are checked too."""
     err = sp.chord_error
     over = np.flatnonzero(err > limits.tol)
     # the margin grows with the rounds (to at most a halving per round):
@@ -122,13 +128,27 @@ def window_violations(sp: Setpoints, limits, checks, rounds, settings) -> list:
     # own, within its bounds), so a path the limits allow at some feed is met
     # within the rounds; only a path no feed can follow exhausts them.
     margin = min(settings.chord_tol_margin * 2.0 ** (rounds - 1), 0.5)
-    out = [(over, np.sqrt(limits.tol * (1.0 - margin) / err[over]))]
+    out = [(over, np.sqrt(limits.tol * (1.0 - margin) / err[over]), 1)]
     found = list(checks)
     if limits.jmax is not None:
-        found.insert(0, cartesian_violations(sp, limits, settings))
+        found += [Violations.none() if c.jerk is None else c.jerk for c in checks]
+        found += [cartesian_violations(sp, limits, settings), jerk_violations(sp, limits, settings)]
+        found.append(speed_violations(sp, limits, settings))
     for check in found:
-        out.append((np.asarray(check.index, dtype=np.int64), check.factor * (1.0 - margin)))
+        index = np.asarray(check.index, dtype=np.int64)
+        out.append((index, check.factor * (1.0 - margin), check.span))
     return out
+
+
+def difference_segments(sp: Setpoints, over: np.ndarray, span: np.ndarray | int) -> np.ndarray:
+    """(K, 4) of the differences over k - span..k at ``over``: the largest feed
+    of the rows k - span..k - 1, the feed at k, s at k - span and at k (the
+    look-ahead caps the nodes between at a share of the larger feed)."""
+    span = np.broadcast_to(np.asarray(span, dtype=np.int64), np.shape(over))
+    over = np.maximum(over, span)
+    back = np.maximum(over - span, 0)
+    before = np.max([sp.feed[np.maximum(over - d, back)] for d in range(1, 4)], axis=0)
+    return np.column_stack([before, sp.feed[over], sp.s[back], sp.s[over]]).reshape(-1, 4)
 
 
 def cartesian_violations(
@@ -146,3 +166,29 @@ def cartesian_violations(
     ratio = limits.amax / np.maximum(acc, 1e-300)
     bad = np.flatnonzero(ratio * (1.0 + settings.cartesian_check_margin) < 1.0)
     return Violations(index=bad + 1, factor=np.sqrt(ratio[bad]))
+
+
+def speed_violations(
+    sp: Setpoints, limits: Limits, settings: PlannerSettings = DEFAULT_PLANNER
+) -> Violations:
+    """Segments whose |first difference of x|/T exceeds vmax (factor vmax/speed)."""
+    v = row_norms(np.diff(sp.xyz, axis=0)) / limits.period
+    ratio = limits.vmax / np.maximum(v, 1e-300)
+    bad = np.flatnonzero(ratio * (1.0 + settings.cartesian_check_margin) < 1.0)
+    return Violations(index=bad + 1, factor=ratio[bad])
+
+
+def jerk_violations(
+    sp: Setpoints, limits: Limits, settings: PlannerSettings = DEFAULT_PLANNER
+) -> Violations:
+    """Setpoints whose |third difference of s|/T^3 exceeds jmax.
+
+    The factor (jmax/jerk)^(1/3): the tangential jerk scales with the cube
+    of the speed. Index k names the last setpoint of the difference (span 3).
+    """
+    if limits.jmax is None or len(sp.s) < 4:
+        return Violations.none()
+    jerk = np.abs(np.diff(sp.s, 3)) / limits.period**3
+    ratio = limits.jmax / np.maximum(jerk, 1e-300)
+    bad = np.flatnonzero(ratio * (1.0 + settings.cartesian_check_margin) < 1.0)
+    return Violations(index=bad + 3, factor=np.cbrt(ratio[bad]), span=3)
