@@ -94,8 +94,20 @@ print(json.dumps(dict(wall=wall, cpu=r.ru_utime + r.ru_stime, peak_rss_mb=r.ru_m
 """
 
 
+# Linux keeps a process's peak RSS across fork and exec: a case started
+# straight from the bench (hundreds of MB by then) would report the bench's
+# peak. A small interpreter in between starts each case from its own size.
+TRAMPOLINE = (
+    "import subprocess, sys; "
+    "r = subprocess.run([sys.executable, '-c', sys.argv[1]], capture_output=True, text=True); "
+    "sys.stdout.write(r.stdout); sys.exit(r.returncode)"
+)
+
+
 def _python(code: str) -> dict:
-    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
+    out = subprocess.run(
+        [sys.executable, "-c", TRAMPOLINE, code], check=True, capture_output=True, text=True
+    )
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
