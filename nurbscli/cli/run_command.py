@@ -37,33 +37,16 @@ from nurbscli.cli.options import (
     Wmax,
 )
 
-# The options that override a job file's keys of the same name.
-JOB_OVERRIDES = (
-    "robot",
-    "name",
-    "period",
-    "tol",
-    "vmax",
-    "amax",
-    "jmax",
-    "scheduler",
-    "units",
-    "end",
-    "param",
-    "joint_limits",
-    "corners",
-    "blend",
-    "corner_angle",
-    "fit_tol",
-    "angle_units",
-    "setpoint_format",
-    "start_q",
-    "start_from",
-    "max_setpoints",
-    "orientation",
-    "wmax",
-    "alphamax",
-)
+
+def job_overrides() -> tuple[str, ...]:
+    """The options that override a job file's keys of the same name: every job
+    key but the file's own (format, waypoints) and those run has no option for
+    (the tangents, the paper's vstep; --approach is a flag, always applied).
+    Imported here, not at the top: ``nurbs --help`` imports no numerics."""
+    from nurbscli.io.job_file import JOB_KEYS
+
+    skip = {"format", "waypoints", "start_tangent", "end_tangent", "vstep", "approach"}
+    return tuple(sorted(JOB_KEYS - skip))
 
 
 def run(
@@ -130,7 +113,7 @@ def run(
     Example: nurbs run configs/jobs/ffsr_demo.yaml -o out/ffsr_demo
     """
     given = dict(locals())
-    overrides = {key: given[key] for key in JOB_OVERRIDES}
+    overrides = {key: given[key] for key in job_overrides()}
     overrides["approach"] = True if approach else None
     plots = {"plots": not no_plots, "fmt": fmt, "dpi": dpi}
     if len(jobs) == 1:
