@@ -108,7 +108,8 @@ def _equal_scale_3d(ax, pts: np.ndarray) -> None:
     ax.set_xlim(mid[0] - half[0], mid[0] + half[0])
     ax.set_ylim(mid[1] - half[1], mid[1] + half[1])
     ax.set_zlim(mid[2] - half[2], mid[2] + half[2])
-    ax.set_box_aspect(tuple(span), zoom=1.05)
+    # below 1: the box keeps clear of the axes edges (the legend sits outside right)
+    ax.set_box_aspect(tuple(span), zoom=0.92)
     from matplotlib.ticker import MaxNLocator
 
     for axis, extent in zip((ax.xaxis, ax.yaxis, ax.zaxis), span, strict=True):
