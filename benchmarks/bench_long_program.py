@@ -26,6 +26,9 @@ from pathlib import Path
 
 import numpy as np
 
+# the long-curve bench's own curve, scaled to 10 km here
+from bench import long_curve_points  # noqa: E402
+
 ROOT = Path(__file__).resolve().parents[1]
 NURBS = str(Path(sys.executable).with_name("nurbs"))
 TARGETS = {"ur5_1h": (20.0, 600.0), "curve_1e7": (60.0, 600.0)}
@@ -35,18 +38,6 @@ _CHILD = (
     "r = resource.getrusage(resource.RUSAGE_CHILDREN); "
     "print(json.dumps([time.perf_counter() - t0, r.ru_utime + r.ru_stime, r.ru_maxrss]))"
 )
-
-
-def long_curve_points(target_length: float = 400.0) -> np.ndarray:
-    """A 3-D curve of varying curvature, scaled to about target_length [m] of path (2001, 3)."""
-    t = np.linspace(0.0, 1.0, 2001)
-    base = np.c_[
-        np.sin(2 * np.pi * 37 * t) + 0.3 * np.sin(2 * np.pi * 91 * t),
-        np.cos(2 * np.pi * 41 * t),
-        0.4 * np.sin(2 * np.pi * 13 * t),
-    ]
-    length = np.sum(np.linalg.norm(np.diff(base, axis=0), axis=1))
-    return base * (target_length / length)
 
 
 def ur5_helix_points(turns: int = 286) -> np.ndarray:
