@@ -25,7 +25,7 @@ import numpy as np
 
 from nurbscli.errors import InputError
 from nurbscli.plan.constraints import LinearBounds, PathConstraints, SpeedLimit, Violations
-from nurbscli.plan.grid import PathGrid
+from nurbscli.plan.path_grid import PathGrid
 from nurbscli.plan.setpoints import Setpoints
 from nurbscli.plan.settings import DEFAULT_PLANNER
 

@@ -19,7 +19,7 @@ import numpy as np
 from nurbscli.plan.settings import DEFAULT_PLANNER
 
 if TYPE_CHECKING:
-    from nurbscli.plan.grid import PathGrid
+    from nurbscli.plan.path_grid import PathGrid
     from nurbscli.plan.setpoints import Setpoints
 
 

@@ -17,9 +17,9 @@ import numpy as np
 
 from nurbscli.curve.nurbs import curvature_from_derivatives
 from nurbscli.plan.constraints import CirclePolygon, PathConstraints, accel_interval
-from nurbscli.plan.grid import PathGrid
 from nurbscli.plan.jerk import DoubleSProfile, JerkPlan, JerkProblem, JerkProfile, plan_jerk, replan
 from nurbscli.plan.limits import Limits
+from nurbscli.plan.path_grid import PathGrid
 from nurbscli.plan.profile import Profile, profile_from_speed
 from nurbscli.plan.settings import PlannerSettings
 from nurbscli.plan.topp import plan_speed

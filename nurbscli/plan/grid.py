@@ -10,150 +10,23 @@ curve's exact arc length instead of the Hermite map.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
-from functools import cached_property
+from dataclasses import replace
 
 import numpy as np
 
-from nurbscli.curve.hermite import horner5, quintic_coefficients
+from nurbscli.curve.hermite import horner5
 from nurbscli.curve.lookup import interval_index
 from nurbscli.curve.nurbs import NurbsCurve, curvature_from_derivatives, gauss_arc_lengths
 from nurbscli.errors import InfeasibleError
+from nurbscli.plan.path_grid import PathGrid, param_derivatives
 from nurbscli.plan.settings import DEFAULT_PLANNER, PlannerSettings
+
+__all__ = ["PathGrid", "build_grid", "param_derivatives", "refined"]
 
 # An interval is singular (inverted exactly) when |C'| at one of its nodes is
 # below this share of its mean parametric speed: the quintic Hermite of u(s)
 # needs du/ds to vary little across it, and next to a cusp it grows without bound.
 SINGULAR_SPEED_SHARE = 1e-3
-
-# Bisection steps of the exact inversion: 2^-60 of an interval's parameter span.
-INVERSION_STEPS = 60
-
-
-def param_derivatives(d1: np.ndarray, d2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """du/ds = 1/|C'| and d2u/ds2 = -(C'.C'')/|C'|^4 from (M, 3) derivatives, (M,) each."""
-    speed = np.linalg.norm(d1, axis=1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return 1.0 / speed, -np.einsum("ij,ij->i", d1, d2) / speed**4
-
-
-@dataclass(frozen=True, kw_only=True, eq=False)
-class PathGrid:
-    """Nodes along the curve (or one piece of it).
-
-    Attributes
-    ----------
-    s : (M,) [m]        arc length of each node from the piece's start, s[0] = 0
-    u : (M,)            curve parameter
-    point : (M, 3) [m]  C(u)
-    d1, d2 : (M, 3)     C'(u), C''(u) per unit parameter
-    kappa : (M,) [1/m]  curvature (at a node where C' vanishes, its neighbour's)
-    u_s_left, u_ss_left : (M,) the left-hand limits of du/ds, d2u/ds2 (they
-        differ at knots of reduced continuity)
-    singular : (M-1,) bool, intervals inverted on the curve's arc length
-    curve : the curve (for the singular intervals)
-    """
-
-    s: np.ndarray
-    u: np.ndarray
-    point: np.ndarray
-    d1: np.ndarray
-    d2: np.ndarray
-    kappa: np.ndarray
-    u_s_left: np.ndarray | None = None
-    u_ss_left: np.ndarray | None = None
-    singular: np.ndarray | None = None
-    curve: NurbsCurve | None = None
-
-    @property
-    def length(self) -> float:
-        return float(self.s[-1])
-
-    @property
-    def speed(self) -> np.ndarray:
-        """|C'(u)| at the nodes, (M,) [m per unit parameter]."""
-        return np.linalg.norm(self.d1, axis=1)
-
-    @cached_property
-    def _param_derivatives(self) -> tuple[np.ndarray, np.ndarray]:
-        return param_derivatives(self.d1, self.d2)
-
-    @property
-    def u_s(self) -> np.ndarray:
-        """du/ds, (M,)."""
-        return self._param_derivatives[0]
-
-    @property
-    def u_ss(self) -> np.ndarray:
-        """d2u/ds2 = -(C'.C'')/|C'|^4, (M,)."""
-        return self._param_derivatives[1]
-
-    @cached_property
-    def hermite_coefficients(self) -> tuple[np.ndarray, ...]:
-        """Power-form coefficients c0..c5 of u on each interval, (M-1,) each.
-
-        The quintic Hermite of (u, du/ds, d2u/ds2) at both ends, in the
-        interval's own variable t = (s - s_j)/h; its right end takes the
-        left-hand limits (they differ at knots of reduced continuity).
-        Singular intervals get the linear piece (they are inverted exactly).
-        """
-        us_end = self.u_s_left if self.u_s_left is not None else self.u_s
-        uss_end = self.u_ss_left if self.u_ss_left is not None else self.u_ss
-        coeffs = quintic_coefficients(
-            self.u[:-1],
-            self.u[1:],
-            self.u_s[:-1],
-            us_end[1:],
-            self.u_ss[:-1],
-            uss_end[1:],
-            np.diff(self.s),
-        )
-        if self.singular is None or not self.singular.any():
-            return coeffs
-        bad = self.singular
-        linear = (self.u[:-1], np.diff(self.u), 0.0, 0.0, 0.0, 0.0)
-        return tuple(np.where(bad, lin, c) for c, lin in zip(coeffs, linear, strict=True))
-
-    def param_at(self, s) -> np.ndarray:
-        """u(s) by quintic Hermite interpolation of (u, du/ds, d2u/ds2) on the grid, (N,).
-
-        The grid is dense relative to the radius of curvature, so the map is
-        accurate to round-off: no Taylor truncation, hence no feed fluctuation.
-        Each interval's quintic is evaluated from its power-form coefficients
-        (:attr:`hermite_coefficients`) by Horner's rule; the singular
-        intervals next to a cusp by bisection on the exact arc length.
-        """
-        s = np.asarray(s, dtype=float)
-        gs = self.s
-        j = np.clip(interval_index(gs, s) - 1, 0, len(gs) - 2)
-        t = (s - gs[j]) / (gs[j + 1] - gs[j])
-        out = horner5(tuple(c[j] for c in self.hermite_coefficients), t)
-        if self.singular is not None and self.singular.any():
-            at = np.flatnonzero(self.singular[j])
-            if at.size:
-                out[at] = self._invert(j[at], s[at] - gs[j[at]])
-        return np.clip(out, self.u[0], self.u[-1])
-
-    def _invert(self, j: np.ndarray, ds: np.ndarray) -> np.ndarray:
-        """u in [u_j, u_{j+1}] whose arc from u_j is ds, by bisection (K,)."""
-        lo, hi = self.u[j].copy(), self.u[j + 1].copy()
-        for _ in range(INVERSION_STEPS):
-            mid = 0.5 * (lo + hi)
-            short = gauss_arc_lengths(self.curve, self.u[j], mid) < ds
-            lo = np.where(short, mid, lo)
-            hi = np.where(short, hi, mid)
-        return 0.5 * (lo + hi)
-
-    @property
-    def tangent(self) -> np.ndarray:
-        """dC/ds, (M, 3)."""
-        return self.d1 * self.u_s[:, None]
-
-    @property
-    def normal_curvature_vector(self) -> np.ndarray:
-        """d2C/ds2 = kappa * N, (M, 3) [1/m]."""
-        us, uss = self.u_s, self.u_ss
-        return self.d2 * (us**2)[:, None] + self.d1 * uss[:, None]
 
 
 def build_grid(
@@ -177,7 +50,7 @@ def build_grid(
     u = _node_parameters(curve, bp, spacing, settings)  # refuses too many before allocating
     ds = gauss_arc_lengths(curve, u[:-1], u[1:], nodes=settings.grid_gauss_nodes)
     s = np.concatenate([[0.0], np.cumsum(ds)])
-    point, d1, d2 = curve.derivatives(u, 2)
+    _, d1, d2 = curve.derivatives(u, 2)
     # the piece's last node takes the left-hand derivatives (at a stop the
     # curve goes on along another span)
     if u[-1] < curve.domain[1]:
@@ -191,7 +64,6 @@ def build_grid(
     grid = PathGrid(
         s=s,
         u=u,
-        point=point,
         d1=d1,
         d2=d2,
         kappa=kappa,
@@ -200,10 +72,7 @@ def build_grid(
         singular=singular if singular.any() else None,
         curve=curve,
     )
-    inexact = _inexact_intervals(grid)
-    if not inexact.any():
-        return grid
-    return replace(grid, singular=singular | inexact)
+    return _settle_map(grid, np.arange(len(s) - 1))
 
 
 def refined(grid: PathGrid, s_new: np.ndarray) -> PathGrid:
@@ -216,21 +85,71 @@ def refined(grid: PathGrid, s_new: np.ndarray) -> PathGrid:
     nodes lie inside knot spans (every knot of the stretch is a node), so
     their left-hand limits are their values; the intervals they split keep
     their singular flag (inverted exactly), and intervals whose new
-    quintic misses the exact arc are inverted exactly, as in build_grid.
+    quintic misses the exact arc are split further (:func:`_settle_map`).
     """
+    fine = _split(grid, s_new)
+    if fine is grid:
+        return grid
+    new = np.searchsorted(fine.s, np.setdiff1d(fine.s, grid.s))
+    return _settle_map(fine, _next_to(new, len(fine.s)))
+
+
+# Rounds of splitting the intervals whose quintic map misses the exact arc
+# (halving an interval divides the quintic's error by ~64); what is left
+# after them is inverted exactly.
+MAP_SPLIT_ROUNDS = 3
+
+
+def _settle_map(grid: PathGrid, check: np.ndarray) -> PathGrid:
+    """The grid with the intervals ``check`` (indices) whose Hermite map
+    misses the exact arc split at their midpoints, up to MAP_SPLIT_ROUNDS
+    times, and those still missing it flagged singular (inverted exactly)."""
+    for round_ in range(MAP_SPLIT_ROUNDS + 1):
+        if grid.singular is not None:
+            check = check[~grid.singular[check]]
+        bad = check[_inexact_intervals(grid, check)]
+        if bad.size == 0:
+            return grid
+        if round_ == MAP_SPLIT_ROUNDS:
+            break
+        mid = 0.5 * (grid.s[bad] + grid.s[bad + 1])
+        grid = _split(grid, mid)
+        check = _next_to(np.searchsorted(grid.s, mid), len(grid.s))
+    flags = np.zeros(len(grid.s) - 1, dtype=bool) if grid.singular is None else grid.singular.copy()
+    flags[bad] = True
+    return replace(grid, singular=flags)
+
+
+def _next_to(nodes: np.ndarray, m: int) -> np.ndarray:
+    """The intervals on either side of the nodes (indices into an M-node grid)."""
+    return np.unique(np.clip(np.concatenate([nodes - 1, nodes]), 0, m - 2))
+
+
+def _split(grid: PathGrid, s_new: np.ndarray) -> PathGrid:
+    """The grid with nodes added at s_new (strictly inside intervals), the
+    new nodes exactly on the arc length: the map's u, then one Newton step on
+    the exact arc from the interval's left node (the quintic is within
+    MAP_CHECK of an interval, so the step leaves round-off)."""
     s_old = grid.s
     j = np.clip(interval_index(s_old, s_new) - 1, 0, len(s_old) - 2)
     s_new = np.unique(s_new[(s_new > s_old[j]) & (s_new < s_old[j + 1])])
     if s_new.size == 0:
         return grid
+    j = np.clip(interval_index(s_old, s_new) - 1, 0, len(s_old) - 2)
     s = np.union1d(s_old, s_new)
     old = np.searchsorted(s, s_old)
     new = np.searchsorted(s, s_new)
+    u_new = grid.param_at(s_new)
+    miss = s_old[j] + gauss_arc_lengths(grid.curve, grid.u[j], u_new) - s_new
+    with np.errstate(divide="ignore", invalid="ignore"):
+        step = miss / grid.curve.speed(u_new)
+    corrected = u_new - np.where(np.isfinite(step), step, 0.0)
+    u_new = np.clip(corrected, grid.u[j], grid.u[j + 1])
     u = np.empty(len(s))
-    u[old], u[new] = grid.u, grid.param_at(s_new)
-    point, d1, d2 = (np.empty((len(s), 3)) for _ in range(3))
-    point[old], d1[old], d2[old] = grid.point, grid.d1, grid.d2
-    point[new], d1[new], d2[new] = grid.curve.derivatives(u[new], 2)
+    u[old], u[new] = grid.u, u_new
+    d1, d2 = np.empty((len(s), 3)), np.empty((len(s), 3))
+    d1[old], d2[old] = grid.d1, grid.d2
+    _, d1[new], d2[new] = grid.curve.derivatives(u[new], 2)
     kappa = np.empty(len(s))
     kappa[old], kappa[new] = grid.kappa, curvature_from_derivatives(d1[new], d2[new])
     u_s, u_ss = param_derivatives(d1, d2)
@@ -245,7 +164,6 @@ def refined(grid: PathGrid, s_new: np.ndarray) -> PathGrid:
     fine = PathGrid(
         s=s,
         u=u,
-        point=point,
         d1=d1,
         d2=d2,
         kappa=kappa,
@@ -254,11 +172,7 @@ def refined(grid: PathGrid, s_new: np.ndarray) -> PathGrid:
         singular=singular,
         curve=grid.curve,
     )
-    inexact = _inexact_intervals(fine)
-    if not inexact.any():
-        return fine
-    flags = inexact if singular is None else singular | inexact
-    return replace(fine, singular=flags)
+    return fine
 
 
 # An interval's quintic map is trusted when it misses the exact arc length at
@@ -267,18 +181,19 @@ def refined(grid: PathGrid, s_new: np.ndarray) -> PathGrid:
 MAP_CHECK = 1e-8
 
 
-def _inexact_intervals(grid: PathGrid) -> np.ndarray:
-    """Intervals whose Hermite map misses the exact arc at its midpoint, (M-1,) bool.
+def _inexact_intervals(grid: PathGrid, at: np.ndarray) -> np.ndarray:
+    """Whether each interval ``at`` (indices) has a Hermite map that misses
+    the exact arc at its midpoint, (K,) bool.
 
     Next to a narrow curvature peak (a tight turn at a stop) the equidistributed
     nodes may still be too sparse for the quintic; those few intervals are
-    inverted on the exact arc length instead.
+    split (or, at last, inverted on the exact arc length).
     """
-    h = np.diff(grid.s)
-    mid = grid.s[:-1] + 0.5 * h
-    u_mid = horner5(grid.hermite_coefficients, np.full(len(h), 0.5))
-    arc = gauss_arc_lengths(grid.curve, grid.u[:-1], np.clip(u_mid, grid.u[:-1], grid.u[1:]))
-    return np.abs(grid.s[:-1] + arc - mid) > MAP_CHECK * h
+    h = grid.s[at + 1] - grid.s[at]
+    u0, u1 = grid.u[at], grid.u[at + 1]
+    u_mid = horner5(tuple(c[at] for c in grid.hermite_coefficients), np.full(len(at), 0.5))
+    arc = gauss_arc_lengths(grid.curve, u0, np.clip(u_mid, u0, u1))
+    return np.abs(arc - 0.5 * h) > MAP_CHECK * h
 
 
 def _stretch_breakpoints(curve: NurbsCurve, u_range) -> np.ndarray:

@@ -6,8 +6,8 @@ import numpy as np
 
 from nurbscli.curve.chord import chord_errors
 from nurbscli.curve.nurbs import NurbsCurve, curvature_from_derivatives
-from nurbscli.plan.grid import PathGrid
 from nurbscli.plan.limits import Limits
+from nurbscli.plan.path_grid import PathGrid
 from nurbscli.plan.setpoints import Setpoints
 
 

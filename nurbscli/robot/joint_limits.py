@@ -30,7 +30,7 @@ from nurbscli.plan.constraints import (
     SpeedLimit,
     Violations,
 )
-from nurbscli.plan.grid import PathGrid
+from nurbscli.plan.path_grid import PathGrid
 from nurbscli.plan.setpoints import Setpoints
 from nurbscli.robot.ik import JointPath, feed_limit_from_joints, hermite, joints_at, spline_slopes
 from nurbscli.robot.model import Robot
