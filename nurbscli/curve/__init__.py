@@ -39,13 +39,7 @@ The contract of the package:
 
 from nurbscli.curve.banded_fit import interpolate_layout
 from nurbscli.curve.bspline_basis import basis_values, cubic_basis, derivative_rows
-from nurbscli.curve.chord import (
-    chord_errors,
-    critical_cubic,
-    hermite_offset_max,
-    segment_arc_lengths,
-    two_maxima,
-)
+from nurbscli.curve.chord import chord_errors, segment_arc_lengths
 from nurbscli.curve.corner_blend import (
     BLEND_KNOTS,
     BLEND_TABLE,
@@ -79,6 +73,7 @@ from nurbscli.curve.fitting import (
     waypoint_params,
 )
 from nurbscli.curve.hermite import horner5, quintic_coefficients
+from nurbscli.curve.hermite_offset import critical_cubic, hermite_offset_max, two_maxima
 from nurbscli.curve.least_squares_fit import (
     approximate_layout,
     approximation_knots,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from nurbscli.curve.hermite_offset import hermite_offset_max
 from nurbscli.curve.lookup import interval_index
 from nurbscli.curve.nurbs import NurbsCurve, gauss_arc_lengths, row_norms
 
@@ -11,21 +12,6 @@ from nurbscli.curve.nurbs import NurbsCurve, gauss_arc_lengths, row_norms
 # segment's parameter span (the distance's error is then ~ its square).
 CHORD_NEWTON_CONVERGED = 1e-6
 CHORD_NEWTON_STEPS = 8
-
-# Newton steps on the cubic whose root maximizes the offset |t(1-t)(A - t(A+B))|:
-# the start is exact on a planar segment and off by the torsion's tiny share
-# on a twisted one. Newton squares the error in t, and the offset's value
-# errs by the square of that, so after one step of size h the value is
-# within ~h^4 (relative); segments with h > HERMITE_CONVERGED (value error
-# ~1e-16 at the bound) are redone from probes.
-HERMITE_NEWTON_STEPS = 1
-HERMITE_CONVERGED = 1e-4
-
-# Starting points probed for the cubic offset's maximum on the few segments
-# where it may have two local maxima on [0, 1] (S-shaped) or the direct
-# Newton did not converge; 7 probes put Newton in the right basin (15 gave
-# the same maxima on the test corpus).
-HERMITE_PROBES = 7
 
 # Gauss nodes for the arc of one servo step (split at knots, so |C'| is
 # smooth on it): exact to degree 7; 1e-15 m on millimetre steps of a
@@ -73,9 +59,13 @@ def chord_errors(
         span = interval_index(bp, u)
         on_knot = bp[np.minimum(span, len(bp)) - 1] == u
         general = np.flatnonzero(span[:-1] != span[1:] - on_knot[1:])
-        along0 = np.einsum("ij,ij->i", d1[:-1], e) * (ub - ua)
-        along1 = np.einsum("ij,ij->i", d1_end, e) * (ub - ua)
-        past = np.union1d(general, np.flatnonzero(_hermite_overshoots(along0, along1, length)))
+        along0 = np.einsum("ij,ij->i", d1[:-1], e)
+        along1 = np.einsum("ij,ij->i", d1_end, e)
+        du = ub - ua
+        inside = _hermite_leaves(0.0, along0 * du, length, along1 * du, length)
+        inside[general] = False
+        across = _across_leaves(curve, general, ua, ub, p0, e, length, (along0, along1))
+        past = np.union1d(np.flatnonzero(inside), across)
     if general.size:
         best[general] = _curve_newton_max(curve, ua[general], ub[general], p0[general], e[general])
     if past.size:
@@ -100,30 +90,60 @@ def _left_derivatives(curve: NurbsCurve, u: np.ndarray, d1: np.ndarray) -> np.nd
     return out
 
 
-def _hermite_overshoots(a0: np.ndarray, a1: np.ndarray, length: np.ndarray) -> np.ndarray:
-    """Whether the along-chord coordinate of the Hermite segment leaves [0, L], (K,) bool.
+def _hermite_leaves(y0, m0, y1, m1, length: np.ndarray) -> np.ndarray:
+    """Whether the cubic y(t) on [0, 1] with values y0, y1 and slopes m0, m1 at
+    its ends leaves [0, L], (K,) bool (the along-chord coordinate of a
+    polynomial piece of the arc).
 
-    a(t) = t L + t(1-t)^2 (a0 - L) - t^2 (1-t) (a1 - L), with a0, a1 the end
-    derivatives' components along the chord (per unit t). Its extremes on
-    (0, 1) are the roots of a'(t), a quadratic.
+    y(t) = y0 + m0 t + b t^2 + c t^3 with b = 3(y1 - y0) - 2 m0 - m1 and
+    c = 2(y0 - y1) + m0 + m1; its extremes on (0, 1) are the roots of
+    y'(t) = m0 + 2b t + 3c t^2.
     """
-    p, q = a0 - length, a1 - length
-    # a'(t) = L + p (1 - 4t + 3t^2) - q (2t - 3t^2) = c0 + c1 t + c2 t^2
-    c0, c1, c2 = length + p, -4.0 * p - 2.0 * q, 3.0 * (p + q)
+    y0, y1 = np.broadcast_to(y0, np.shape(length)), np.broadcast_to(y1, np.shape(length))
+    b = 3.0 * (y1 - y0) - 2.0 * m0 - m1
+    c = 2.0 * (y0 - y1) + m0 + m1
+    c0, c1, c2 = m0, 2.0 * b, 3.0 * c
     disc = c1 * c1 - 4.0 * c2 * c0
     root = np.sqrt(np.maximum(disc, 0.0))
     with np.errstate(divide="ignore", invalid="ignore"):
         lin = np.where(c2 == 0, -c0 / np.where(c1 == 0, 1.0, c1), np.nan)
         t1 = np.where(c2 == 0, lin, (-c1 - root) / (2.0 * c2))
         t2 = np.where(c2 == 0, lin, (-c1 + root) / (2.0 * c2))
-    out = np.zeros(len(length), dtype=bool)
     tol = 1e-12 * np.maximum(length, 1e-300)
+
+    def outside(y):
+        return (y < -tol) | (y > length + tol)
+
+    out = outside(y0) | outside(y1)
     for t in (t1, t2):
         inside = (disc >= 0) & np.isfinite(t) & (t > 0) & (t < 1)
         tt = np.where(inside, t, 0.5)
-        a = tt * length + tt * (1 - tt) ** 2 * p - tt * tt * (1 - tt) * q
-        out |= inside & ((a < -tol) | (a > length + tol))
+        out |= inside & outside(y0 + tt * (m0 + tt * (b + tt * c)))
     return out
+
+
+def _across_leaves(curve, at, ua, ub, p0, e, length, along) -> np.ndarray:
+    """The segments ``at`` (they cross a knot) whose arc may run past an end of
+    the chord, (J,) indices: those over more than one knot, and those over
+    one knot whose polynomial piece on either side leaves [0, L] along the
+    chord (:func:`_hermite_leaves`; each piece is the cubic Hermite of its
+    ends)."""
+    if at.size == 0:
+        return at
+    bp = curve.breakpoints
+    first = np.searchsorted(bp, ua[at], side="right")
+    one = np.searchsorted(bp, ub[at], side="left") - first == 1
+    k = at[one]
+    uk = bp[first[one]]
+    pk, right = curve.derivatives(uk, 1)
+    left = curve.derivatives(uk, 1, side="left")[1]
+    ek, L = e[k], length[k]
+    yk = np.einsum("ij,ij->i", pk - p0[k], ek)
+    h0, h1 = uk - ua[k], ub[k] - uk
+    a0, a1 = along[0][k], along[1][k]
+    leaves = _hermite_leaves(0.0, a0 * h0, yk, np.einsum("ij,ij->i", left, ek) * h0, L)
+    leaves |= _hermite_leaves(yk, np.einsum("ij,ij->i", right, ek) * h1, L, a1 * h1, L)
+    return np.union1d(at[~one], k[leaves])
 
 
 # Probes of the arc of a segment that runs past its chord's end, and golden
@@ -170,103 +190,6 @@ def _distance_to_segment(pts, p0, p1) -> np.ndarray:
 
 def _perp(v: np.ndarray, e: np.ndarray) -> np.ndarray:
     return v - np.einsum("ij,ij->i", v, e)[:, None] * e
-
-
-def _offset_squared(t, a2, ag, g2):
-    """|n(t)|^2 = t^2 (1-t)^2 (|A|^2 - 2t A.G + t^2 |G|^2), G = A + B."""
-    return np.square(t * (1.0 - t)) * np.maximum(a2 - t * (2.0 * ag - t * g2), 0.0)
-
-
-def critical_cubic(a2, ag, g2):
-    """Coefficients (c0, c1, c2, c3) of p(t) = c0 - c1 t + c2 t^2 - c3 t^3.
-
-    p is t(1-t)|n|^2 times the derivative of log|n|^2, halved: its roots in
-    (0, 1) are the critical points of |n|, and p(0) >= 0 >= p(1).
-    """
-    return a2, 3.0 * ag + 2.0 * a2, 2.0 * g2 + 5.0 * ag, 3.0 * g2
-
-
-def _newton_on_cubic(t, coeffs, steps: int):
-    """Newton's method on p, kept inside (0, 1); returns t and the last step
-    (inf where p does not fall there, as it must at a maximum of |n|)."""
-    c0, c1, c2, c3 = coeffs
-    step = np.zeros_like(t)
-    for _ in range(steps):
-        p = c0 - t * (c1 - t * (c2 - t * c3))
-        dp = -c1 + t * (2.0 * c2 - t * (3.0 * c3))
-        falls = dp < 0
-        step = np.where(falls, p / np.where(falls, dp, -1.0), np.inf)
-        t = np.clip(t - np.where(falls, step, 0.0), 1e-6, 1.0 - 1e-6)
-    return t, step
-
-
-def two_maxima(coeffs) -> np.ndarray:
-    """Whether |n| has two local maxima on (0, 1), (K,) bool: p has three roots
-    in [0, 1], i.e. both its turning points inside, the first below zero
-    and the second above."""
-    c0, c1, c2, c3 = coeffs
-    disc = c2 * c2 - 3.0 * c1 * c3
-    root = np.sqrt(np.maximum(disc, 0.0))
-    # turning points: 3 c3 t^2 - 2 c2 t + c1 = 0, in the stable form
-    qq = c2 + np.where(c2 >= 0, root, -root)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ta = qq / (3.0 * c3)
-        tb = c1 / qq
-        lo, hi = np.minimum(ta, tb), np.maximum(ta, tb)
-        p_lo = c0 - lo * (c1 - lo * (c2 - lo * c3))
-        p_hi = c0 - hi * (c1 - hi * (c2 - hi * c3))
-        return (disc > 0) & (lo > 0) & (hi < 1) & (p_lo < 0) & (p_hi > 0)
-
-
-def hermite_offset_max(a_vec: np.ndarray, b_vec: np.ndarray) -> np.ndarray:
-    """max over t in [0, 1] of |n(t)|, n(t) = t(1-t)[(1-t)A - tB], (K,).
-
-    * If A.B <= 0 (every segment that bends one way), log|n| is strictly
-      concave on (0, 1): with r(t) = (1-t)A - tB, t|r'| <= |r| for t <= 1/2
-      (and (1-t)|r'| <= |r| beyond), so (log|r|)'' <= |r'|^2/|r|^2 is below
-      1/t^2 + 1/(1-t)^2. The one maximum is the root of the cubic p of
-      :func:`critical_cubic` in (0, 1).
-    * Newton's method on p starts from the extremum of n's component along
-      its principal direction w (the longer of A - B and A + B), the cubic
-      f(t) = t(1-t)[(1-t)a - tb] with a = A.w, b = B.w, extremal at
-      t = a / (2a + b +- sqrt(a^2 + ab + b^2)): exact on a planar segment and
-      off by the torsion's tiny share on a twisted one.
-    * Segments where p has three roots (S-shaped, only possible when A.B > 0),
-      or where Newton has not converged, are maximized from HERMITE_PROBES
-      starting points instead.
-    """
-    a2r = np.einsum("ij,ij->i", a_vec, a_vec)
-    b2r = np.einsum("ij,ij->i", b_vec, b_vec)
-    abr = np.einsum("ij,ij->i", a_vec, b_vec)
-    # normalize per segment: the offsets are tiny and their squares underflow
-    scale2 = np.maximum(a2r, b2r)
-    flat = scale2 <= 0
-    inv2 = 1.0 / np.where(flat, 1.0, scale2)
-    a2, ab, b2 = a2r * inv2, abr * inv2, b2r * inv2
-    ag, g2 = a2 + ab, a2 + 2.0 * ab + b2  # with G = A + B
-    # projections on w, up to its length, which the extremum does not depend on
-    along_diff = a2 - 2.0 * ab + b2 >= g2
-    pa = np.where(along_diff, a2 - ab, ag)
-    pb = np.where(along_diff, ab - b2, ab + b2)
-    lin = 2.0 * pa + pb
-    root = np.sqrt(np.maximum(pa * (pa + pb) + pb * pb, 0.0))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = pa / (lin + np.where(lin >= 0, root, -root))
-    t = np.where((t > 1e-6) & (t < 1.0 - 1e-6), t, 0.5)
-    coeffs = critical_cubic(a2, ag, g2)
-    t, step = _newton_on_cubic(t, coeffs, HERMITE_NEWTON_STEPS)
-    best = np.maximum(_offset_squared(t, a2, ag, g2), _offset_squared(0.5, a2, ag, g2))
-    bends_back = np.flatnonzero(ab > 0)
-    two = bends_back[two_maxima([c[bends_back] for c in coeffs])]
-    hard = np.union1d(two, np.flatnonzero(~flat & (np.abs(step) > HERMITE_CONVERGED)))
-    if hard.size:
-        a2h, agh, g2h = a2[hard], ag[hard], g2[hard]
-        probe = np.arange(1, HERMITE_PROBES + 1) / (HERMITE_PROBES + 1.0)
-        f_probe = _offset_squared(probe, a2h[:, None], agh[:, None], g2h[:, None])
-        th = probe[np.argmax(f_probe, axis=1)]
-        th, _ = _newton_on_cubic(th, [c[hard] for c in coeffs], HERMITE_NEWTON_STEPS + 5)
-        best[hard] = np.maximum(best[hard], _offset_squared(th, a2h, agh, g2h))
-    return np.where(flat, 0.0, np.sqrt(best * scale2))
 
 
 def _curve_newton_max(curve, ua, ub, p0, e) -> np.ndarray:
