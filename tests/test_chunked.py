@@ -24,7 +24,7 @@ from nurbscli.curve import FitOptions, fit_waypoints
 from nurbscli.io import load_robot, setpoint_file_pieces
 from nurbscli.job import fit_file, interpolate, resolve_start
 from nurbscli.modes import SetpointFormat
-from nurbscli.plan import DEFAULT_PLANNER, AngularLimits, Limits
+from nurbscli.plan import DEFAULT_PLANNER, AngularLimits, Limits, SetpointRows, Setpoints
 
 ROOT = Path(__file__).resolve().parents[1]
 LIMITS = Limits(period=0.002, tol=2e-6, vmax=0.25, amax=2.0, jmax=50.0)
@@ -36,7 +36,8 @@ def _run(chunk: int, **kw):
     robot = load_robot(str(ROOT / "configs" / "robots" / "ur5.yaml"))
     q0 = np.array([0.0, -1.57, 1.57, -1.57, -1.57, 0.0]) + rng.uniform(-0.05, 0.05, 6)
     start = resolve_start(robot, start_q=list(q0), approach=True)
-    settings = replace(DEFAULT_PLANNER, chunk_rows=chunk)
+    # tiny chunks spill their pieces to the temporary file beyond 4 chunks
+    settings = replace(DEFAULT_PLANNER, chunk_rows=chunk, memory_rows=min(4 * chunk, 2**19))
     return interpolate(fit, LIMITS, robot=robot, start=start, settings=settings, **kw)
 
 
@@ -161,6 +162,32 @@ def test_a_chunked_plan_spills_and_reads_back_the_same_rows(runs):
     a, b = whole.setpoints, chunked.setpoints
     for name, col in a.columns().items():
         np.testing.assert_array_equal(b.columns()[name], col, err_msg=name)
+
+
+def test_rows_stay_in_memory_up_to_their_budget_then_spill_all_of_them():
+    rng = np.random.default_rng(31)
+    parts = [_random_setpoints(rng, n) for n in (3, 4, 5, 2)]
+    rows = SetpointRows(keep_rows=7)
+    rows.append((parts[0], None))
+    rows.append((parts[1], None))
+    assert not rows.spilled and rows.count == 7
+    rows.append((parts[2], None))
+    rows.append((parts[3], None))
+    assert rows.spilled and rows.count == 14
+    for _ in range(2):  # read back as often as asked
+        back = list(rows.chunks())
+        assert [b.count for b in back] == [3, 4, 5, 2]
+        for got, want in zip(back, parts, strict=True):
+            for name, col in want.columns().items():
+                np.testing.assert_array_equal(got.columns()[name], col, err_msg=name)
+    rows.close()
+
+
+def _random_setpoints(rng, n: int) -> Setpoints:
+    one = {k: rng.standard_normal(n) for k in ("t", "u", "s", "feed", "accel", "jerk")}
+    return Setpoints(
+        **one, xyz=rng.standard_normal((n, 3)), accel_normal=np.ones(n), chord_error=np.zeros(n)
+    )
 
 
 def _peak(length: float, chunk: int) -> int:

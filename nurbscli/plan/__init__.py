@@ -38,7 +38,14 @@ turn at a stop: :func:`rest_to_rest`).
 from nurbscli.plan.angular_limits import AngularLimits, OrientationLimit, alpha_rows, fd_rates
 from nurbscli.plan.approach import DoubleS, JointMove, double_s, line_limits, plan_approach
 from nurbscli.plan.bound import time_optimal_bound
-from nurbscli.plan.chord_limit import chord_limit, chord_speed_limit, peak_curvature
+from nurbscli.plan.chord_limit import (
+    ChordPoints,
+    chord_limit,
+    chord_points,
+    chord_speed_limit,
+    chord_speeds,
+    peak_curvature,
+)
 from nurbscli.plan.constraints import (
     AccelConstraint,
     CirclePolygon,
@@ -86,6 +93,7 @@ from nurbscli.plan.reorientation import (
     rest_to_rest,
     trapezoid_time,
 )
+from nurbscli.plan.rows import SetpointRows
 from nurbscli.plan.setpoints import Setpoints
 from nurbscli.plan.settings import DEFAULT_PLANNER, JerkSettings, PlannerSettings
 from nurbscli.plan.topp import (
@@ -129,6 +137,7 @@ __all__ = [
     "PlannerSettings",
     "Profile",
     "ScheduleTooLarge",
+    "SetpointRows",
     "Setpoints",
     "SpeedLimit",
     "Violations",
@@ -142,7 +151,10 @@ __all__ = [
     "plan_jerk",
     "slp_on_nodes",
     "check_schedule",
+    "ChordPoints",
     "chord_limit",
+    "chord_points",
+    "chord_speeds",
     "chord_speed_limit",
     "grid_spacing",
     "interpolate_lookahead",

@@ -4,7 +4,7 @@ A long program has millions of setpoints; everything per row (the samples,
 the joints, the checks, the output) is computed in chunks of
 ``PlannerSettings.chunk_rows`` rows, and a run that must be read again (the
 accepted round of a piece, read back by the job layer and the writers) is
-kept in a :class:`SetpointRows`: in memory while it is one chunk, else
+kept in a :class:`SetpointRows`: in memory while it is small, else
 spilled to an anonymous temporary file, one chunk at a time. Every helper
 here is generic over the dataclass's array fields (``Setpoints`` and its
 per-row companions), so a column added to ``Setpoints`` flows through.
@@ -62,30 +62,40 @@ def chunk_bounds(n: int, chunk: int) -> list[tuple[int, int]]:
 
 
 class SetpointRows:
-    """A run kept chunk by chunk: in memory while it is one chunk, else in a temporary file.
+    """A run kept chunk by chunk: in memory up to ``keep_rows`` rows, then in a temporary file.
 
     Each item is a tuple of per-row dataclasses of the same rows (the
     setpoints and what the checks computed at them). ``items()`` reads
     them back in order, as often as asked.
     """
 
-    def __init__(self, *, spill: bool = False) -> None:
-        self._spill = spill
+    def __init__(self, *, keep_rows: int) -> None:
+        self._keep = keep_rows
         self._items: list = []  # in memory: the items; spilled: their skeletons
         self._file = None
         self.count = 0
         self.last = None  # the last row of the setpoints (kept in memory)
+
+    @property
+    def spilled(self) -> bool:
+        """Whether the rows are in the temporary file."""
+        return self._file is not None
 
     def append(self, item: tuple) -> None:
         n = row_count(item[0])
         self.count += n
         if n:
             self.last = take_rows(item[0], n - 1, n)
-        if not self._spill:
+        if not self.spilled:
             self._items.append(item)
-            return
-        if self._file is None:
+            if self.count <= self._keep:
+                return
+            # over the budget: everything so far goes to the file
             self._file = tempfile.TemporaryFile(prefix="nurbs-rows-")
+            held, self._items = self._items, []
+            for old in held:
+                self._items.append(tuple(self._write(v) for v in old))
+            return
         self._items.append(tuple(self._write(v) for v in item))
 
     def _write(self, value):
@@ -108,7 +118,7 @@ class SetpointRows:
         )
 
     def items(self) -> Iterator[tuple]:
-        if not self._spill:
+        if not self.spilled:
             yield from self._items
             return
         if self._file is None:

@@ -139,10 +139,18 @@ class PlannerSettings:
     # The lower-bound planner's grid is this many times finer than the planning
     # grid, so its discretization error sits below the 1 % optimality figure.
     bound_grid_refine: float = 2.0
+    # Nodes of the bound's fine grid per window (some 40 MB of arrays): a
+    # long piece is bounded window by window, so that memory does not grow
+    # with the path's length.
+    bound_window_nodes: int = 2**17
     # Setpoint rows per chunk: a long run is sampled, checked, solved and
     # written this many rows at a time, so memory does not grow with its
     # length (2^17 rows of every column and check are some 100 MB at most).
     chunk_rows: int = 2**17
+    # A piece's accepted rows are kept in memory up to this many (some 50 MB
+    # with their checks' data: a 400 m run at 2 ms), spilled to a temporary
+    # file beyond (its write and read back cost ~0.1 s per 1e6 rows).
+    memory_rows: int = 2**19
     # The jerk-limited planner's own tunables.
     jerk: JerkSettings = JerkSettings()
 

@@ -5,7 +5,7 @@ A piece's samples are produced ``chunk_rows`` rows at a time
 last rows of the one before it (the checks look at up to two rows back and
 one ahead, a third difference three back and none ahead), and only the violations are collected. While none has been
 found the chunks are kept (:class:`nurbscli.plan.rows.SetpointRows`: in
-memory for a piece of one chunk, in a temporary file beyond), so an
+memory for a short piece, in a temporary file beyond), so an
 accepted round is not sampled again.
 """
 
@@ -55,7 +55,8 @@ def check_round(curve, grid, profile, limits: Limits, stops, sources, rounds, se
     """
     n, _ = period_lock(profile.duration, limits.period)
     bounds = chunk_bounds(n + 1, settings.chunk_rows)
-    rows = SetpointRows(spill=len(bounds) > 1)
+    # a run that will not fit goes to the file from its first chunk
+    rows = SetpointRows(keep_rows=settings.memory_rows if n + 1 <= settings.memory_rows else 0)
     found: list[list] = []  # per category: (over, ratio, segments) pieces
     tail, floor, keeping = None, 0.0, True
     for lo, hi in bounds:
