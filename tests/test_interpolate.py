@@ -5,6 +5,7 @@ property tests of every per-sample guarantee on random fitted curves."""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -31,7 +32,7 @@ from nurbscli.curve import fit_waypoints
 from nurbscli.errors import InputError
 from nurbscli.job import SchedulerOptions, check_scheduler_options, interpolate
 from nurbscli.modes import Scheduler
-from nurbscli.plan import Limits, interpolate_lookahead, time_optimal_bound
+from nurbscli.plan import DEFAULT_PLANNER, Limits, interpolate_lookahead, time_optimal_bound
 
 LIMIT_SETS = {
     "vmax": dict(period=T, tol=TOL, vmax=VMAX),
@@ -134,6 +135,23 @@ def test_line_trapezoid_time():
     bound = time_optimal_bound(fit.curve, lim)
     assert bound == pytest.approx(L / VMAX + VMAX * math.cos(math.pi / 32) / AMAX, rel=1e-5)
     assert bound <= expected
+
+
+def test_the_bound_in_windows_stays_a_lower_bound_within_a_fraction_of_a_percent():
+    """A long piece is bounded window by window (free speeds where windows
+    meet): a relaxation of the whole-piece bound, so never above it, and
+    looser only near the joints."""
+    rng = np.random.default_rng(61)
+    pts = np.cumsum(rng.uniform(-0.04, 0.04, (40, 3)), axis=0)
+    curve = fit_waypoints(pts).curve
+    lim = Limits(period=T, tol=TOL, vmax=VMAX, amax=AMAX)
+    whole = time_optimal_bound(curve, lim)
+    windows = replace(DEFAULT_PLANNER, bound_window_nodes=500)
+    windowed = time_optimal_bound(curve, lim, settings=windows)
+    assert windowed <= whole * (1 + 1e-9)
+    assert windowed >= 0.995 * whole
+    plan = interpolate_lookahead(curve, lim)
+    assert windowed <= plan.setpoints.t[-1]
 
 
 def test_line_s_curve_time():

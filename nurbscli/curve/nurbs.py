@@ -320,10 +320,22 @@ def gauss_legendre(n: int) -> tuple[np.ndarray, np.ndarray]:
     return _GL_CACHE[n]
 
 
+# Arcs integrated at once at most: the quadrature's temporaries (the nodes'
+# derivatives, 3 x nodes values an arc) stay some 20 MB on the longest grid.
+GAUSS_BLOCK = 2**16
+
+
 def gauss_arc_lengths(curve: NurbsCurve, u0, u1, nodes: int = GAUSS_NODES) -> np.ndarray:
     """Arc lengths of C over [u0_i, u1_i], (N,) [m], by Gauss-Legendre quadrature."""
     u0 = np.asarray(u0, dtype=float).ravel()
     u1 = np.asarray(u1, dtype=float).ravel()
+    if u0.size > GAUSS_BLOCK:
+        return np.concatenate(
+            [
+                gauss_arc_lengths(curve, u0[i : i + GAUSS_BLOCK], u1[i : i + GAUSS_BLOCK], nodes)
+                for i in range(0, u0.size, GAUSS_BLOCK)
+            ]
+        )
     x, w = gauss_legendre(nodes)
     du = u1 - u0
     uq = u0[:, None] + du[:, None] * x

@@ -278,12 +278,15 @@ def _plan_pieces(fit, limits, robot, policy, settings, start_q=None, ori=None, b
                 sources = sources + angular_sources(ori, piece_frames, limits, settings)
             if bound:
                 bounds.append(_piece_bound(fit, limits, piece, sources, settings))
+            # the planner refines the grid: handed over, not kept here, so
+            # the coarse grid is freed once the fine one is built
+            held, grid = [grid], None
             plans.append(
                 interpolate_lookahead(
                     curve,
                     limits,
                     sources=sources,
-                    grid=grid,
+                    grid=held.pop(),
                     piece=piece,
                     feeds=fit.feeds,
                     settings=settings,

@@ -27,12 +27,16 @@ The samples are still checked exactly (the look-ahead's chord check).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-from nurbscli.curve.chord import chord_errors, hermite_offset_max
+from nurbscli.curve.chord import chord_errors
+from nurbscli.curve.hermite_offset import hermite_offset_max
 from nurbscli.curve.nurbs import row_norms
-from nurbscli.plan.grid import PathGrid, refined
+from nurbscli.plan.grid import refined
 from nurbscli.plan.limits import Limits
+from nurbscli.plan.path_grid import PathGrid
 from nurbscli.plan.settings import DEFAULT_PLANNER, PlannerSettings
 from nurbscli.plan.topp import variable_min_filter
 
@@ -117,7 +121,24 @@ def arc_errors(grid: PathGrid, s0: np.ndarray, s1: np.ndarray) -> np.ndarray:
     return np.where(np.isfinite(err), err, 0.0)
 
 
+# Arcs estimated at once at most: their temporaries (some 40 arrays of K
+# values) stay a few tens of MB however long the path.
+ARC_BLOCK = 2**16
+
+
 def arc_estimates(grid: PathGrid, s0: np.ndarray, s1: np.ndarray) -> np.ndarray:
+    """:func:`arc_block_estimates` in blocks of ARC_BLOCK arcs, (K,) [m]."""
+    if s0.size <= ARC_BLOCK:
+        return arc_block_estimates(grid, s0, s1)
+    return np.concatenate(
+        [
+            arc_block_estimates(grid, s0[i : i + ARC_BLOCK], s1[i : i + ARC_BLOCK])
+            for i in range(0, s0.size, ARC_BLOCK)
+        ]
+    )
+
+
+def arc_block_estimates(grid: PathGrid, s0: np.ndarray, s1: np.ndarray) -> np.ndarray:
     """The chord error [m] of each arc [s0, s1], (K,): on a polynomial curve's
     arc inside one knot span the cubic Hermite of its end points and
     derivatives, which is the arc itself (what chord_errors computes there,
@@ -206,32 +227,56 @@ def step_search(error, n: int, tol: float, l_max: float, guess: np.ndarray) -> n
     return lo
 
 
-def chord_limit(
-    grid: PathGrid, limits: Limits, settings: PlannerSettings = DEFAULT_PLANNER
-) -> tuple[PathGrid, np.ndarray]:
-    """The planning grid refined where the chord binds, and the chord speed
-    limit from TRUE chord errors at its nodes, (M,) [m/s].
+@dataclass(frozen=True, kw_only=True, eq=False)
+class ChordPoints:
+    """Where the chord can bind: the sub-points to add to the grid, (J,) [m],
+    the grid's nodes, (M,) [m], and whether the chord can bind at each, (M,) bool."""
 
-    Where the circle relation says the chord can bind, each interval gets
-    SUB_POINTS - 1 more nodes (the planner's speed limit is linear between
-    nodes, and the true bound varies on the scale of a step, finer than the
-    grid on a noisy path); the limit there is the fixed point of the module
-    docstring, with tol' = tol*(1 - chord_tol_margin); inf where a step of
-    vmax*T meets the tolerance (the chord does not bind there).
+    s_new: np.ndarray
+    s_grid: np.ndarray
+    active: np.ndarray
+
+
+def chord_points(
+    grid: PathGrid, limits: Limits, settings: PlannerSettings = DEFAULT_PLANNER
+) -> ChordPoints | None:
+    """Where the circle relation says the chord can bind (None: nowhere).
+
+    Each interval next to such a node gets SUB_POINTS - 1 more nodes (the
+    planner's speed limit is linear between nodes, and the true bound
+    varies on the scale of a step, finer than the grid on a noisy path).
     """
-    T, vmax = limits.period, limits.vmax
     tol = limits.tol * (1.0 - settings.chord_tol_margin)
-    active = circle_window_limit(grid, limits, tol) < ACTIVE_SHARE * vmax
+    active = circle_window_limit(grid, limits, tol) < ACTIVE_SHARE * limits.vmax
     if not active.any():
-        return grid, np.full(len(grid.s), np.inf)
+        return None
     s, h = grid.s, np.diff(grid.s)
     j = np.flatnonzero(active[:-1] | active[1:])
     frac = np.arange(1, SUB_POINTS) / SUB_POINTS
-    fine = refined(grid, (s[j, None] + h[j, None] * frac).ravel())
-    # the nodes that were active, and every node added
-    at = np.zeros(len(fine.s), dtype=bool)
-    at[np.searchsorted(fine.s, s[active])] = True
-    at[~np.isin(fine.s, s)] = True
+    return ChordPoints(s_new=(s[j, None] + h[j, None] * frac).ravel(), s_grid=s, active=active)
+
+
+def chord_speeds(
+    fine: PathGrid,
+    points: ChordPoints | None,
+    limits: Limits,
+    settings: PlannerSettings = DEFAULT_PLANNER,
+) -> np.ndarray:
+    """The chord speed limit from TRUE chord errors at the nodes of the grid
+    refined at ``points.s_new``, (M,) [m/s].
+
+    The limit is the fixed point of the module docstring, with
+    tol' = tol*(1 - chord_tol_margin), at the nodes where the chord can bind
+    and every node added; inf elsewhere and where a step of vmax*T meets the
+    tolerance (the chord does not bind there).
+    """
+    if points is None:
+        return np.full(len(fine.s), np.inf)
+    T, vmax = limits.period, limits.vmax
+    tol = limits.tol * (1.0 - settings.chord_tol_margin)
+    # the nodes where the chord can bind, and every node added
+    at = ~np.isin(fine.s, points.s_grid)
+    at[np.searchsorted(fine.s, points.s_grid[points.active])] = True
     p = fine.s[at]
     guess = np.minimum(vmax, chord_speed_limit(fine.kappa[at], tol, T)) * T
     v = np.full(len(fine.s), vmax)
@@ -242,7 +287,17 @@ def chord_limit(
     both = idx[:-1][np.diff(idx) == 1]
     starts = np.union1d(p, 0.5 * (fine.s[both] + fine.s[both + 1]))
     v = step_fixed_point(fine, v, starts, tol, T)
-    return fine, np.where(v >= vmax, np.inf, v)
+    return np.where(v >= vmax, np.inf, v)
+
+
+def chord_limit(
+    grid: PathGrid, limits: Limits, settings: PlannerSettings = DEFAULT_PLANNER
+) -> tuple[PathGrid, np.ndarray]:
+    """The grid refined where the chord can bind and the chord speed limit at
+    its nodes, (M,) [m/s] (:func:`chord_points`, then :func:`chord_speeds`)."""
+    points = chord_points(grid, limits, settings)
+    fine = grid if points is None else refined(grid, points.s_new)
+    return fine, chord_speeds(fine, points, limits, settings)
 
 
 def step_fixed_point(grid: PathGrid, v: np.ndarray, p: np.ndarray, tol: float, T: float):

@@ -15,10 +15,10 @@ import numpy as np
 from nurbscli.curve.fitting import SegmentFeed
 from nurbscli.curve.nurbs import NurbsCurve
 from nurbscli.errors import InfeasibleError
-from nurbscli.plan.chord_limit import chord_limit
+from nurbscli.plan.chord_limit import chord_points, chord_speeds
 from nurbscli.plan.constraints import PathConstraints, PathLimit, SpeedLimit, Violations
 from nurbscli.plan.feed_profile import FeedPlan, plan_profile
-from nurbscli.plan.grid import PathGrid, build_grid
+from nurbscli.plan.grid import PathGrid, build_grid, refined
 from nurbscli.plan.guards import check_setpoints
 from nurbscli.plan.limits import Limits
 from nurbscli.plan.rows import SetpointRows
@@ -118,7 +118,12 @@ def interpolate_lookahead(
     if grid is None:
         u_range = None if piece is None else (piece.u0, piece.u1)
         grid = build_grid(curve, grid_spacing(curve.length, limits, settings), settings, u_range)
-    grid, v_chord = chord_limit(grid, limits, settings)
+    chord = chord_points(grid, limits, settings)
+    if chord is not None:
+        # rebinding frees the coarse grid (its caller hands it over): on a long
+        # path the grid is the largest thing the plan holds
+        grid = refined(grid, chord.s_new)
+    v_chord = chord_speeds(grid, chord, limits, settings)
     cons = PathConstraints(
         speeds=(
             SpeedLimit(name="vmax", limit=np.full(len(grid.s), limits.vmax)),
