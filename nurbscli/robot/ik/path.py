@@ -266,14 +266,24 @@ class _Sweep:
             c0 = int(np.argmin(done))
             if cert[c0]:
                 raise self._failure(pts, skel, c0)
-            # Re-sweep every lane from c0 on whose predecessor is good but whose
-            # start disagrees (or is missing): it starts at the predecessor's end.
-            redo = np.nonzero(np.concatenate([[False], good[:-1] & ~cons[1:]]))[0]
-            redo = redo[redo >= c0]
+            redo = self._redo(good, cons, c0)
             self.q_st[:, redo] = self.qs[-1][:, redo - 1]
             self.l_st[:, redo] = self.ls[-1][:, redo - 1]
             self.have[redo] = True
             todo = redo
+
+    @staticmethod
+    def _redo(good, cons, c0: int) -> np.ndarray:
+        """(R,) lanes to re-sweep from their predecessor's end: from c0 on, each
+        whose predecessor is good but whose start disagrees (or is missing),
+        when the predecessor's own start agrees with its predecessor (or it is
+        lane 0). A predecessor that disagrees is re-swept itself this round and
+        its end will move: starting from that end now would only overwrite a
+        lane's own start (from home, mostly on the path's branch already) with
+        a wrong one, and the fix would then crawl one lane a round to the end."""
+        settled = np.concatenate([[True], cons[1:-1]])  # of the predecessors 0..C-2
+        redo = np.nonzero(np.concatenate([[False], good[:-1] & settled & ~cons[1:]]))[0]
+        return redo[redo >= c0]
 
     def _sweep(self, lanes: np.ndarray) -> None:
         starts = self.lanes.starts[lanes]
