@@ -215,8 +215,8 @@ def test_lanes_without_a_start_are_filled_by_the_chain(monkeypatch):
     steps = importlib.import_module("nurbscli.robot.ik.path")
     original = steps.from_home
 
-    def broken(pb, qh, lh, xh, goals):
-        qs, ls, ok, fail, targets, iters = original(pb, qh, lh, xh, goals)
+    def broken(pb, qh, lh, xh, goals, levels=None):
+        qs, ls, ok, fail, targets, iters = original(pb, qh, lh, xh, goals, levels)
         ok = ok.copy()
         ok[3:7] = False  # four lanes in a row without a start
         qs = qs.copy()

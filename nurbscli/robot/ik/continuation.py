@@ -25,10 +25,11 @@ def _inside(pb: Problem) -> tuple[np.ndarray, np.ndarray]:
     return crit.lo[:, None] + margin * crit.r[:, None], crit.hi[:, None] - margin * crit.r[:, None]
 
 
-def _substeps(pb: Problem, q0, l0, x0, x1):
+def _substeps(pb: Problem, q0, l0, x0, x1, levels):
     """Move lanes from (q0, l0) at x0 to x1 in 2, 4, ... 2^levels straight sub-steps.
 
-    All (n|m|k, C). Returns q, lam, ok (C,), iterations (C,).
+    All (n|m|k, C); levels (C,) int, each lane's deepest level. Returns q,
+    lam, ok (C,), iterations (C,).
     """
     nl = q0.shape[1]
     q_out, l_out = q0.copy(), l0.copy()
@@ -39,6 +40,7 @@ def _substeps(pb: Problem, q0, l0, x0, x1):
     # twice in a row means the endpoint itself cannot be reached; stop there.
     end_fail = np.zeros(nl, dtype=bool)
     for level in range(1, pb.settings.substep_levels + 1):
+        todo = todo[levels[todo] >= level]
         if todo.size == 0:
             break
         qc, lc, alive, at_end, it_max = _substep_level(pb, q0, l0, x0, x1, todo, 2**level)
@@ -138,7 +140,7 @@ class _History:
         self.q_old2, self.dx_old2 = q_prev2, dx_prev2
 
 
-def track_path(pb: Problem, q0, l0, x0, targets):
+def track_path(pb: Problem, q0, l0, x0, targets, levels=None):
     """Continuation of lanes through ``targets``.
 
     Parameters
@@ -146,6 +148,9 @@ def track_path(pb: Problem, q0, l0, x0, targets):
     pb : Problem
     q0 (n, C), l0 (m, C) : the optimum at x0 (k, C) for each lane
     targets : (T, k, C) successive points of each lane
+    levels : (C,) int, optional
+        Sub-step levels each lane may retry a failed step with (default
+        every lane the settings' ``substep_levels``; 0: a failed step ends it).
 
     Returns
     -------
@@ -161,6 +166,8 @@ def track_path(pb: Problem, q0, l0, x0, targets):
     iters = np.zeros(nl, dtype=np.int64)
     hist = _History(q0, l0, x0)
     alive = np.arange(nl)
+    if levels is None:
+        levels = np.full(nl, pb.settings.substep_levels)
     for t in range(n_steps):
         if alive.size == 0:
             break
@@ -172,7 +179,9 @@ def track_path(pb: Problem, q0, l0, x0, targets):
         qn, ln, itn = nw.q, nw.lam, nw.iters
         if not good.all():
             b = np.nonzero(~good)[0]
-            qb, lb, okb, itb = _substeps(pb, qa[:, b], la[:, b], xa[:, b], xt[:, b])
+            qb, lb, okb, itb = _substeps(
+                pb, qa[:, b], la[:, b], xa[:, b], xt[:, b], levels[alive[b]]
+            )
             qn[:, b], ln[:, b], itn[b] = qb, lb, itb
             good[b] = okb
         hist.push(alive, good, qn, ln, xt, dx)
@@ -202,9 +211,11 @@ def home_optimum(pb: Problem, start: np.ndarray | None = None):
     return nw.q[:, 0], nw.lam[:, 0], x_h
 
 
-def from_home(pb: Problem, qh, lh, xh, goals):
+def from_home(pb: Problem, qh, lh, xh, goals, levels=None):
     """Straight-line continuation from the home pose to each goal (k, C)
-    (the tool frame turned about one axis at a constant rate alongside).
+    (the tool frame turned about one axis at a constant rate alongside),
+    a failed step retried with up to ``levels`` (C,) sub-step levels (see
+    :func:`track_path`).
 
     Returns the tracked q (T, n, C), lam (T, m, C), ok (C,), the failed step
     (C,), the step targets (T, k, C) and the most iterations (C,)."""
@@ -216,6 +227,6 @@ def from_home(pb: Problem, qh, lh, xh, goals):
     q0 = np.repeat(qh[:, None], nl, axis=1)
     l0 = np.repeat(lh[:, None], nl, axis=1)
     x0 = np.repeat(xh[:, None], nl, axis=1)
-    qs, ls, fail, iters = track_path(pb, q0, l0, x0, targets)
+    qs, ls, fail, iters = track_path(pb, q0, l0, x0, targets, levels)
     ok = fail == n_steps
     return qs, ls, ok, fail, targets, iters

@@ -25,6 +25,13 @@ from nurbscli.robot.ik.splines import slopes_cm
 from nurbscli.robot.ik.targets import matrices, pack, rotation_rates
 from nurbscli.robot.model import POSITION_TASK, TASKS, Robot
 
+# Sub-step levels for a failed straight line from home to a lane start other
+# than the path's: none. Such a line runs into a fold (its start would be on
+# another branch, re-swept anyway) or needs the deep levels that failed lines
+# spend 40 Newton iterations a sub-step in: on the 1 h UR5 helix sub-steps
+# were ~10 s of ~24 s and saved 7 of 18 rounds of the chain (0.03 s each).
+_LANE_START_LEVELS = 0
+
 
 def solve_path(
     robot: Robot,
@@ -218,7 +225,12 @@ def _solve_skeleton(pb: Problem, pts: PathPoints, skel, home) -> tuple:
     xs = pts.xt[:, skel]  # (k, K)
     lanes = _Lanes.of(skel.size, pb.settings)
     # Lane starts: continuation from home along straight lines.
-    qs_h, ls_h, ok_st, fail_st, tg_h, it_h = from_home(pb, qh, lh, xh, xs[:, lanes.starts])
+    # Only the path start needs its straight line from home to succeed; the
+    # other lane starts are hints for the parallel sweep (the chain fills a
+    # missing one from its predecessor's end), not worth sub-steps.
+    levels = np.full(lanes.count, _LANE_START_LEVELS)
+    levels[0] = pb.settings.substep_levels
+    qs_h, ls_h, ok_st, fail_st, tg_h, it_h = from_home(pb, qh, lh, xh, xs[:, lanes.starts], levels)
     if not ok_st[0]:
         raise approach_error(pb, pts, qh, xh, qs_h[:, :, 0], tg_h[:, :, 0], int(fail_st[0]))
     sweep = _Sweep(pb, lanes, xs, qs_h[-1], ls_h[-1], ok_st)
