@@ -133,3 +133,21 @@ def test_the_writer_never_forks():
     )
     calls = {n.attr for n in ast.walk(tree) if isinstance(n, ast.Attribute)}
     assert "fork" not in calls
+
+
+def test_rounding_shortcut_equals_the_exact_product():
+    """round(x * 10^k) by rint where the product is neither an integer nor a
+    tie equals the two-product rounding everywhere (ties, integers, 2^53+)."""
+    from nurbscli.io.numformat import _P10, _scaled_integer, _scaled_integer_exact
+
+    rng = np.random.default_rng(13)
+    n = 200_000
+    ax = 10.0 ** rng.uniform(-22, 8, n) * rng.uniform(1, 10, n)
+    ax[: n // 4] = rng.integers(0, 2**40, n // 4) / 2.0 ** rng.integers(0, 30, n // 4)
+    ax[n // 4 : n // 2] = np.round(ax[n // 4 : n // 2] * 1e11) / 1e11
+    ax[:10] = 0.0
+    for scale in (_P10[11], _P10[8], _P10[rng.integers(0, 23, n)]):
+        with np.errstate(over="ignore", invalid="ignore"):
+            fine = ax * scale < 2.0**62
+            fast, exact = _scaled_integer(ax, scale), _scaled_integer_exact(ax, scale)
+        assert np.array_equal(fast[fine], exact[fine])

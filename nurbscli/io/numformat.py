@@ -46,8 +46,28 @@ def _split(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return hi, a - hi
 
 
-def _scaled_integer(ax: np.ndarray, scale: np.ndarray) -> np.ndarray:
+def _scaled_integer(ax: np.ndarray, scale) -> np.ndarray:
     """round(ax * scale) as int64, exactly (ties to even, as printf), for exact double scales.
+
+    The product p rounds to r = rint(p) unless it is an integer (other than
+    0) or exactly halfway: rounding to doubles is monotone, so the exact
+    product lies on p's side of every half-integer, which are doubles where
+    p is not an integer. Only those few points take the two-product
+    (:func:`_scaled_integer_exact`).
+    """
+    p = ax * scale
+    r = np.rint(p)
+    half = p - r  # exact
+    m = r.astype(np.int64)
+    hard = np.flatnonzero(((half == 0) & (p != 0)) | (np.abs(half) == 0.5))
+    if hard.size:
+        s = scale[hard] if np.ndim(scale) else scale
+        m[hard] = _scaled_integer_exact(ax[hard], s)
+    return m
+
+
+def _scaled_integer_exact(ax: np.ndarray, scale) -> np.ndarray:
+    """:func:`_scaled_integer` at any point, from the exact product.
 
     The product is p + err exactly (two-product). Where p is not an integer
     (p < 2^52, so |err| < 1/4) it rounds to r = rint(p), except that exactly
