@@ -135,19 +135,16 @@ def test_the_writer_never_forks():
     assert "fork" not in calls
 
 
-def test_rounding_shortcut_equals_the_exact_product():
-    """round(x * 10^k) by rint where the product is neither an integer nor a
-    tie equals the two-product rounding everywhere (ties, integers, 2^53+)."""
-    from nurbscli.io.numformat import _P10, _scaled_integer, _scaled_integer_exact
-
+def test_products_that_are_integers_or_ties_are_rounded_as_printf():
+    """Scaled values that land exactly on an integer or a tie (dyadic
+    fractions, whole numbers past 2^53 / 10^11) take the exact rounding."""
     rng = np.random.default_rng(13)
-    n = 200_000
-    ax = 10.0 ** rng.uniform(-22, 8, n) * rng.uniform(1, 10, n)
-    ax[: n // 4] = rng.integers(0, 2**40, n // 4) / 2.0 ** rng.integers(0, 30, n // 4)
-    ax[n // 4 : n // 2] = np.round(ax[n // 4 : n // 2] * 1e11) / 1e11
-    ax[:10] = 0.0
-    for scale in (_P10[11], _P10[8], _P10[rng.integers(0, 23, n)]):
-        with np.errstate(over="ignore", invalid="ignore"):
-            fine = ax * scale < 2.0**62
-            fast, exact = _scaled_integer(ax, scale), _scaled_integer_exact(ax, scale)
-        assert np.array_equal(fast[fine], exact[fine])
+    n = 20_000
+    x = rng.integers(0, 2**40, n) / 2.0 ** rng.integers(0, 52, n)
+    x[: n // 4] = np.round(x[: n // 4] * 1e11) / 1e11
+    x[n // 4 : n // 2] = rng.integers(2**40, 2**62, n // 4) / 1e11
+    x[:4] = [0.0, 2.5e-11, 0.125, 1 / 1024]
+    x[::2] *= -1
+    rows = parse(format_table(np.column_stack([x, x]), [("sig", 9), ("fixed", 11)]))
+    assert [r[0] for r in rows] == [f"{v:.8e}" for v in x]
+    assert [r[1] for r in rows] == [f"{v:.11f}" for v in x]
