@@ -133,3 +133,18 @@ def test_the_writer_never_forks():
     )
     calls = {n.attr for n in ast.walk(tree) if isinstance(n, ast.Attribute)}
     assert "fork" not in calls
+
+
+def test_products_that_are_integers_or_ties_are_rounded_as_printf():
+    """Scaled values that land exactly on an integer or a tie (dyadic
+    fractions, whole numbers past 2^53 / 10^11) take the exact rounding."""
+    rng = np.random.default_rng(13)
+    n = 20_000
+    x = rng.integers(0, 2**40, n) / 2.0 ** rng.integers(0, 52, n)
+    x[: n // 4] = np.round(x[: n // 4] * 1e11) / 1e11
+    x[n // 4 : n // 2] = rng.integers(2**40, 2**62, n // 4) / 1e11
+    x[:4] = [0.0, 2.5e-11, 0.125, 1 / 1024]
+    x[::2] *= -1
+    rows = parse(format_table(np.column_stack([x, x]), [("sig", 9), ("fixed", 11)]))
+    assert [r[0] for r in rows] == [f"{v:.8e}" for v in x]
+    assert [r[1] for r in rows] == [f"{v:.11f}" for v in x]
