@@ -25,6 +25,7 @@ from nurbscli.io import load_robot, setpoint_file_pieces
 from nurbscli.job import fit_file, interpolate, resolve_start
 from nurbscli.modes import SetpointFormat
 from nurbscli.plan import DEFAULT_PLANNER, AngularLimits, Limits, SetpointRows, Setpoints
+from nurbscli.robot import tool_positions
 
 ROOT = Path(__file__).resolve().parents[1]
 LIMITS = Limits(period=0.002, tol=2e-6, vmax=0.25, amax=2.0, jmax=50.0)
@@ -250,3 +251,29 @@ def test_the_interpolation_progress_shows_on_a_terminal_only_and_counts_the_rows
     with interpolate_progress(Terminal()) as quick:
         quick("planning", 1, 1)  # shorter than the delay: never a bar
     assert quick.progress is None
+
+
+def test_a_re_planned_joint_jerk_run_in_tiny_chunks_gives_the_samples_of_one_chunk():
+    """A Puma 560 path with joint vmax/amax/jmax and the tangential jerk limit:
+    the joint checks re-plan it, and the jerk repair cannot meet the lowered
+    limits from the previous plan's borders, so the plan is made afresh (it
+    raised before). Tiny chunks give the same samples, within the limits."""
+    robot = load_robot(str(ROOT / "configs" / "robots" / "puma560.yaml"))
+    tight = {"vmax": np.deg2rad(45), "amax": np.deg2rad(120), "jmax": np.deg2rad(1500)}
+    robot = replace(robot, joints=tuple(replace(j, **tight) for j in robot.joints))
+    rng = np.random.default_rng(3)
+    q = robot.home + rng.normal(0.0, 0.2, (5, robot.n)) * np.array([1, 0.5, 0.5, 1, 0.5, 1])
+    fit = fit_waypoints(tool_positions(robot, np.clip(q, robot.lower + 0.2, robot.upper - 0.2)))
+    limits = Limits(period=0.002, tol=1e-4, vmax=1.0, amax=5.0, jmax=100.0)
+    whole = interpolate(fit, limits, robot=robot)
+    tiny = replace(DEFAULT_PLANNER, chunk_rows=7, memory_rows=20)
+    chunked = interpolate(fit, limits, robot=robot, settings=tiny)
+    assert [p.rounds for p in whole.plan.plans] == [p.rounds for p in chunked.plan.plans]
+    assert min(p.rounds for p in whole.plan.plans) > 1
+    a, b = whole.setpoints, chunked.setpoints
+    for name, col in a.columns().items():
+        np.testing.assert_array_equal(b.columns()[name], col, err_msg=name)
+    T = limits.period
+    assert (np.abs(np.diff(a.q, axis=0)) / T <= 1.01 * robot.vmax).all()
+    assert (np.abs(np.diff(a.q, 2, axis=0)) / T**2 <= 1.01 * robot.amax).all()
+    assert (np.abs(np.diff(a.q, 3, axis=0)) / T**3 <= 1.01 * robot.jmax).all()

@@ -149,3 +149,27 @@ def test_joint_limited_paths_never_exit_1(name, seed):
     assert (fd_q <= SLACK * robot.vmax[None, :]).all()
     fd_qq = np.abs(np.diff(res.setpoints.q, 2, axis=0)) / T**2
     assert (fd_qq <= SLACK * robot.amax[None, :]).all()
+
+
+@settings(
+    max_examples=4,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
+)
+@given(seed=st.integers(0, 100_000))
+def test_joint_jerk_limited_paths_never_fail(seed):
+    """As above with the tangential jerk and the joints' jmax too: the jerk
+    repair's re-plans converge (or plan afresh), and every joint limit holds
+    on the samples."""
+    robot = load_robot(ROOT / "configs/robots/puma560.yaml")
+    tight = {"vmax": np.deg2rad(45), "amax": np.deg2rad(120), "jmax": np.deg2rad(1500)}
+    robot = replace(robot, joints=tuple(replace(j, **tight) for j in robot.joints))
+    rng = np.random.default_rng(seed)
+    q = robot.home + rng.normal(0.0, 0.2, (5, robot.n)) * np.array([1, 0.5, 0.5, 1, 0.5, 1])
+    pts = tool_positions(robot, np.clip(q, robot.lower + 0.2, robot.upper - 0.2))
+    if np.min(np.linalg.norm(np.diff(pts, axis=0), axis=1)) < 0.02:
+        return
+    limits = Limits(period=T, tol=1e-4, vmax=1.0, amax=5.0, jmax=100.0)
+    q = interpolate(fit_waypoints(pts), limits, robot=robot).setpoints.q
+    for k, limit in enumerate((robot.vmax, robot.amax, robot.jmax), start=1):
+        assert (np.abs(np.diff(q, k, axis=0)) / T**k <= SLACK * limit).all()

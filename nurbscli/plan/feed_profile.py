@@ -84,8 +84,13 @@ def plan_profile(
         kappa_at=curvature_at(grid),
     )
     if previous is not None and previous.jerk is not None:
-        plan = replan(previous.jerk, prob, settings)
-        return FeedPlan(profile=plan.profile, jerk=plan)
+        try:
+            plan = replan(previous.jerk, prob, settings)
+            return FeedPlan(profile=plan.profile, jerk=plan)
+        except RuntimeError:
+            # the repair's windows could not meet the lowered limits from the
+            # previous plan's borders: plan the lowered problem afresh
+            pass
     line = double_s_plan(prob)
     if line is not None:
         return FeedPlan(profile=line)
