@@ -22,6 +22,10 @@ Cases
 * The fit of taught programs (benchmarks/bench_fit.py): 1e5 and 1e6 waypoints
   in-process (interpolating, with stops, approximating) and the whole process
   ``nurbs fit pts.csv -o c.json``, time and peak RSS against the targets.
+* The long programs (benchmarks/bench_long_program.py): the 1 h UR5 and the
+  1e7-setpoint curve, whole process, CPU time and peak RSS.
+* The shipped jobs as one batch against one process per job
+  (benchmarks/bench_batch.py), target >= 1.5x on 2 cores.
 """
 
 from __future__ import annotations
@@ -363,6 +367,13 @@ def bench_long_program(results: dict) -> None:
     results["long_program"] = bench_long_program.run()
 
 
+def bench_batch(results: dict) -> None:
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    import bench_batch as batch
+
+    results["batch"] = batch.run()
+
+
 def main() -> None:
     results: dict = {}
     for case in (
@@ -374,6 +385,7 @@ def main() -> None:
         bench_orientation,
         bench_fit,
         bench_long_program,
+        bench_batch,
     ):
         t0 = time.perf_counter()
         case(results)
@@ -448,6 +460,10 @@ def print_table(results: dict) -> None:
         import bench_long_program
 
         bench_long_program.print_table(results["long_program"])
+    if "batch" in results:
+        import bench_batch as batch
+
+        batch.print_table(results["batch"])
 
 
 if __name__ == "__main__":
