@@ -76,16 +76,19 @@ def _spline(times: np.ndarray, quat: np.ndarray) -> RotationSpline:
 
 def spline_segments(s_way: np.ndarray, arrival: np.ndarray, departure: np.ndarray, turns):
     """The taught orientation as splines, one per stretch between reorienting
-    waypoints: ``turns`` (indices) start a new spline with their departure.
+    waypoints: ``turns`` (indices) start a new spline with their departure
+    (a turn at the first waypoint: the first spline; one at the last is the
+    end turn's, after the path).
 
     s_way (k,) [m] the waypoints' arc lengths; arrival, departure (k, 4) [w, x, y, z].
     Returns (breaks (J+1,) [m], segments (J,) of SplineOrientation).
     """
-    cuts = [0, *sorted(int(i) for i in turns if 0 < i < len(s_way) - 1), len(s_way) - 1]
+    turning = {int(i) for i in turns}
+    cuts = [0, *sorted(i for i in turning if 0 < i < len(s_way) - 1), len(s_way) - 1]
     segments, breaks = [], [float(s_way[0])]
     for a, b in zip(cuts[:-1], cuts[1:], strict=True):
         q = np.array(arrival[a : b + 1], dtype=float)
-        if a > 0:
+        if a in turning:  # (the first waypoint too: the path leaves after its turn)
             q[0] = departure[a]
         times = np.asarray(s_way[a : b + 1], dtype=float)
         keep = np.concatenate([[True], np.diff(times) > TIME_GAP])

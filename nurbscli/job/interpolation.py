@@ -240,6 +240,7 @@ def _plan_pieces(fit, limits, robot, policy, settings, start_q=None, ori=None, b
     each piece's time-optimal bound [s] too, before its plan (so its fine
     grid is never held together with the plan's arrays)."""
     from nurbscli.job.path_stream import plan_run
+    from nurbscli.job.turn_stage import end_turn
     from nurbscli.plan.grid import build_grid
     from nurbscli.plan.lookahead import grid_spacing, interpolate_lookahead
     from nurbscli.plan.stops import corner_knots, path_pieces, turn_backs
@@ -257,12 +258,11 @@ def _plan_pieces(fit, limits, robot, policy, settings, start_q=None, ori=None, b
             sources, piece_frames = (), None
             if ori is not None:
                 piece_frames = ori.piece(piece, grid, frames[-1] if frames else None)
-                if frames:
-                    pair = (frames[-1], piece_frames)
-                    turn = _stop_turn(ori, pair, plans, piece, robot, start, limits.period)
-                    if turn is not None:
-                        turns.append(turn)
-                        start = start if turn.end_q is None else turn.end_q
+                where = (frames[-1:], plans, piece, grid.point[0])
+                turn = _turn_before(ori, piece_frames, where, robot, start, limits.period, policy)
+                if turn is not None:
+                    turns.append(turn)
+                    start = start if turn.end_q is None else turn.end_q
                 frames.append(piece_frames)
             if robot is not None:
                 from nurbscli.job.joint_stage import solve_piece
@@ -289,6 +289,11 @@ def _plan_pieces(fit, limits, robot, policy, settings, start_q=None, ori=None, b
                     settings=settings,
                 )
             )
+        if ori is not None:  # a turn in place after the path arrives
+            last = (len(plans) - 1, plans[-1].rows.last)
+            slow = policy is JointLimitPolicy.SLOW
+            turn = end_turn(ori, frames[-1], last, robot, start, limits.period, slow)
+            turns += [] if turn is None else [turn]
     except PathPointError as exc:  # named by the taught waypoint nearest to it
         from nurbscli.job.path_errors import at_waypoint
 
@@ -299,13 +304,20 @@ def _plan_pieces(fit, limits, robot, policy, settings, start_q=None, ori=None, b
     return plan_run(*args), bounds
 
 
-def _stop_turn(ori, frames, plans, piece, robot, start, period: float):
-    """The rest-to-rest turn at the stop before ``piece`` (``frames``: the
-    previous piece's and this one's), from the arriving joints ``start``, or None."""
-    from nurbscli.job.turn_stage import piece_turn
+def _turn_before(ori, frames, where, robot, start, period: float, policy):
+    """The rest-to-rest turn before ``piece`` (its PieceFrames ``frames``),
+    from the joints ``start``, or None: at the stop ending the previous piece
+    (``where``: the previous frames (one or none), the plans so far, the
+    piece and its first point), or at the first waypoint before the path."""
+    from nurbscli.job.turn_stage import piece_turn, start_turn
 
+    previous, plans, piece, point = where
+    slow = policy is JointLimitPolicy.SLOW
+    if not previous:
+        return start_turn(ori, frames, piece, point, robot, start, period, slow)
     stop = plans[-1].rows.last  # the stop's row (never the whole piece)
-    return piece_turn(ori, frames, (len(plans) - 1, stop), piece, robot, start, period)
+    pair = (previous[0], frames)
+    return piece_turn(ori, pair, (len(plans) - 1, stop), piece, robot, start, period, slow)
 
 
 def _piece_bound(fit, limits, piece, sources, settings) -> float:

@@ -52,6 +52,11 @@ class OrientationJob:
     rot0 : (3, 3) the orientation at the path's start (world <- tool)
     breaks, segments : the fixed/taught orientation's splines and where they meet [m]
     curve : the fit's curve
+    start_turn : (3, 3) or None, the orientation the tool has at the first
+        waypoint before it turns in place to the path's (taught: the first
+        waypoint's two orientations differ)
+    end_turn : (3, 3) or None, the orientation it turns to in place at the
+        last waypoint after arriving (taught: the last waypoint's differ)
     """
 
     mode: Orientation
@@ -60,6 +65,8 @@ class OrientationJob:
     curve: object
     breaks: np.ndarray = field(default_factory=lambda: np.zeros(1))
     segments: tuple = ()
+    start_turn: np.ndarray | None = None
+    end_turn: np.ndarray | None = None
 
     def meta_keys(self) -> dict:
         """The setpoint metadata's orientation keys."""
@@ -118,6 +125,7 @@ def orientation_job(
     rot0 = Rotation.from_quat(to_scipy(quat[0])[0]).as_matrix()
     curve = fit.curve
     s_way = curve.arc_length(np.asarray(fit.params, dtype=float))
+    ends: dict = {}
     if mode is Orientation.FIXED:
         segments = (SplineOrientation(times=s_way[:1], quat=to_scipy(quat[:1])),)
         breaks = np.array([s_way[0], s_way[-1]])
@@ -125,9 +133,28 @@ def orientation_job(
         departures = quat if fit.departures is None else fit.departures
         turns = np.flatnonzero(reorients(quat, departures))
         breaks, segments = spline_segments(s_way, quat, departures, turns)
+        if mode is Orientation.TAUGHT:
+            ends = _end_turns(quat, departures, turns)
     return OrientationJob(
-        mode=mode, angular=angular, rot0=rot0, curve=curve, breaks=breaks, segments=segments
+        mode=mode,
+        angular=angular,
+        rot0=rot0,
+        curve=curve,
+        breaks=breaks,
+        segments=segments,
+        **ends,
     )
+
+
+def _end_turns(arrival, departure, turns) -> dict:
+    """``start_turn`` and ``end_turn`` of a taught orientation (those that turn):
+    the first waypoint's arriving orientation, the last's departing one (3, 3)."""
+    out = {}
+    if 0 in turns:
+        out["start_turn"] = Rotation.from_quat(to_scipy(arrival[0])[0]).as_matrix()
+    if len(arrival) - 1 in turns:
+        out["end_turn"] = Rotation.from_quat(to_scipy(departure[-1])[0]).as_matrix()
+    return out
 
 
 def orientation_columns(frames: PieceFrames, sp) -> tuple[np.ndarray, np.ndarray]:

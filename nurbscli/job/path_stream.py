@@ -43,7 +43,9 @@ class PathRun:
     angular : the AngularLimits of an orientation, or None
     turns : the rest-to-rest turns at the stops (:class:`nurbscli.job.turn_stage.Turn`),
         in path order: each piece's after its stop's dwell, the next piece then
-        keeping its first row (the turn's end)
+        keeping its first row (the turn's end); one with ``after`` -1 before the
+        first piece (after the start dwell), one after the last piece's dwell
+        ending the run
     """
 
     plans: tuple
@@ -61,12 +63,32 @@ class PathRun:
         return [dwell_periods(p.dwell, self.limits.period) for p in self.pieces]
 
     def _turn_at(self) -> dict[int, object]:
-        """The turns by the piece whose end stop they are at."""
+        """The turns by the piece whose end stop they are at (-1: before the first)."""
         return {int(turn.after): turn for turn in self.turns}
+
+    def _span(self, turn) -> tuple[int, int]:
+        """[first, end) of the turn's profile rows that the run holds. At a stop
+        its first row is the stop's and its last the next piece's first; before
+        the path its first row starts the run (the start dwell's rows stand in
+        for it when there is a dwell) and its last is the first piece's first;
+        after the path its last row ends the run."""
+        n = turn.profile.periods
+        if turn.after < 0:
+            return (1 if self.start_dwell else 0), n
+        return 1, (n + 1 if turn.after == len(self.plans) - 1 else n)
+
+    def _turn_count(self, turn) -> int:
+        lo, hi = self._span(turn)
+        return hi - lo
 
     def _skips(self, i: int, turns: dict) -> bool:
         """Piece ``i``'s first row is the row before it (no turn in ``turns`` between them)."""
         return (i > 0 or bool(self.start_dwell)) and (i - 1) not in turns
+
+    def _head(self) -> int:
+        """Rows before the first piece's: the start dwell's and the start turn's."""
+        turn = self._turn_at().get(-1)
+        return self.start_dwell + (0 if turn is None else self._turn_count(turn))
 
     def _layout(self) -> list[tuple[int, int, int]]:
         """Per piece, (its rows kept, its dwell rows, its turn's rows), as join_pieces lays them."""
@@ -75,13 +97,22 @@ class PathRun:
         for i, (plan, dwell) in enumerate(zip(self.plans, self._dwells(), strict=True)):
             turn = turns.get(i)
             kept = plan.rows.count - (1 if self._skips(i, turns) else 0)
-            out.append((kept, dwell, 0 if turn is None else turn.rows))
+            out.append((kept, dwell, 0 if turn is None else self._turn_count(turn)))
         return out
 
     @property
     def count(self) -> int:
         """Rows of the joined path."""
-        return self.start_dwell + sum(sum(rows) for rows in self._layout())
+        return self._head() + sum(sum(rows) for rows in self._layout())
+
+    @property
+    def start_distance(self) -> float:
+        """[m] how far the tool at the IK's start is from the path's start
+        (the start turn's IK starts there when there is one); with a robot."""
+        turn = self._turn_at().get(-1)
+        if turn is not None and turn.start_distance is not None:
+            return turn.start_distance
+        return float(self.paths[0].start_distance)
 
     @property
     def dwell_rows(self) -> int:
@@ -90,7 +121,7 @@ class PathRun:
     @property
     def stops(self) -> tuple[tuple[float, float], ...]:
         """((t [s], u), ...) of the interior stops."""
-        out, count = [], self.start_dwell
+        out, count = [], self._head()
         for i, (plan, rows) in enumerate(zip(self.plans, self._layout(), strict=True)):
             count += rows[0]
             if i + 1 < len(self.plans):
@@ -101,7 +132,9 @@ class PathRun:
     @property
     def turn_rows(self) -> tuple[np.ndarray, ...]:
         """One (n_i,) int array per turn, its rows in path order (as PathPlan's)."""
-        out, count, turns = [], self.start_dwell, self._turn_at()
+        out, count, turns = [], self._head(), self._turn_at()
+        if -1 in turns:
+            out.append(np.arange(self.start_dwell, count))
         for i, (kept, dwell, rows) in enumerate(self._layout()):
             count += kept + dwell
             if i in turns:
@@ -135,9 +168,10 @@ class PathRun:
             last = None
             for j, item in enumerate(plan.rows.items()):
                 sp, masks, residual = self._piece_chunk(i, plan, item, names, offset_s)
-                if j == 0 and i == 0 and self.start_dwell:
-                    yield self._rest(sp, 0, self.start_dwell, offset + count, names) + (REST,)
-                    count += self.start_dwell
+                if j == 0 and i == 0:
+                    for part in self._start(sp, offset, names):
+                        yield part
+                        count += part[0].count
                 if j == 0 and skip:
                     sp, masks = take_rows(sp, 1, sp.count), {k: m[1:] for k, m in masks.items()}
                 if sp.count:
@@ -152,7 +186,20 @@ class PathRun:
                     count += n
             if i in turns:
                 yield from self._turn(turns[i], last, offset + count, names)
-                count += turns[i].rows
+                count += self._turn_count(turns[i])
+
+    def _start(self, first: Setpoints, offset: int, names):
+        """The rows before the first piece's (``first``, its first chunk): the
+        start dwell's at rest, at the start turn's first orientation and joints
+        when there is one, then the start turn's."""
+        turn = self._turn_at().get(-1)
+        if self.start_dwell:
+            rows, masks = self._rest(first, 0, self.start_dwell, offset, names)
+            if turn is not None:
+                rows = replace(rows, **_held(turn, 0, self.start_dwell))
+            yield rows, masks, REST
+        if turn is not None:
+            yield from self._turn(turn, first, offset + self.start_dwell, names, row=0)
 
     def _piece_chunk(self, i, plan, item, names, offset_s):
         sp, *data = item
@@ -197,14 +244,16 @@ class PathRun:
         rows = replace(rows, t=(count + np.arange(n)) * self.limits.period)
         return rows, {k: np.zeros(n, dtype=bool) for k in names}
 
-    def _turn(self, turn, last: Setpoints, count: int, names):
-        """The rows of a turn at the stop (``last``'s last row), from row index
-        ``count``, chunk by chunk: the stop's setpoint at rest with the turn's
-        orientation and joints (its first row is the stop's, its last the next piece's)."""
-        for lo in range(0, turn.rows, self.chunk):
-            n = min(self.chunk, turn.rows - lo)
-            rows, masks = self._rest(last, last.count - 1, n, count + lo, names)
-            k = slice(1 + lo, 1 + lo + n)
+    def _turn(self, turn, at: Setpoints, count: int, names, row: int = -1):
+        """The rows of a turn in place at ``at``'s row ``row`` (a stop: the
+        last), from row index ``count``, chunk by chunk: that setpoint at rest
+        with the turn's orientation and joints (the profile rows of :meth:`_span`)."""
+        first, end = self._span(turn)
+        row = row % at.count
+        for lo in range(0, end - first, self.chunk):
+            n = min(self.chunk, end - first - lo)
+            rows, masks = self._rest(at, row, n, count + lo, names)
+            k = slice(first + lo, first + lo + n)
             cols = {"quat": turn.quat[k], "omega": turn.omega[k]}
             if turn.q is not None:
                 cols.update(q=turn.q[k], dq=turn.dq[k], ddq=turn.ddq[k])
@@ -217,6 +266,15 @@ class PathRun:
 
 
 REST = (0.0, 0.0)  # the IK residuals of rows the IK did not solve
+
+
+def _held(turn, k: int, n: int) -> dict:
+    """The per-row fields of ``n`` rows at rest at the turn's profile row ``k``:
+    its orientation and joints (the rates are the rest rows' zeros)."""
+    out = {"quat": np.repeat(turn.quat[k : k + 1], n, axis=0)}
+    if turn.q is not None:
+        out["q"] = np.repeat(turn.q[k : k + 1], n, axis=0)
+    return out
 
 
 class SignCarry:

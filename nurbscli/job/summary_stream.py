@@ -286,7 +286,7 @@ def _joint_summary(fig: Figures, run, last):
         ik_max_residual=float(max(fig.residual, *(p.residual for p in paths))),
         ik_iterations=int(max(p.iterations for p in paths)),
         ik_optimality=float(max(getattr(p, "optimality", 0.0) for p in paths)),
-        start_distance=float(paths[0].start_distance),
+        start_distance=run.start_distance,
         joint_extremes=extremes,
         joint_binding_share={k: r.share() for k, r in fig.joint_runs.items()},
     )

@@ -54,7 +54,8 @@ class Turn:
 
     Attributes
     ----------
-    after : int, the piece whose end stop it is at
+    after : int, the piece whose end stop it is at: -1 before the first piece
+        (a turn at the first waypoint), the last piece after the path
     profile : TurnProfile, theta(t) on N + 1 periods (its first row is the
         stop's, its last the next piece's first)
     min_time : float [s], the unrounded optimum under the turn's limits
@@ -62,6 +63,8 @@ class Turn:
     omega : (N+1,) [rad/s] its angular speed
     q, dq, ddq : (N+1, n) joints [rad or m] and their rates, or None without a robot
     end_q : (n,) the joints at its end (the next piece's start), or None
+    start_distance : float [m] or None, how far the tool at the IK's start
+        (home, or the start joints) is from the turn's position (a robot's)
     """
 
     after: int
@@ -73,6 +76,7 @@ class Turn:
     dq: np.ndarray | None = None
     ddq: np.ndarray | None = None
     end_q: np.ndarray | None = None
+    start_distance: float | None = None
 
     @property
     def rows(self) -> int:
@@ -80,12 +84,27 @@ class Turn:
         return self.profile.periods - 1
 
 
-def stop_turn(after, arriving, leaving, position, angular: AngularLimits, period, robot, start_q):
+def stop_turn(
+    after,
+    arriving,
+    leaving,
+    position,
+    angular: AngularLimits,
+    period,
+    robot,
+    start_q,
+    *,
+    joints_time: bool = True,
+):
     """The turn at a stop from ``arriving`` to ``leaving`` (3, 3), or None (no turn).
 
     ``position`` (3,) [m] is the stop's; with ``robot``, ``start_q`` (n,)
-    the arriving joints. Raises the IK's PathPointError (its ``s`` the
-    turn's pseudo arc length TURN_LENGTH * theta) where the turn is singular.
+    the arriving joints (None at the path's start: the IK's start branch).
+    ``joints_time``: the joints' vmax/amax time the turn too (``--joint-limits
+    slow``); without it (``error``) only the angular limits do, and the
+    joints' check of the whole run reports a joint over its limit. Raises
+    the IK's PathPointError (its ``s`` the turn's pseudo arc length
+    TURN_LENGTH * theta) where the turn is singular.
     """
     rotvec = Rotation.from_matrix(arriving.T @ leaving).as_rotvec()
     angle = float(np.linalg.norm(rotvec))
@@ -93,19 +112,20 @@ def stop_turn(after, arriving, leaving, position, angular: AngularLimits, period
         return None
     axis = rotvec / angle  # in the tool frame: R(theta) = R_a exp(theta axis)
     path = None if robot is None else turn_path(robot, arriving, axis, angle, position, start_q)
-    rates = None if path is None else _joint_rates(path)
-    wmax, alphamax = turn_limits(angular, robot, rates)
+    rates = None if path is None or not joints_time else _joint_rates(path)
+    wmax, alphamax = turn_limits(angular, robot if joints_time else None, rates)
     profile = rest_to_rest(angle, wmax, alphamax, period)
     rot = _rotations(arriving, axis, profile.theta)
     fields = {}
     if path is not None:
         fields = _turn_joints(robot, path, profile, rot, position)
-        slow = _over(robot, fields["dq"], fields["ddq"])
+        slow = _over(robot, fields["dq"], fields["ddq"]) if joints_time else 1.0
         if slow > 1.0:  # the Hermite between the grid's nodes: stretch, once
             profile = rest_to_rest(angle, wmax / slow, alphamax / slow**2, period)
             rot = _rotations(arriving, axis, profile.theta)
             fields = _turn_joints(robot, path, profile, rot, position)
         fields["end_q"] = path.q[-1]
+        fields["start_distance"] = float(path.start_distance)
     return Turn(
         after=after,
         profile=profile,
@@ -188,7 +208,9 @@ def _over(robot, dq, ddq) -> float:
     return max(1.0, float(ratios.max()))
 
 
-def piece_turn(ori, frames, previous, piece, robot, start_q, period: float) -> Turn | None:
+def piece_turn(
+    ori, frames, previous, piece, robot, start_q, period: float, joints_time: bool = True
+) -> Turn | None:
     """The turn at the stop before ``piece``, or None.
 
     ``frames`` are (the previous piece's, this piece's) PieceFrames;
@@ -197,13 +219,45 @@ def piece_turn(ori, frames, previous, piece, robot, start_q, period: float) -> T
     ``start_q`` the joints there. A singular turn is an error at the stop
     (its ``s`` 0: the start of ``piece``).
     """
-    from nurbscli.robot.ik import PathPointError
-
     after, sp = previous
     arriving = frames[0](sp.s[-1:], sp.u[-1:]).rot[0]
     leaving = frames[1](np.zeros(1), np.array([piece.u0])).rot[0]
+    args = (after, arriving, leaving, sp.xyz[-1], ori.angular, period, robot, start_q)
+    return _at(0.0, *args, joints_time=joints_time)
+
+
+def start_turn(ori, frames, piece, position, robot, start_q, period: float, joints_time=True):
+    """The turn in place at the first waypoint before the path moves (``after``
+    -1), from ``ori.start_turn`` to the first piece's orientation (``frames``,
+    its PieceFrames) at ``position`` (3,) [m], or None. With a robot its
+    joints start on the IK's start branch (``start_q``, or home: None)."""
+    if ori.start_turn is None:
+        return None
+    leaving = frames(np.zeros(1), np.array([piece.u0])).rot[0]
+    args = (-1, ori.start_turn, leaving, position, ori.angular, period, robot, start_q)
+    return _at(0.0, *args, joints_time=joints_time)
+
+
+def end_turn(ori, frames, last, robot, end_q, period: float, joints_time=True):
+    """The turn in place at the last waypoint after the path arrives (``after``
+    the last piece), to ``ori.end_turn``, or None. ``last`` (index,
+    Setpoints) is the last piece and its last rows (piece-local s),
+    ``end_q`` the joints there; a singular turn is an error at the path's end."""
+    if ori.end_turn is None:
+        return None
+    after, sp = last
+    arriving = frames(sp.s[-1:], sp.u[-1:]).rot[0]
+    args = (after, arriving, ori.end_turn, sp.xyz[-1], ori.angular, period, robot, end_q)
+    return _at(float(sp.s[-1]), *args, joints_time=joints_time)
+
+
+def _at(s: float, *args, joints_time: bool) -> Turn | None:
+    """:func:`stop_turn`, a singular turn's PathPointError placed at the
+    piece's arc length ``s`` [m] (where the turn is)."""
+    from nurbscli.robot.ik import PathPointError
+
     try:
-        return stop_turn(after, arriving, leaving, sp.xyz[-1], ori.angular, period, robot, start_q)
+        return stop_turn(*args, joints_time=joints_time)
     except PathPointError as exc:
-        exc.s = 0.0
+        exc.s = s
         raise
