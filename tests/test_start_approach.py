@@ -121,6 +121,27 @@ def test_the_approach_is_within_every_joint_limit_and_time_optimal(approach_runs
     for order, lim in ((1, robot.vmax), (2, robot.amax), (3, jmax)):
         fd = np.abs(np.diff(move, order, axis=0)) / T**order
         assert np.all(fd <= lim * (1 + 1e-9)), order
+    best = synchronized_optimum(START_Q, q[n], robot.vmax, robot.amax, jmax)
+    assert 1.2 * best < n * T  # slowed down for the tool (the joints alone: 1.1 m/s there)
+    # the tool's vmax (0.5 m/s) and amax (5 m/s^2) hold on the approach too, and
+    # nearly bind (the bound is a sufficient one: the largest |dp/dsigma| and the
+    # top speed need not coincide)
+    xyz = np.column_stack([cols["x"], cols["y"], cols["z"]])[: n + 1]
+    speed = np.linalg.norm(np.diff(xyz, axis=0), axis=1) / T
+    accel = np.linalg.norm(np.diff(xyz, 2, axis=0), axis=1) / T**2
+    assert speed.max() <= 0.5 * (1 + 1e-9) and accel.max() <= 5.0 * (1 + 1e-9)
+    assert max(speed.max() / 0.5, accel.max() / 5.0) > 0.9
+
+
+def test_the_approach_is_time_optimal_when_the_tool_limits_do_not_bind(
+    run_nurbs, curve, tmp_path, robot
+):
+    fast = ("--vmax", "5m/s", "--amax", "200m/s^2", "--start-q", START, "--approach")
+    cols, q, _, _ = interp(run_nurbs, curve, tmp_path / "fast.npz", *fast)
+    n = cols["meta"]["approach_rows"]
+    jmax = 10.0 * robot.amax
+    move = np.concatenate([q[:1]] * 3 + [q[: n + 1]] + [q[n : n + 1]] * 3)
+    fd = np.abs(np.diff(move, 3, axis=0)) / T**3
     assert (fd.max(axis=0) / jmax).max() > 0.9  # the binding joint's jerk limit binds
     best = synchronized_optimum(START_Q, q[n], robot.vmax, robot.amax, jmax)
     assert best * (1 - 1e-6) <= n * T <= max(1.01 * best, best + T)

@@ -34,17 +34,19 @@ def finish_joints(
     period: float,
     *,
     starts_at_rest: bool = True,
+    tool=None,
 ) -> tuple[Setpoints, Summary, SetpointMeta]:
     """The setpoints with the approach rows (when asked for), and the summary
     and metadata that say so; the summary's end state in any case.
 
     ``starts_at_rest`` is whether the path's first setpoint is at rest (the
     look-ahead with amax): without it the approach's rest is followed by a
-    feed step, and a warning says so.
+    feed step, and a warning says so. ``tool`` (the job's Limits) bounds the
+    tool's Cartesian speed and acceleration on the approach too.
     """
-    rows, summary, meta = finish_stream(
-        robot, take_rows(sp, 0, 1), sp, summary, meta, start, period, starts_at_rest=starts_at_rest
-    )
+    first = take_rows(sp, 0, 1)
+    args = (robot, first, sp, summary, meta, start, period)
+    rows, summary, meta = finish_stream(*args, starts_at_rest=starts_at_rest, tool=tool)
     return (sp if rows is None else concat_rows([rows, sp])), summary, meta
 
 
@@ -58,6 +60,7 @@ def finish_stream(
     period: float,
     *,
     starts_at_rest: bool = True,
+    tool=None,
 ) -> tuple[Setpoints | None, Summary, SetpointMeta]:
     """:func:`finish_joints` for a run read in chunks: from its ``first``
     setpoint (one row: the joints, the orientation) and its ``last`` chunk, the approach's rows (t = k T, the
@@ -67,7 +70,7 @@ def finish_stream(
         summary = replace(summary, joints=replace(joints, start="the start"))
     approach = rows = None
     if start is not None and start.approach:
-        move = approach_move(robot, start.q, first.q[0], period)
+        move = approach_move(robot, start.q, first.q[0], period, tool)
         rows, approach = approach_rows(robot, first, move), move
         meta = replace(meta, approach_rows=move.periods, stops=_shifted(meta.stops, move))
         if not starts_at_rest and move.periods:
@@ -85,11 +88,23 @@ def finish_stream(
     return rows, summary, meta
 
 
-def approach_move(robot: Robot, q0: np.ndarray, q1: np.ndarray, period: float) -> JointMove:
+def approach_move(
+    robot: Robot, q0: np.ndarray, q1: np.ndarray, period: float, tool=None
+) -> JointMove:
     """The approach from q0 to q1 under the robot's joint limits (jmax
-    defaulting to 10 x amax per second)."""
+    defaulting to 10 x amax per second) and, with ``tool`` (the job's
+    Limits), the tool's Cartesian vmax and amax on the FK of the line."""
+    from nurbscli.plan.approach import TOOL_SAMPLES, line_limits, tool_caps
+
     vmax, amax, jmax = approach_limits(robot)
-    return plan_approach(q0, q1, vmax=vmax, amax=amax, jmax=jmax, period=period)
+    caps = None
+    q0, q1 = np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)
+    if tool is not None and np.any(q1 != q0):
+        sigma = np.linspace(0.0, 1.0, TOOL_SAMPLES)
+        line = tool_positions(robot, q0[None, :] + sigma[:, None] * (q1 - q0)[None, :])
+        joint = line_limits(q1 - q0, vmax, amax, jmax)
+        caps = tool_caps(line, joint[:2], tool.vmax, tool.amax)
+    return plan_approach(q0, q1, vmax=vmax, amax=amax, jmax=jmax, period=period, caps=caps)
 
 
 def with_approach(robot: Robot, sp: Setpoints, move: JointMove) -> Setpoints:

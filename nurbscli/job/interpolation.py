@@ -148,7 +148,7 @@ def interpolate(
 
         at_rest = limits.amax is not None and options.scheduler is Scheduler.LOOKAHEAD
         sp, summary, meta = finish_joints(
-            robot, sp, summary, meta, start, limits.period, starts_at_rest=at_rest
+            robot, sp, summary, meta, start, limits.period, starts_at_rest=at_rest, tool=limits
         )
     return Interpolation(rows=SetpointStream(whole=sp), summary=summary, meta=meta, plan=path_plan)
 
@@ -229,6 +229,7 @@ def _lookahead(fit, limits, robot, policy, bound, settings, start, *, source, na
             start,
             limits.period,
             starts_at_rest=limits.amax is not None,
+            tool=limits,
         )
     rows = SetpointStream(run=run, prefix=prefix)
     return Interpolation(rows=rows, summary=summary, meta=meta, plan=run)

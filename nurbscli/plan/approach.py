@@ -194,7 +194,7 @@ def line_limits(dq, vmax, amax, jmax) -> tuple[float, float, float]:
     return out[0], out[1], out[2]
 
 
-def plan_approach(q0, q1, *, vmax, amax, jmax, period: float) -> JointMove:
+def plan_approach(q0, q1, *, vmax, amax, jmax, period: float, caps=None) -> JointMove:
     """The synchronized, time-optimal, jerk-limited joint-space line from q0 to q1.
 
     Parameters
@@ -202,6 +202,8 @@ def plan_approach(q0, q1, *, vmax, amax, jmax, period: float) -> JointMove:
     q0, q1 : (n,) [rad or m] start and target, the move from rest to rest
     vmax, amax, jmax : (n,) [rad/s.., /s^2, /s^3] finite positive per-joint limits
     period : float [s] the servo period
+    caps : (sigma' [1/s], sigma'' [1/s^2]) or None, further bounds on the
+        line's parameter (the tool's Cartesian limits, :func:`tool_caps`)
 
     Returns
     -------
@@ -219,7 +221,10 @@ def plan_approach(q0, q1, *, vmax, amax, jmax, period: float) -> JointMove:
     if not delta.any():  # nothing to move: no period
         rest = np.zeros((1, q0.size))
         return JointMove(q=q0[None].copy(), dq=rest, ddq=rest.copy(), period=period, profile=None)
-    v, a, j = (lim * (1.0 - LIMIT_MARGIN) for lim in line_limits(delta, *limits))
+    v, a, j = line_limits(delta, *limits)
+    if caps is not None:
+        v, a = min(v, caps[0]), min(a, caps[1])
+    v, a, j = (lim * (1.0 - LIMIT_MARGIN) for lim in (v, a, j))
     if not (math.isfinite(v) and math.isfinite(a) and math.isfinite(j)):
         # a move below round-off of the limits (|dq| ~ 1e-300): one period to q1
         rest = np.zeros((2, q0.size))
@@ -237,3 +242,40 @@ def plan_approach(q0, q1, *, vmax, amax, jmax, period: float) -> JointMove:
     dq = (rate / stretch)[:, None] * delta[None, :]
     ddq = (accel / stretch**2)[:, None] * delta[None, :]
     return JointMove(q=q, dq=dq, ddq=ddq, period=period, profile=profile, stretch=stretch)
+
+
+# Samples of the line on which the tool's rates per unit sigma are measured,
+# and the margin on their largest values (the samples miss the peak between
+# them by ~(1/M)^2 of it).
+TOOL_SAMPLES = 1025
+TOOL_MARGIN = 1e-3
+
+# Share of the tool's amax left for sigma'' after the speed's centripetal term.
+TOOL_ACCEL_SHARE = 0.5
+
+
+def tool_caps(positions, sigma_limits, vmax: float, amax: float | None) -> tuple[float, float]:
+    """(sigma' cap [1/s], sigma'' cap [1/s^2]) that keep the tool within ``vmax``
+    [m/s] and ``amax`` [m/s^2] (None: no bound) along the line.
+
+    ``positions`` (M, 3) [m] are the tool at sigma = linspace(0, 1, M) and
+    ``sigma_limits`` (V, A) the joints' bounds on sigma' and sigma''. The tool's
+    velocity is p_s sigma' and its acceleration p_s sigma'' + p_ss sigma'^2, so
+    |p_s| V <= vmax and |p_s| A + |p_ss| V^2 <= amax suffice (on every sample,
+    hence on their finite differences too).
+    """
+    p = np.asarray(positions, dtype=float)
+    sigma = np.linspace(0.0, 1.0, len(p))
+    p_s = np.gradient(p, sigma, axis=0, edge_order=2)
+    p_ss = np.gradient(p_s, sigma, axis=0, edge_order=2)
+    grow = 1.0 + TOOL_MARGIN
+    ps = grow * float(np.linalg.norm(p_s, axis=1).max())
+    pss = grow * float(np.linalg.norm(p_ss, axis=1).max())
+    v_cap = vmax / ps if ps > 0 else math.inf
+    if amax is None:
+        return v_cap, math.inf
+    if pss > 0:
+        v_cap = min(v_cap, math.sqrt(TOOL_ACCEL_SHARE * amax / pss))
+    v = min(v_cap, sigma_limits[0])
+    a_cap = (amax - pss * v * v) / ps if ps > 0 else math.inf
+    return v_cap, a_cap
