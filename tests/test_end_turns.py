@@ -286,3 +286,31 @@ def test_joint_limits_error_on_a_turn_is_the_paths_one_line_exit_1(tmp_path):
         assert "exceeds its limit" in line and "(expected a slower job, or " in line
         assert "--joint-limits slow" in line and "Traceback" not in done.stderr
         assert not (tmp_path / name).exists()
+
+
+# ---------------------------------------------------------------------------
+# New-user finding b: a waypoint out of reach is out of reach, not singular
+
+
+@pytest.mark.parametrize(
+    ("robot", "orientation", "posed"),
+    [("ffsr4", "fixed", True), ("ur5", "free", False), ("puma560", "fixed", False)],
+)
+def test_a_waypoint_out_of_reach_says_so_and_names_the_waypoint(
+    tmp_path, robot, orientation, posed
+):
+    csv = tmp_path / "far.csv"
+    csv.write_text("x,y,z\n400,0,300\n600,0,300\n1200,0,300\n600,100,300\n")
+    args = ["run", str(csv), "--robot", str(REPO / "configs" / "robots" / f"{robot}.yaml")]
+    args += ["--units", "mm", "--orientation", orientation, "-o", str(tmp_path / "out")]
+    done = subprocess.run(
+        [sys.executable, "-m", "nurbscli", *args], capture_output=True, text=True, check=False
+    )
+    assert done.returncode == 1, done.stderr
+    (line,) = [x for x in done.stderr.splitlines() if not x.startswith("warning:")]
+    how = " at the commanded orientation" if posed else ""
+    assert f"is out of reach{how}: missed by " in line and "singular" not in line
+    assert line.startswith(f"error: {csv}:") and f"({csv}:" in line  # the taught waypoint's line
+    assert "mm from the robot's base, the closest the tool gets is " in line
+    assert not any(word.isdigit() for word in line.split("path point")[1:2])  # no grid index
+    assert "Traceback" not in done.stderr and not (tmp_path / "out").exists()

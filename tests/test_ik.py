@@ -300,7 +300,8 @@ def test_joint_kept_inside_limit_and_beyond_it_is_infeasible():
     with pytest.raises(InfeasibleError) as info:
         solve_path(robot, s2, deeper)
     msg = str(info.value)
-    i = int(re.search(r"point (\d+)", msg).group(1))
+    i = info.value.index  # (the message names no grid index: the caller names a waypoint)
+    assert not re.search(r"point \d", msg)
     miss = float(re.search(r"missed by ([0-9.]+) mm", msg).group(1))
     # limits are strict (the barrier is infinite on them): q3 = 0.3 m itself fails
     first_beyond = int(np.argmax(0.27 - deeper[:, 2] >= 0.3 - 1e-12))
@@ -324,7 +325,8 @@ def test_out_of_reach_names_first_point_and_miss_distance():
     with pytest.raises(InfeasibleError) as info:
         solve_path(robot, s, xs)
     msg = str(info.value)
-    i = int(re.search(r"point (\d+)", msg).group(1))
+    i = info.value.index  # (the message names no grid index: the caller names a waypoint)
+    assert not re.search(r"point \d", msg)
     miss = float(re.search(r"missed by ([0-9.]+) mm", msg).group(1))
     dist = np.linalg.norm(xs - shoulder, axis=1)
     # at exactly full stretch (point 450) the arm is singular: that point fails
@@ -335,16 +337,19 @@ def test_out_of_reach_names_first_point_and_miss_distance():
     assert ("out of reach" in msg) or ("singular" in msg)
     # a point clearly beyond the reach is out of reach by its distance
     with pytest.raises(
-        InfeasibleError, match=r"^path point 50 .*out of reach: missed by 0\.500 mm"
-    ):
+        InfeasibleError, match=r"^the path point \(s = 0\.05 m, .*out of reach: missed by 0\.500 mm"
+    ) as far:
         solve_path(robot, s[:101], shoulder + np.outer(1.0005 + s[:101], u))
+    assert far.value.index == 50 and far.value.kind == "out_of_reach"
 
 
 def test_start_out_of_reach_is_reported_at_point_zero():
     robot = shipped("ffsr4")
     s = np.linspace(0.0, 0.01, 11)
     xs = np.array([2.0, 0.0, 0.25]) + np.outer(s, [0.0, 1.0, 0.0])
-    with pytest.raises(InfeasibleError, match=r"point 0 .*missed by 950\.000 mm.*approach"):
+    with pytest.raises(
+        InfeasibleError, match=r"path point \(s = 0 m, .*missed by 950\.000 mm.*approach"
+    ):
         solve_path(robot, s, xs)
 
 
@@ -357,7 +362,7 @@ def test_line_through_the_base_axis_is_singular():
         s = np.abs(t - t[0])
         with pytest.raises(InfeasibleError, match="singular") as info:
             solve_path(robot, s, xs)
-        i = int(re.search(r"point (\d+)", str(info.value)).group(1))
+        i = info.value.index
         assert i == count // 2
         assert info.value.exit_code == 1
 
@@ -375,7 +380,7 @@ def test_stretched_arm_feed_collapse_is_singular():
     assert feed[-1] < SINGULAR_FEED_FRACTION * 0.5
     with pytest.raises(InfeasibleError, match="singular") as info:
         singular_check(jp, robot, 0.5)
-    i = int(re.search(r"point (\d+)", str(info.value)).group(1))
+    i = info.value.index
     assert i > 290
     # a relaxed job (slower feed limit of the path) passes and gets the feeds
     ok = singular_check(solve_path(robot, s[:200], xs[:200]), robot, 0.5)

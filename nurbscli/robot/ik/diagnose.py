@@ -60,8 +60,9 @@ def fmt_mm(x) -> str:
 
 
 def where(pts: PathPoints, i: int) -> str:
-    """'path point i (s = .. m, at (..) mm)'."""
-    return f"path point {i} (s = {pts.s[i]:.6g} m, at {fmt_mm(pts.x[i])})"
+    """'the path point (s = .. m, at (..) mm)' (never the grid's index: the
+    caller names the taught waypoint nearest to it)."""
+    return f"the path point (s = {pts.s[i]:.6g} m, at {fmt_mm(pts.x[i])})"
 
 
 def point_error(pts: PathPoints, i: int, what: str, expected: str, kind: str, joints=()):
@@ -71,21 +72,25 @@ def point_error(pts: PathPoints, i: int, what: str, expected: str, kind: str, jo
     )
 
 
-def _closest_reach(pb: Problem, q0: np.ndarray, xt: np.ndarray) -> tuple[float, float, np.ndarray]:
+def _closest_reach(
+    pb: Problem, q0: np.ndarray, xt: np.ndarray, position_only: bool = False
+) -> tuple[float, float, np.ndarray]:
     """Least task distance from the target xt (k,) reachable from q0 within
     the limits: projected Levenberg-Marquardt with adaptive damping (a local
     minimum; used only to diagnose a failure). Returns the position miss [m],
-    the orientation miss [rad] (0 without orientation rows) and the joints."""
+    the orientation miss [rad] (0 without orientation rows, or with
+    ``position_only``: the tool point alone) and the joints."""
     robot, crit = pb.robot, pb.crit
     lo = crit.lo + 1e-9 * crit.r
     hi = crit.hi - 1e-9 * crit.r
     q = np.clip(np.array(q0, dtype=float), lo, hi)
+    position_only = position_only or pb.m == 3
 
     def err(qv):
-        if pb.m == 3:
+        if position_only:
             ch = chain(robot, qv[:, None], full=False)
             tip = np.array([float(np.asarray(c).reshape(-1)[0]) for c in ch.tip])
-            return xt - tip, jacobian_array(robot, ch, 1)[:, :, 0].T  # (3,), (3, n)
+            return xt[:3] - tip, jacobian_array(robot, ch, 1)[:, :, 0].T  # (3,), (3, n)
         res, jac = task_terms(pb, qv[:, None], xt[:, None])
         return -res[:, 0], jac[:, :, 0].T  # (m,), (m, n)
 
@@ -108,7 +113,7 @@ def _closest_reach(pb: Problem, q0: np.ndarray, xt: np.ndarray) -> tuple[float, 
             nu *= 4.0
             if nu > 1e30:
                 break
-    rot = float(np.linalg.norm(e[3:])) / pb.task.scale if pb.m > 3 else 0.0
+    rot = float(np.linalg.norm(e[3:])) / pb.task.scale if not position_only else 0.0
     return float(np.linalg.norm(e[:3])), rot, q
 
 
@@ -141,18 +146,18 @@ def unreachable_error(pb: Problem, pts: PathPoints, i: int, q_good: np.ndarray) 
             "singular",
             joints,
         )
+    beyond = miss > 1e3 * st.position_tol or rot > 1e3 * st.orientation_tol
     if pb.task.rows and _sigma_at(pb, q_good, xt) < pb.sigma_diagnose:
+        if beyond:  # the arm stretched towards a pose beyond its reach is singular too
+            far, _, q_far = _closest_reach(pb, q_good, xt, position_only=True)
+            if far > 1e3 * st.position_tol:
+                return _out_of_reach(pb, pts, i, q_far, _miss_text(far, 0.0, False), "")
+            joints = tuple(int(j) + 1 for j in at_limit)
+            return _out_of_reach(pb, pts, i, qm, missed, note, joints, posed=True)
         limited = f"; {note[2:-1]}" if note else ""
         return _singular_error(pb, pts, i, q_good, f"{missed} on the tracked branch{limited}")
-    if miss > 1e3 * st.position_tol or rot > 1e3 * st.orientation_tol or at_limit.size:
-        return point_error(
-            pts,
-            i,
-            f"{where(pts, i)} is out of reach: {missed} within the joint limits{note}",
-            "a path inside the workspace, reachable continuously from home within the joint limits",
-            "out_of_reach",
-            tuple(int(j) + 1 for j in at_limit),
-        )
+    if beyond or at_limit.size:
+        return _out_of_reach(pb, pts, i, qm, missed, note, tuple(int(j) + 1 for j in at_limit))
     if _sigma_at(pb, qm, xt) < pb.sigma_diagnose:
         return _singular_error(pb, pts, i, qm, f"{missed} on the tracked branch")
     return point_error(
@@ -162,6 +167,30 @@ def unreachable_error(pb: Problem, pts: PathPoints, i: int, q_good: np.ndarray) 
         f"({missed} on the tracked branch: reaching it needs a jump to another branch)",
         "a path reachable continuously from home within the joint limits",
         "branch",
+    )
+
+
+def _out_of_reach(
+    pb: Problem, pts: PathPoints, i: int, q, missed: str, note: str, joints=(), posed=False
+):
+    """Point i is out of reach (``posed``: at its commanded orientation, the
+    position alone being reachable): by how far (``missed``), and how far it
+    and the closest point the tool reaches (at joints q) are from the robot's base."""
+    base = pb.robot.base[:3, 3]
+    tip = np.array([float(np.asarray(c).reshape(-1)[0]) for c in chain(pb.robot, q[:, None]).tip])
+    target = 1e3 * float(np.linalg.norm(pts.x[i] - base))
+    reach = 1e3 * float(np.linalg.norm(tip - base))
+    how = " at the commanded orientation" if posed else ""
+    alone = "the position alone is reachable; " if posed else ""
+    return point_error(
+        pts,
+        i,
+        f"{where(pts, i)} is out of reach{how}: {missed} within the joint limits{note} "
+        f"({alone}it is {target:.3f} mm from the robot's base, the closest the tool gets "
+        f"is {reach:.3f} mm from it)",
+        "a path inside the workspace, reachable continuously from home within the joint limits",
+        "out_of_reach",
+        joints,
     )
 
 
