@@ -164,19 +164,20 @@ def test_empty_run_file_is_named(tmp_path):
     assert "job.yaml: the file is empty (expected a job file" in proc.stderr
 
 
-def test_unknown_job_key_warns_and_runs(tmp_path):
+def test_an_unknown_job_key_is_exit_2_at_its_line(tmp_path):
     (tmp_path / "w.yaml").write_text("points: [[0, 0, 0], [0.1, 0, 0], [0.1, 0.1, 0]]\n")
     job = tmp_path / "job.yaml"
     job.write_text("format: nurbs-job/1\nwaypoints: w.yaml\ncolour: blue\n")
-    proc = run(["run", job, "-o", tmp_path / "out", "--no-plots"])
-    assert proc.returncode == 0, proc.stderr
-    assert "colour" in proc.stderr and "warning" in proc.stderr
-    assert "job.yaml:3: unknown key 'colour'" in proc.stderr
+    proc = run(["run", job, "-o", tmp_path / "bad", "--no-plots"])
+    assert proc.returncode == 2, proc.stderr
+    (line,) = proc.stderr.splitlines()
+    assert line.startswith(f"error: {job}:3: unknown key 'colour' (expected a key of a job file: ")
+    assert "did you mean" not in line and not (tmp_path / "bad").exists()
     job.write_text("format: nurbs-job/1\nwaypoints: w.yaml\ntol: 2um\ntol: 3um\n")
     proc = run(["run", job, "-o", tmp_path / "out2", "--no-plots"])
     assert proc.returncode == 0, proc.stderr
     assert "job.yaml:4: key 'tol' given again (first on line 3)" in proc.stderr
-    assert (tmp_path / "out" / "setpoints.csv").is_file()
+    assert (tmp_path / "out2" / "setpoints.csv").is_file()
 
 
 def test_command_line_overrides_the_job(tmp_path):

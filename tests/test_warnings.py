@@ -51,12 +51,17 @@ def test_csv_millimetres_without_units_warn(tmp_path):
     assert quiet.returncode == 0 and quiet.stderr == ""
 
 
-def test_unknown_key_suggests_the_near_miss(tmp_path):
+def test_a_misspelt_job_key_is_exit_2_suggesting_the_near_miss(tmp_path):
+    # a typo'd limit must not run the job without the limit
     job = tmp_path / "job.yaml"
     job.write_text(f"waypoints: {ROOT / 'samples/square.csv'}\nunits: mm\nvmaxx: 300mm/s\n")
     proc = nurbs(["run", job, "-o", tmp_path / "out", "--no-plots"])
-    assert proc.returncode == 0, proc.stderr
-    assert "unknown key 'vmaxx' ignored (did you mean 'vmax'?)" in proc.stderr
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr == (
+        f"error: {job}:3: unknown key 'vmaxx' (did you mean 'vmax'?) "
+        "(expected 'vmax' or another key of a job file)\n"
+    )
+    assert not (tmp_path / "out").exists()
 
 
 def test_paper_scheduler_over_tol_warns_and_lookahead_does_not(tmp_path):

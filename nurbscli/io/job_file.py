@@ -7,7 +7,7 @@ from pathlib import Path
 
 from nurbscli.errors import InputError, key_label, option_label, warn
 from nurbscli.io.atomic import read_text
-from nurbscli.io.yamlsafe import check_keys, key_lines, load_yaml, require_kind
+from nurbscli.io.yamlsafe import key_lines, load_yaml, reject_unknown_keys, require_kind
 from nurbscli.modes import (
     AngleUnits,
     Corners,
@@ -134,7 +134,7 @@ def load_job(path: str) -> Job:
         warn(
             f"{name}:{later}: key '{key}' given again (first on line {first}): the last one is used"
         )
-    check_keys(doc, JOB_KEYS, name, lines=lines)
+    reject_unknown_keys(doc, JOB_KEYS, name, lines=lines)  # a misspelt limit is no limit
     try:
         return replace(_job_from_document(doc, path, name), lines=lines)
     except InputError as exc:  # name the line of the key the message is about

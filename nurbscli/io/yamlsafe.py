@@ -247,6 +247,31 @@ def check_keys(
             warn(f"{where}: unknown {what} {shown} ignored{hint}")
 
 
+def reject_unknown_keys(
+    doc: dict, known: set[str], name: str, lines: dict | None = None, kind: str = "job file"
+) -> None:
+    """An InputError (exit 2) at the first unknown key, at its line, with a near miss
+    suggested: where a misspelt key would drop a limit silently (job files)."""
+    import difflib
+
+    for key in doc:
+        if key not in known:
+            near = difflib.get_close_matches(str(key), sorted(known), n=1)
+            shown = repr(key) if len(repr(key)) <= 60 else f"{repr(key)[:57]}..."
+            hint = f" (did you mean {near[0]!r}?)" if near else ""
+            expected = (
+                f"{near[0]!r} or another key of a {kind}"
+                if near
+                else f"a key of a {kind}: " + ", ".join(sorted(known))
+            )
+            raise InputError(
+                f"unknown key {shown}{hint}",
+                expected=expected,
+                file=name,
+                line=(lines or {}).get(str(key)),
+            )
+
+
 _FILE_KINDS = {
     "waypoint": ("points", "nurbs fit"),
     "curve": ("control_points", "nurbs interpolate"),
