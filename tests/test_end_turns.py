@@ -293,12 +293,10 @@ def test_joint_limits_error_on_a_turn_is_the_paths_one_line_exit_1(tmp_path):
 
 
 @pytest.mark.parametrize(
-    ("robot", "orientation", "posed"),
-    [("ffsr4", "fixed", True), ("ur5", "free", False), ("puma560", "fixed", False)],
+    ("robot", "orientation"), [("ffsr4", "free"), ("ur5", "free"), ("puma560", "fixed")]
 )
-def test_a_waypoint_out_of_reach_says_so_and_names_the_waypoint(
-    tmp_path, robot, orientation, posed
-):
+def test_a_waypoint_out_of_reach_says_so_and_names_the_waypoint(tmp_path, robot, orientation):
+    # (with the Puma's fixed orientation this was 'singular': the stretched arm is)
     csv = tmp_path / "far.csv"
     csv.write_text("x,y,z\n400,0,300\n600,0,300\n1200,0,300\n600,100,300\n")
     args = ["run", str(csv), "--robot", str(REPO / "configs" / "robots" / f"{robot}.yaml")]
@@ -308,8 +306,7 @@ def test_a_waypoint_out_of_reach_says_so_and_names_the_waypoint(
     )
     assert done.returncode == 1, done.stderr
     (line,) = [x for x in done.stderr.splitlines() if not x.startswith("warning:")]
-    how = " at the commanded orientation" if posed else ""
-    assert f"is out of reach{how}: missed by " in line and "singular" not in line
+    assert "is out of reach: missed by " in line and "singular" not in line
     assert line.startswith(f"error: {csv}:") and f"({csv}:" in line  # the taught waypoint's line
     assert "mm from the robot's base, the closest the tool gets is " in line
     assert not any(word.isdigit() for word in line.split("path point")[1:2])  # no grid index

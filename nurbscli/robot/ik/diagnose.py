@@ -148,12 +148,12 @@ def unreachable_error(pb: Problem, pts: PathPoints, i: int, q_good: np.ndarray) 
         )
     beyond = miss > 1e3 * st.position_tol or rot > 1e3 * st.orientation_tol
     if pb.task.rows and _sigma_at(pb, q_good, xt) < pb.sigma_diagnose:
-        if beyond:  # the arm stretched towards a pose beyond its reach is singular too
-            far, _, q_far = _closest_reach(pb, q_good, xt, position_only=True)
-            if far > 1e3 * st.position_tol:
-                return _out_of_reach(pb, pts, i, q_far, _miss_text(far, 0.0, False), "")
-            joints = tuple(int(j) + 1 for j in at_limit)
-            return _out_of_reach(pb, pts, i, qm, missed, note, joints, posed=True)
+        # the arm stretched towards a point beyond its reach is singular too: the
+        # tool point alone tells them apart (a pose miss alone does not: the
+        # closest reach from a wrist singularity misses its pose as well)
+        far, _, q_far = _closest_reach(pb, q_good, xt, position_only=True) if beyond else (0, 0, 0)
+        if far > 1e3 * st.position_tol:
+            return _out_of_reach(pb, pts, i, q_far, _miss_text(far, 0.0, False), "")
         limited = f"; {note[2:-1]}" if note else ""
         return _singular_error(pb, pts, i, q_good, f"{missed} on the tracked branch{limited}")
     if beyond or at_limit.size:
@@ -170,23 +170,18 @@ def unreachable_error(pb: Problem, pts: PathPoints, i: int, q_good: np.ndarray) 
     )
 
 
-def _out_of_reach(
-    pb: Problem, pts: PathPoints, i: int, q, missed: str, note: str, joints=(), posed=False
-):
-    """Point i is out of reach (``posed``: at its commanded orientation, the
-    position alone being reachable): by how far (``missed``), and how far it
-    and the closest point the tool reaches (at joints q) are from the robot's base."""
+def _out_of_reach(pb: Problem, pts: PathPoints, i: int, q, missed: str, note: str, joints=()):
+    """Point i is out of reach: by how far (``missed``), and how far it and the
+    closest point the tool reaches (at joints q) are from the robot's base."""
     base = pb.robot.base[:3, 3]
     tip = np.array([float(np.asarray(c).reshape(-1)[0]) for c in chain(pb.robot, q[:, None]).tip])
     target = 1e3 * float(np.linalg.norm(pts.x[i] - base))
     reach = 1e3 * float(np.linalg.norm(tip - base))
-    how = " at the commanded orientation" if posed else ""
-    alone = "the position alone is reachable; " if posed else ""
     return point_error(
         pts,
         i,
-        f"{where(pts, i)} is out of reach{how}: {missed} within the joint limits{note} "
-        f"({alone}it is {target:.3f} mm from the robot's base, the closest the tool gets "
+        f"{where(pts, i)} is out of reach: {missed} within the joint limits{note} "
+        f"(it is {target:.3f} mm from the robot's base, the closest the tool gets "
         f"is {reach:.3f} mm from it)",
         "a path inside the workspace, reachable continuously from home within the joint limits",
         "out_of_reach",
