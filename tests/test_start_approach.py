@@ -304,3 +304,36 @@ def test_a_start_on_the_command_line_replaces_the_job_files_other_start(run_nurb
     assert code == 0, err
     code, _, err = run_nurbs(["run", job, "-o", tmp_path / "o2", "--no-plots"])
     assert code == 2 and "key 'start_q' has 3 values" in err
+
+
+def test_the_approach_rows_carry_the_tool_orientation_of_their_joints():
+    """With an orientation the approach rows' quaternions are FK of their own
+    joints (row 0 the start pose, not the path's first), signs continuous
+    into the path, and omega the tool's angular speed there."""
+    from nurbscli.curve import FitOptions
+    from nurbscli.job import fit_file, interpolate, resolve_start
+    from nurbscli.plan import AngularLimits, Limits
+
+    robot = load_robot(REPO / "configs/robots/ur5.yaml")
+    fit = fit_file(
+        str(REPO / "samples" / "ur5_pick_place_oriented.csv"),
+        FitOptions(),
+        units="mm",
+        angle_units="deg",
+    )
+    start = resolve_start(robot, start_q=[0.2, -1.7, 1.6, -1.4, -1.6, 0.4], approach=True)
+    limits = Limits(period=0.002, tol=2e-6, vmax=0.25, amax=2.0)
+    angular = AngularLimits(wmax=np.radians(60.0), alphamax=np.radians(300.0))
+    res = interpolate(fit, limits, robot=robot, start=start, orientation="taught", angular=angular)
+    sp, n = res.setpoints, res.meta.approach_rows
+    assert n > 10
+    want = Rotation.from_matrix(fk(robot, sp.q[: n + 1])[..., :3, :3])
+    w, x, y, z = sp.quat[: n + 1].T
+    got = Rotation.from_quat(np.column_stack([x, y, z, w]))
+    assert (got.inv() * want).magnitude().max() < 1e-9
+    assert np.all(np.einsum("ij,ij->i", sp.quat[1 : n + 2], sp.quat[: n + 1]) > 0)
+    # omega against the quaternions' finite differences (the midpoint rate)
+    fd = (got[:-1].inv() * got[1:]).magnitude() / limits.period
+    mid = 0.5 * (sp.omega[:n] + sp.omega[1 : n + 1])
+    assert fd.max() > 0.1
+    np.testing.assert_allclose(mid, fd, atol=0.01 * fd.max())

@@ -21,7 +21,7 @@ from nurbscli.job.summary import EndPose, Summary
 from nurbscli.plan.approach import JointMove, plan_approach
 from nurbscli.plan.rows import concat_rows, take_rows
 from nurbscli.plan.setpoints import SetpointMeta, Setpoints
-from nurbscli.robot.kinematics import fk, tool_positions
+from nurbscli.robot.kinematics import fk, jacobian, tool_positions
 from nurbscli.robot.model import Robot
 
 
@@ -120,8 +120,8 @@ def with_approach(robot: Robot, sp: Setpoints, move: JointMove) -> Setpoints:
 def approach_rows(robot: Robot, like: Setpoints, move: JointMove) -> Setpoints | None:
     """The approach's N rows (t = k T; u, s and the rates 0; xyz = FK(q); with
     an orientation quat = FK(q)'s, signs continuous into ``like``'s first row,
-    and omega 0), every other per-row field of ``like`` 0; None for an
-    approach of no periods."""
+    and omega the tool's angular speed |J_w(q) dq|), every other per-row
+    field of ``like`` 0; None for an approach of no periods."""
     n = move.periods
     if n == 0:
         return None
@@ -136,6 +136,9 @@ def approach_rows(robot: Robot, like: Setpoints, move: JointMove) -> Setpoints |
     }
     if one.quat is not None:
         given["quat"] = _approach_quat(robot, q, one.quat[0])
+    if one.omega is not None:
+        w = np.einsum("nij,nj->ni", jacobian(robot, q)[:, 3:], move.dq[:-1])
+        given["omega"] = np.sqrt(np.einsum("ni,ni->n", w, w))
     zeros = {k: np.zeros((n, *v.shape[1:])) for k, v in vars(one).items() if _per_row(v)}
     return replace(one, **{**zeros, **given})
 
@@ -149,9 +152,10 @@ def _approach_quat(robot: Robot, q: np.ndarray, first: np.ndarray) -> np.ndarray
 
     rot = fk(robot, q)[..., :3, :3].reshape(-1, 3, 3)
     quat = Rotation.from_matrix(rot).as_quat()[:, [3, 0, 1, 2]]
-    joined = continuous_signs(np.concatenate([quat[::-1], first[None, :]]))[::-1]
-    sign = 1.0 if np.dot(joined[-1], first) > 0 else -1.0
-    return sign * joined[:-1]
+    # backwards from the path's first row: [first, q_{N-1}, ..., q_0]
+    chain = continuous_signs(np.concatenate([first[None, :], quat[::-1]]))
+    sign = 1.0 if np.dot(chain[0], first) > 0 else -1.0
+    return sign * chain[:0:-1]
 
 
 def _per_row(value) -> bool:
