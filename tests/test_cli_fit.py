@@ -285,3 +285,19 @@ def test_unknown_option_through_the_console_script_is_one_line_exit_2():
     assert len(lines) == 1, proc.stderr
     assert lines[0].startswith("error: "), proc.stderr
     assert "--bogus" in lines[0] and "nurbs fit" in lines[0], proc.stderr
+
+
+def test_the_waypoint_files_own_name_labels_the_curve(tmp_path, run_nurbs):
+    """A YAML waypoint file's ``name`` is the curve's name (it was ignored for
+    the file's stem); without it the stem names the curve."""
+    src = tmp_path / "pp.yaml"
+    src.write_text(
+        "name: my_pick_place\nunits: mm\npoints:\n  - [400, 0, 200]\n  - [450, 50, 220]\n"
+    )
+    out = tmp_path / "c.yaml"
+    code, _, err = run_nurbs(["fit", src, "-o", out])
+    assert code == 0, err
+    assert yaml.safe_load(out.read_text())["name"] == "my_pick_place"
+    src.write_text("units: mm\npoints:\n  - [400, 0, 200]\n  - [450, 50, 220]\n")
+    assert run_nurbs(["fit", src, "-o", out])[0] == 0
+    assert yaml.safe_load(out.read_text())["name"] == "pp"

@@ -60,6 +60,7 @@ def fit(
             expected="{end} tangent",
             fields=("start_tangent", "end_tangent", "end"),
         )
+    from dataclasses import replace
     from pathlib import Path
 
     from nurbscli.io.curve_file import write_curve
@@ -78,6 +79,7 @@ def fit(
         orientation=orientation,
     )
     angles = AngleUnits.parse(angle_units or AngleUnits.RAD, "angle_units")
-    name = Path(waypoints).stem if waypoints != "-" else None
-    result = fit_file(waypoints, options, units=units, angle_units=angles, name=name)
+    result = fit_file(waypoints, options, units=units, angle_units=angles)
+    if result.name is None and waypoints != "-":  # the file's own name, else its stem
+        result = replace(result, name=Path(waypoints).stem)
     write_curve(result, output)

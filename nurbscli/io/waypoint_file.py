@@ -44,12 +44,15 @@ class WaypointFile:
         Each waypoint's line in the file (its YAML item, its CSV row).
     version : int
         1 or 2: the format read (2: YAML mapping points, or a format line).
+    label : str or None
+        The file's own ``name`` (a YAML file's key), the program's label.
     """
 
     program: TaughtProgram
     source: str
     lines: np.ndarray
     version: int
+    label: str | None = None
 
     def line_of(self, waypoint: int | None) -> int | None:
         """The line of waypoint ``waypoint`` (1-based), or None."""
@@ -88,15 +91,16 @@ def load_program(
     suffix = Path(path).suffix.lower() if path != "-" else ""
     if suffix == ".csv" or (suffix not in (".yaml", ".yml", ".json") and _looks_like_csv(text)):
         fields, lines, version = _read_csv(text, name, units, ANGLE_SCALES[angle_units])
+        label = None
     else:
-        fields, lines, version = read_yaml_program(text, name, units)
+        fields, lines, version, label = read_yaml_program(text, name, units)
     validate_waypoints(fields["points"], name, lines)
     try:
         program = TaughtProgram(**fields)
     except WaypointError as exc:
         line = int(lines[exc.waypoint - 1]) if exc.waypoint else None
         raise exc.located(file=name, line=line or None) from None
-    return WaypointFile(program=program, source=name, lines=lines, version=version)
+    return WaypointFile(program=program, source=name, lines=lines, version=version, label=label)
 
 
 def load_waypoints(path: str, units: str | None = None) -> tuple[np.ndarray, str]:

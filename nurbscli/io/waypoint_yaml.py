@@ -31,6 +31,7 @@ def read_yaml_program(text: str, name: str, units: str | None):
         and the attributes in SI.
     lines : (m,) int array, each waypoint's line (its item in ``points``)
     version : 1 or 2
+    label : str or None, the file's ``name`` (the program's label)
     """
     doc, node = load_yaml_node(text, name)
     if doc is None:
@@ -65,7 +66,12 @@ def read_yaml_program(text: str, name: str, units: str | None):
         fields = _program(pts, file_units, name, lines)
     except WaypointError as exc:
         raise exc.located(file=name, line=int(lines[exc.waypoint - 1])) from None
-    return fields, lines, version
+    label = doc.get("name")
+    if label is not None and not isinstance(label, str | int | float):
+        raise InputError(
+            f"'name' is a {type(label).__name__}", expected="a name (a string)", file=name
+        )
+    return fields, lines, version, None if label is None else str(label)
 
 
 def _file_units(doc: dict, units: str | None, name: str) -> str:

@@ -76,7 +76,8 @@ def fit_file(
     """Read, fit and warn: the Fit of a waypoint file, with where its waypoints came from.
 
     Option errors name their field (the caller renders it); a waypoint's
-    error is located at its line in the waypoint file.
+    error is located at its line in the waypoint file. ``name`` labels the
+    fit; without it, the waypoint file's own ``name`` does.
     """
     loaded = load_program(path, units, angle_units)
     try:
@@ -92,7 +93,8 @@ def fit_file(
     lines = loaded.lines[numbers - 1].tolist()
     if 0 in lines:  # a line not known
         lines = [v or None for v in lines]
-    return replace(fit, name=name, source=loaded.source, waypoint_lines=tuple(lines))
+    label = name if name is not None else loaded.label
+    return replace(fit, name=label, source=loaded.source, waypoint_lines=tuple(lines))
 
 
 def _mm(length: float) -> str:
