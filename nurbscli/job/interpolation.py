@@ -241,7 +241,7 @@ def _plan_pieces(fit, limits, robot, policy, settings, start_q=None, ori=None, b
     each piece's time-optimal bound [s] too, before its plan (so its fine
     grid is never held together with the plan's arrays)."""
     from nurbscli.job.path_stream import plan_run
-    from nurbscli.job.turn_stage import end_turn
+    from nurbscli.job.turn_stage import end_turn, turn_before
     from nurbscli.plan.grid import build_grid
     from nurbscli.plan.lookahead import grid_spacing, interpolate_lookahead
     from nurbscli.plan.stops import corner_knots, path_pieces, turn_backs
@@ -260,7 +260,8 @@ def _plan_pieces(fit, limits, robot, policy, settings, start_q=None, ori=None, b
             if ori is not None:
                 piece_frames = ori.piece(piece, grid, frames[-1] if frames else None)
                 where = (frames[-1:], plans, piece, grid.point[0])
-                turn = _turn_before(ori, piece_frames, where, robot, start, limits.period, policy)
+                slow = policy is JointLimitPolicy.SLOW
+                turn = turn_before(ori, piece_frames, where, robot, start, limits.period, slow)
                 if turn is not None:
                     turns.append(turn)
                     start = start if turn.end_q is None else turn.end_q
@@ -279,8 +280,7 @@ def _plan_pieces(fit, limits, robot, policy, settings, start_q=None, ori=None, b
                 sources = sources + angular_sources(ori, piece_frames, limits, settings)
             if bound:
                 bounds.append(_piece_bound(fit, limits, piece, sources, settings))
-            # the planner refines the grid: handed over, not kept here, so
-            # the coarse grid is freed once the fine one is built
+            # handed over, not kept here: the coarse grid is freed once refined
             held, grid = [grid], None
             plans.append(
                 interpolate_lookahead(
@@ -306,22 +306,6 @@ def _plan_pieces(fit, limits, robot, policy, settings, start_q=None, ori=None, b
     angular = None if ori is None else ori.angular
     args = (plans, pieces, paths, robot, limits, start_dwell, settings, frames, angular, turns)
     return plan_run(*args), bounds
-
-
-def _turn_before(ori, frames, where, robot, start, period: float, policy):
-    """The rest-to-rest turn before ``piece`` (its PieceFrames ``frames``),
-    from the joints ``start``, or None: at the stop ending the previous piece
-    (``where``: the previous frames (one or none), the plans so far, the
-    piece and its first point), or at the first waypoint before the path."""
-    from nurbscli.job.turn_stage import piece_turn, start_turn
-
-    previous, plans, piece, point = where
-    slow = policy is JointLimitPolicy.SLOW
-    if not previous:
-        return start_turn(ori, frames, piece, point, robot, start, period, slow)
-    stop = plans[-1].rows.last  # the stop's row (never the whole piece)
-    pair = (previous[0], frames)
-    return piece_turn(ori, pair, (len(plans) - 1, stop), piece, robot, start, period, slow)
 
 
 def _piece_bound(fit, limits, piece, sources, settings) -> float:

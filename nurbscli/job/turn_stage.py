@@ -261,3 +261,17 @@ def _at(s: float, *args, joints_time: bool) -> Turn | None:
     except PathPointError as exc:
         exc.s = s
         raise
+
+
+def turn_before(ori, frames, where, robot, start, period: float, slow: bool):
+    """The rest-to-rest turn before ``piece`` (its PieceFrames ``frames``),
+    from the joints ``start``, or None: at the stop ending the previous piece
+    (``where``: the previous frames (one or none), the plans so far, the
+    piece and its first point), or at the first waypoint before the path;
+    ``slow``: the joints' limits time the turn."""
+    previous, plans, piece, point = where
+    if not previous:
+        return start_turn(ori, frames, piece, point, robot, start, period, slow)
+    stop = plans[-1].rows.last  # the stop's row (never the whole piece)
+    pair = (previous[0], frames)
+    return piece_turn(ori, pair, (len(plans) - 1, stop), piece, robot, start, period, slow)
