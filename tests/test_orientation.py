@@ -14,10 +14,11 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
-from scipy.spatial.transform import Rotation
+from scipy.spatial.transform import Rotation, RotationSpline
 
 from nurbscli.curve import (
     FitOptions,
+    SplineOrientation,
     TaughtProgram,
     continuous_signs,
     fit_program,
@@ -138,6 +139,43 @@ def test_taught_orientation_is_met_at_its_waypoints():
     for u, yaw in zip(stops, (90.0, 180.0), strict=True):
         k = int(np.flatnonzero(sp.u == u)[0])
         assert angle_between(quat_matrices(sp.quat[k : k + 1]), down[yaw][None])[0] <= TOL
+
+
+def test_taught_orientations_that_repeat_are_held_exactly_and_joined_in_c2():
+    """Yaw 90 deg taught on three waypoints, 0 deg on the next three (a gripper
+    over the pick, then over the place): held exactly on both (a C2 spline
+    through them overshot to 91.7 deg), the turn on the segment between,
+    whose rate and acceleration vanish where it meets the holds."""
+    quat = Rotation.from_euler("xyz", [[math.pi, 0, math.pi / 2]] * 3 + [[math.pi, 0, 0]] * 3)
+    times = np.array([0.0, 0.1, 0.2, 0.5, 0.6, 0.7])
+    ori = SplineOrientation(times=times, quat=quat.as_quat())
+    s = np.linspace(0.0, 0.7, 7001)
+    f = ori.at(s)
+    rot = Rotation.from_matrix(f.rot)
+    yaw = rot.as_euler("xyz")[:, 2]
+    held = (s <= 0.2) | (s >= 0.5)
+    np.testing.assert_allclose(np.abs(yaw[held & (s <= 0.2)]), math.pi / 2, atol=1e-12)
+    np.testing.assert_allclose(np.abs(yaw[held & (s >= 0.5)]), 0.0, atol=1e-12)
+    assert np.all((yaw >= -1e-12) & (yaw <= math.pi / 2 + 1e-12))
+    assert np.all(f.omega_s[held] == 0.0) and np.all(f.omega_ss[held] == 0.0)
+    at = ori.at(times).rot
+    assert np.max(angle_between(at, quat.as_matrix())) <= 1e-12
+    # omega_s and omega_ss against finite differences of R (world frame): C2
+    h = s[1] - s[0]
+    fd = (rot[1:] * rot[:-1].inv()).as_rotvec() / h
+    np.testing.assert_allclose(fd, 0.5 * (f.omega_s[1:] + f.omega_s[:-1]), atol=1e-5)
+    fdd = np.diff(f.omega_s, axis=0) / h
+    np.testing.assert_allclose(fdd, 0.5 * (f.omega_ss[1:] + f.omega_ss[:-1]), atol=1e-3 * 100)
+
+
+def test_orientations_without_repeats_keep_the_rotation_spline():
+    rng = np.random.default_rng(14)
+    quat = Rotation.from_rotvec(rng.normal(0.0, 0.5, (5, 3))).as_quat()
+    times = np.array([0.0, 0.1, 0.25, 0.3, 0.5])
+    s = np.linspace(0.0, 0.5, 301)
+    got = SplineOrientation(times=times, quat=quat).at(s).rot
+    want = RotationSpline(times, Rotation.from_quat(quat))(s).as_matrix()
+    assert np.max(angle_between(got, want)) <= 1e-12
 
 
 def test_tangent_keeps_the_tool_at_a_constant_angle_to_the_seam():

@@ -5,6 +5,9 @@
   through the taught orientations with the waypoints' arc lengths as its
   times; split where merged waypoints reorient at a stop (the two sides
   meet there with different rotations: a rest-to-rest turn at the stop).
+  Where consecutive taught orientations are equal and each turn between
+  them spans one segment, held exactly there and turned by a C2 quintic
+  geodesic on the turning segments (a spline would overshoot the holds).
 * ``tangent``: R(s) = F(s) G, F = [t, r, t x r] the rotation-minimizing
   frame (:mod:`~nurbscli.curve.rmf`) and G = F(0)^T R_0 constant, so the
   tool keeps its angles to the tangent exactly. The frame is computed on a
@@ -57,6 +60,8 @@ class SplineOrientation:
         if len(self.times) < 2:
             rot = np.broadcast_to(Rotation.from_quat(self.quat[0]).as_matrix(), (n, 3, 3)).copy()
             return Frames(rot=rot, omega_s=np.zeros((n, 3)), omega_ss=np.zeros((n, 3)))
+        if _holds(self.quat):
+            return _held_frames(self.times, self.quat, s)
         spline = _spline(self.times, self.quat)
         sc = np.clip(s, self.times[0], self.times[-1])
         rot = spline(sc).as_matrix()
@@ -72,6 +77,53 @@ class SplineOrientation:
 
 def _spline(times: np.ndarray, quat: np.ndarray) -> RotationSpline:
     return RotationSpline(times, Rotation.from_quat(quat))
+
+
+HOLD_ANGLE = 1e-9
+"""[rad] consecutive taught orientations this close are one held orientation."""
+
+
+def _steps(quat: np.ndarray) -> np.ndarray:
+    """The angle between consecutive rotations (k-1,) [rad] (scipy order quaternions)."""
+    rot = Rotation.from_quat(quat)
+    return (rot[:-1].inv() * rot[1:]).magnitude()
+
+
+def _holds(quat: np.ndarray) -> bool:
+    """Whether the orientation is held between some waypoints and every turn
+    between holds spans one segment: then R(s) is held exactly where the
+    taught orientations are equal (a C2 spline through them would overshoot
+    next to the turn) and turns by the quintic of :func:`_held_frames`.
+    A turn over several segments keeps the spline through all of them."""
+    moving = _steps(quat) >= HOLD_ANGLE
+    if moving.all():
+        return False
+    return not (moving[1:] & moving[:-1]).any()
+
+
+def _held_frames(times: np.ndarray, quat: np.ndarray, s: np.ndarray) -> Frames:
+    """R(s) held on the segments between equal orientations and, on each
+    segment between different ones, the geodesic R_a Exp(theta(sigma) k) with
+    theta = Theta (10 sigma^3 - 15 sigma^4 + 6 sigma^5), sigma = (s - s_a)/L:
+    its rate and acceleration vanish at both ends, so R is C2 in arc length
+    where it meets a hold. omega_s = R_a k theta', omega_ss = R_a k theta''."""
+    rot = Rotation.from_quat(quat)
+    j = np.clip(np.searchsorted(times, s, side="right") - 1, 0, len(times) - 2)
+    length = times[j + 1] - times[j]
+    sigma = np.clip((s - times[j]) / length, 0.0, 1.0)
+    rel = (rot[:-1].inv() * rot[1:]).as_rotvec()[j]  # Theta k per segment
+    p = sigma**3 * (10.0 + sigma * (-15.0 + 6.0 * sigma))
+    dp = 30.0 * sigma**2 * (1.0 - sigma) ** 2
+    ddp = 60.0 * sigma * (1.0 - sigma) * (1.0 - 2.0 * sigma)
+    inside = ((s > times[0]) & (s < times[-1]))[:, None]
+    start = rot[j]
+    out = (start * Rotation.from_rotvec(rel * p[:, None])).as_matrix()
+    axis_world = start.apply(rel)  # Theta (R_a k)
+    return Frames(
+        rot=out,
+        omega_s=np.where(inside, axis_world * (dp / length)[:, None], 0.0),
+        omega_ss=np.where(inside, axis_world * (ddp / length**2)[:, None], 0.0),
+    )
 
 
 def spline_segments(s_way: np.ndarray, arrival: np.ndarray, departure: np.ndarray, turns):
