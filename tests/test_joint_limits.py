@@ -173,3 +173,43 @@ def test_joint_amax_alone_starts_and_stops_at_rest(tmp_path, slow_robot, demo_cu
     q = np.column_stack([cols[f"q{j}"] for j in range(1, 5)])
     amax = np.array(meta["joint_amax"], dtype=float)
     assert np.all(np.abs(np.diff(q, 2, axis=0)) / T**2 <= 1.01 * amax)
+
+
+def test_the_phase_plane_repair_meets_joint_bounds_whose_range_excludes_zero():
+    """On the UR5 spiral the joints' (s'', s'^2) rows leave some nodes an
+    acceleration range that excludes 0 (they must brake through). The
+    repair used to lower an over-fast interval's far end to its near end's
+    speed at most (a cruise), which such an interval cannot do: all its
+    rounds ran with intervals 100 % over their bound. Every interval now
+    meets both ends' bounds."""
+    from nurbscli.curve import fit_waypoints
+    from nurbscli.io import load_robot, load_waypoints
+    from nurbscli.plan import (
+        CirclePolygon,
+        Limits,
+        accel_interval,
+        build_grid,
+        grid_spacing,
+        plan_speed,
+    )
+    from nurbscli.robot import JointLimits
+    from nurbscli.robot.ik import solve_path
+
+    points, _ = load_waypoints(str(ROOT / "samples" / "spiral.yaml"), None)
+    curve = fit_waypoints(points).curve
+    robot = load_robot(str(ROOT / "configs" / "robots" / "ur5.yaml"))
+    limits = Limits(period=2e-3, tol=2e-6, vmax=0.5, amax=5.0)
+    grid = build_grid(curve, grid_spacing(curve.length, limits))
+    path = solve_path(robot, grid.s, grid.point)
+    joints = JointLimits(robot=robot, path=path, period=limits.period, margin=0.005)
+    cons = joints.on_grid(grid)
+    circle = CirclePolygon(kappa=grid.kappa, amax=limits.amax, edges=32, inscribed=True)
+    bounds = (circle, *cons.bounds)
+    speed = np.minimum(cons.speed_limit(len(grid.s)), limits.vmax)
+    b = plan_speed(grid.s, speed, bounds, rest_ends=True)
+    lo, hi = accel_interval(bounds, b)
+    assert (hi < 0).sum() > 5  # the case: nodes that cannot cruise
+    a = np.diff(b) / (2.0 * np.diff(grid.s))
+    top, bottom = np.minimum(hi[:-1], hi[1:]), np.maximum(lo[:-1], lo[1:])
+    scale = np.abs(a) + np.abs(top)
+    assert np.all(a <= top + 1e-9 * scale) and np.all(a >= bottom - 1e-9 * scale)

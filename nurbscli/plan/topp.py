@@ -229,8 +229,8 @@ def interval_violations(b: np.ndarray, h: np.ndarray, bounds):
     if fast.size == 0 and hard.size == 0:
         return None
     shrink = 1.0 - 4.0 * INTERVAL_TOLERANCE
-    up = (b[fast] + 2.0 * h[fast] * np.maximum(top[fast], 0.0)) * shrink
-    down = (b[hard + 1] - 2.0 * h[hard] * np.minimum(bottom[hard], 0.0)) * shrink
+    up = (b[fast] + 2.0 * h[fast] * top[fast]) * shrink
+    down = (b[hard + 1] - 2.0 * h[hard] * bottom[hard]) * shrink
     return np.concatenate([fast + 1, hard]), np.concatenate([up, down])
 
 
