@@ -216,7 +216,9 @@ def interval_violations(b: np.ndarray, h: np.ndarray, bounds):
     must lie in the s'' interval of both ends at their own speeds. Returns
     None when every interval does, else (nodes, lowered squared speeds): an
     interval accelerating too hard lowers its far end to what the bound
-    allows from its near end, one braking too hard its near end.
+    allows from its near end, one braking too hard its near end (below the
+    near end's speed where the bound asks for braking: a node whose range
+    excludes 0 cannot cruise).
     """
     lo, hi = accel_interval(bounds, b)
     a = np.diff(b) / (2.0 * h)
