@@ -15,12 +15,16 @@ YAML and JSON hold the same structure (``yaml.safe_load`` and ``json.load``
 give equal objects). The numbers are formatted in bulk by
 :mod:`nurbscli.io.numformat`, the points assembled by joining byte strings
 (no per-point formatting in Python), so 1e5 points take a fraction of a
-second.
+second. The setpoints may come chunk by chunk (an object with ``chunks()``,
+e.g. :class:`nurbscli.job.path_stream.SetpointStream`): the file is then
+produced one chunk at a time, with the bytes of the whole run's (a point's
+text depends only on its row and its index k).
 """
 
 from __future__ import annotations
 
 import json
+from collections.abc import Iterator
 from itertools import chain, repeat
 
 import numpy as np
@@ -35,10 +39,11 @@ WHOLE = ("fixed", 0)  # integers (below 2^53, exact)
 NANOSECONDS = 1_000_000_000
 
 
-def time_from_start(n: int, period: float) -> tuple[np.ndarray, np.ndarray]:
-    """sec and nanosec (N,) int64 of t_k = k T, k = 0..n-1, from the integer k T in ns
-    (exact when T is a whole number of nanoseconds, else rounded per point)."""
-    k = np.arange(n, dtype=np.int64)
+def time_from_start(n: int, period: float, start: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """sec and nanosec (N,) int64 of t_k = k T, k = start..start+n-1, from the
+    integer k T in ns (exact when T is a whole number of nanoseconds, else
+    rounded per point)."""
+    k = np.arange(start, start + n, dtype=np.int64)
     t_ns = period * 1e9
     step = round(t_ns)
     if abs(t_ns - step) <= 1e-6:  # a whole number of nanoseconds (to round-off)
@@ -54,16 +59,27 @@ def _rows(values: np.ndarray, style: tuple) -> list[bytes]:
     return format_table(data, [style] * data.shape[1]).split(b"\n")[:-1]
 
 
-def _fields(sp: Setpoints, period: float) -> list[list[bytes]]:
-    """The formatted fields of every point: positions, velocities,
-    accelerations, sec, nanosec (each a list of N byte strings)."""
+def _chunks(sp) -> Iterator[Setpoints]:
+    """The setpoints' chunks (``sp.chunks()``), or ``sp`` as one."""
+    return iter(sp.chunks()) if hasattr(sp, "chunks") else iter([sp])
+
+
+def _check_joints(sp: Setpoints) -> None:
+    """A JointTrajectory holds joints: setpoints without them are exit 2."""
     if sp.q is None:
         raise InputError(
             "a JointTrajectory without joints",
             expected="{robot} ROBOT.yaml: the ROS 2 formats hold the joints",
             fields="robot",
         )
-    sec, nsec = time_from_start(sp.count, period)
+
+
+def _fields(sp: Setpoints, period: float, start: int) -> list[list[bytes]]:
+    """The formatted fields of the points of rows k = start..start+N-1:
+    positions, velocities, accelerations, sec, nanosec (each a list of N
+    byte strings)."""
+    _check_joints(sp)
+    sec, nsec = time_from_start(sp.count, period, start)
     return [
         _rows(sp.q, POSITION),
         _rows(sp.dq, RATE),
@@ -100,23 +116,60 @@ _JSON_POINT = [
 ]
 
 
-def trajectory_yaml(sp: Setpoints, period: float) -> list[bytes]:
-    """The JointTrajectory as YAML, in consecutive pieces of UTF-8."""
-    names = ", ".join(json.dumps(n) for n in sp.joint_names)
-    head = (
-        "header:\n  stamp:\n    sec: 0\n    nanosec: 0\n  frame_id: ''\n"
-        f"joint_names: [{names}]\npoints:\n"
-    )
-    return [head.encode("utf-8"), b"".join(_interleave(_YAML_POINT, _fields(sp, period)))]
+def _points(
+    chunks: Iterator[Setpoints], period: float, template: list[bytes]
+) -> Iterator[list[bytes]]:
+    """Each chunk's points as byte strings (``template`` interleaved with
+    their fields), k counted over the whole run."""
+    start = 0
+    for chunk in chunks:
+        yield _interleave(template, _fields(chunk, period, start))
+        start += chunk.count
 
 
-def trajectory_json(sp: Setpoints, period: float) -> list[bytes]:
-    """The JointTrajectory as JSON (one point per line), in consecutive pieces of UTF-8."""
-    names = ", ".join(json.dumps(n) for n in sp.joint_names)
-    head = (
-        '{"header": {"stamp": {"sec": 0, "nanosec": 0}, "frame_id": ""},\n'
-        f' "joint_names": [{names}],\n "points": [\n'
-    )
-    points = _interleave(_JSON_POINT, _fields(sp, period))
-    points[-1] = b"}}\n"  # no comma after the last point
-    return [head.encode("utf-8"), b"".join(points), b"]}\n"]
+def _head(sp, json_head: bool) -> tuple[bytes, Iterator[Setpoints]]:
+    """The document's head (names from the first chunk) and all the chunks."""
+    chunks = _chunks(sp)
+    first = next(chunks)
+    _check_joints(first)
+    names = ", ".join(json.dumps(n) for n in first.joint_names)
+    if json_head:
+        head = (
+            '{"header": {"stamp": {"sec": 0, "nanosec": 0}, "frame_id": ""},\n'
+            f' "joint_names": [{names}],\n "points": [\n'
+        )
+    else:
+        head = (
+            "header:\n  stamp:\n    sec: 0\n    nanosec: 0\n  frame_id: ''\n"
+            f"joint_names: [{names}]\npoints:\n"
+        )
+    return head.encode("utf-8"), chain([first], chunks)
+
+
+def trajectory_yaml(sp, period: float) -> Iterator[bytes]:
+    """The JointTrajectory as YAML, in consecutive pieces of UTF-8 (one per chunk).
+
+    Parameters
+    ----------
+    sp : Setpoints with joints, or their rows chunk by chunk (``chunks()``)
+    period : float [s], the servo period T (time_from_start = k T)
+    """
+    head, chunks = _head(sp, json_head=False)
+    yield head
+    for points in _points(chunks, period, _YAML_POINT):
+        yield b"".join(points)
+
+
+def trajectory_json(sp, period: float) -> Iterator[bytes]:
+    """The JointTrajectory as JSON (one point per line), in consecutive pieces
+    of UTF-8 (one per chunk); parameters as :func:`trajectory_yaml`'s."""
+    head, chunks = _head(sp, json_head=True)
+    yield head
+    pending = None  # the previous chunk's points: the last one's comma waits
+    for points in _points(chunks, period, _JSON_POINT):
+        if pending is not None:
+            yield b"".join(pending)
+        pending = points
+    pending[-1] = b"}}\n"  # no comma after the last point
+    yield b"".join(pending)
+    yield b"]}\n"
