@@ -13,7 +13,7 @@ The contract of the package:
   :func:`write_setpoint_file`, :func:`setpoint_file_pieces`,
   :func:`load_setpoints` (CSV or npz), :func:`format_of_output`,
   :func:`check_format_robot`, :func:`run_setpoints_name`; npz:
-  :func:`npz_bytes`, :func:`parse_npz`; ROS 2: :func:`trajectory_yaml`,
+  :func:`npz_bytes`, :func:`npz_pieces`, :func:`parse_npz`; ROS 2: :func:`trajectory_yaml`,
   :func:`trajectory_json`, :func:`time_from_start`; the CSV's metadata as
   one mapping: :func:`metadata_document`;
 * previous runs: :func:`read_end_q` (a summary's ``end_q``);
@@ -48,7 +48,7 @@ from nurbscli.io.setpoint_csv import (
     read_setpoints,
     write_setpoints,
 )
-from nurbscli.io.setpoint_npz import npz_bytes, parse_npz
+from nurbscli.io.setpoint_npz import npz_bytes, npz_pieces, parse_npz
 from nurbscli.io.setpoint_output import (
     check_format_robot,
     format_of_output,
@@ -69,6 +69,7 @@ __all__ = [
     "load_setpoints",
     "metadata_document",
     "npz_bytes",
+    "npz_pieces",
     "parse_npz",
     "read_end_q",
     "run_setpoints_name",

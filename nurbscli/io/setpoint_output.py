@@ -17,7 +17,7 @@ from nurbscli.errors import InputError
 from nurbscli.io.atomic import is_stdio, read_text, write_output
 from nurbscli.io.ros_trajectory import trajectory_json, trajectory_yaml
 from nurbscli.io.setpoint_csv import parse_setpoints, setpoint_pieces
-from nurbscli.io.setpoint_npz import NPZ_MAGIC, npz_bytes, parse_npz
+from nurbscli.io.setpoint_npz import NPZ_MAGIC, npz_pieces, parse_npz
 from nurbscli.modes import SetpointFormat
 from nurbscli.plan.setpoints import SetpointMeta
 
@@ -47,17 +47,16 @@ def check_format_robot(fmt: SetpointFormat, has_robot: bool) -> None:
 def setpoint_file_pieces(fmt: SetpointFormat, sp, meta: SetpointMeta | dict):
     """The setpoint file's bytes in ``fmt``, as consecutive pieces.
 
-    ``sp``: the Setpoints, or their rows chunk by chunk (``chunks()``); the
-    CSV is formatted chunk by chunk as it is written, the npz and the ROS 2
-    files from the whole run.
+    ``sp``: the Setpoints, or their rows chunk by chunk (``chunks()`` and
+    ``count``); every format is produced chunk by chunk as it is written (a
+    generator: nothing is computed before the first piece is asked for), in
+    memory bounded by the chunk size, with the bytes of the whole run's.
     """
     fmt = SetpointFormat.parse(fmt, "setpoint_format")
     if fmt is SetpointFormat.CSV:
         return setpoint_pieces(sp, meta)
-    if hasattr(sp, "chunks"):
-        sp = sp.setpoints
     if fmt is SetpointFormat.NPZ:
-        return [npz_bytes(sp, meta)]
+        return npz_pieces(sp, meta)
     period = meta.period if isinstance(meta, SetpointMeta) else float(meta["period"])
     if fmt is SetpointFormat.ROS2_YAML:
         return trajectory_yaml(sp, period)
