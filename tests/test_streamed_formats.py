@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import io
 import json
+import tracemalloc
 import zipfile
 
 import numpy as np
@@ -149,3 +150,51 @@ def test_a_stream_whose_count_is_wrong_is_an_error():
     stream.count = 21
     with pytest.raises(ValueError, match="20 rows"):
         b"".join(npz_pieces(stream, META))
+
+
+class LongLine:
+    """A straight line at 0.5 m/s with 6 joint columns, ``count`` rows at 2 ms made
+    chunk by chunk on demand (the rows are never all in memory)."""
+
+    def __init__(self, count: int, chunk: int) -> None:
+        self.count, self.chunk = count, chunk
+
+    def chunks(self):
+        for lo in range(0, self.count, self.chunk):
+            k = np.arange(lo, min(lo + self.chunk, self.count), dtype=float)
+            t, zero = k * 0.002, np.zeros(len(k))
+            s = 0.5 * t
+            q = np.sin(np.outer(s, np.arange(1.0, 7.0)))
+            yield Setpoints(
+                t=t, u=s / (0.001 * self.count), s=s, xyz=np.column_stack([s, zero, zero]),
+                feed=zero + 0.5, accel=zero, accel_normal=zero, jerk=zero, chord_error=zero,
+                q=q, dq=np.cos(q), ddq=-q, joint_names=tuple(f"j{i}" for i in range(6)),
+                joint_units=("rad",) * 6,
+            )  # fmt: skip
+
+
+def _write_peak(fmt: SetpointFormat, count: int) -> tuple[int, int]:
+    """tracemalloc's peak [bytes] while ``count`` rows are written in ``fmt``, and the bytes."""
+    tracemalloc.start()
+    try:
+        size = sum(len(piece) for piece in setpoint_file_pieces(fmt, LongLine(count, 2**13), META))
+        return tracemalloc.get_traced_memory()[1], size
+    finally:
+        tracemalloc.stop()
+
+
+@pytest.mark.parametrize(
+    "fmt", [SetpointFormat.NPZ, SetpointFormat.ROS2_YAML, SetpointFormat.ROS2_JSON]
+)
+def test_writing_twice_the_rows_does_not_take_twice_the_memory(monkeypatch, fmt):
+    """1e5 rows and 2e5 (29 columns: 23 and 46 MB as float64, 40 and 80 MB as
+    ROS 2 text): the peak is a few chunks' (2^13 rows: ~7 MB for the npz, ~25
+    for the text formatted in bulk) whatever the length, the npz's spooled
+    columns on disk past a 1 MB budget. The run held whole would add at least
+    its float64 columns (232 bytes a row) to the peak; measured: under 1."""
+    monkeypatch.setattr("nurbscli.io.setpoint_npz.SPOOL_BYTES", 2**20)
+    small, small_size = _write_peak(fmt, 100_000)
+    large, large_size = _write_peak(fmt, 200_000)
+    assert large_size > 1.99 * small_size > 2e7  # the files do double (and are large)
+    assert large < 1.2 * small, (small, large)
+    assert large - small < 0.01 * (large_size - small_size), (small, large)
