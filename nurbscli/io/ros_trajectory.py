@@ -37,6 +37,10 @@ POSITION = ("fixed", 11)
 RATE = ("sig", 9)
 WHOLE = ("fixed", 0)  # integers (below 2^53, exact)
 NANOSECONDS = 1_000_000_000
+# Points formatted at once: a point's text passes through ~1 KB of byte
+# strings and lists on its way, so a planner chunk (2^17 rows) at once held
+# 300 MB; 2^13 rows hold ~10 MB and are still formatted in bulk.
+BLOCK_ROWS = 2**13
 
 
 def time_from_start(n: int, period: float, start: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -74,16 +78,17 @@ def _check_joints(sp: Setpoints) -> None:
         )
 
 
-def _fields(sp: Setpoints, period: float, start: int) -> list[list[bytes]]:
-    """The formatted fields of the points of rows k = start..start+N-1:
-    positions, velocities, accelerations, sec, nanosec (each a list of N
-    byte strings)."""
+def _fields(sp: Setpoints, period: float, start: int, rows: slice) -> list[list[bytes]]:
+    """The formatted fields of the points of ``sp``'s ``rows`` (N of them),
+    k = start..start+N-1: positions, velocities, accelerations, sec, nanosec
+    (each a list of N byte strings)."""
     _check_joints(sp)
-    sec, nsec = time_from_start(sp.count, period, start)
+    q, dq, ddq = sp.q[rows], sp.dq[rows], sp.ddq[rows]
+    sec, nsec = time_from_start(len(q), period, start)
     return [
-        _rows(sp.q, POSITION),
-        _rows(sp.dq, RATE),
-        _rows(sp.ddq, RATE),
+        _rows(q, POSITION),
+        _rows(dq, RATE),
+        _rows(ddq, RATE),
         _rows(sec[:, None], WHOLE),
         _rows(nsec[:, None], WHOLE),
     ]
@@ -119,11 +124,13 @@ _JSON_POINT = [
 def _points(
     chunks: Iterator[Setpoints], period: float, template: list[bytes]
 ) -> Iterator[list[bytes]]:
-    """Each chunk's points as byte strings (``template`` interleaved with
-    their fields), k counted over the whole run."""
+    """The points as byte strings (``template`` interleaved with their
+    fields), :data:`BLOCK_ROWS` at a time, k counted over the whole run."""
     start = 0
     for chunk in chunks:
-        yield _interleave(template, _fields(chunk, period, start))
+        for lo in range(0, chunk.count, BLOCK_ROWS):
+            rows = slice(lo, min(lo + BLOCK_ROWS, chunk.count))
+            yield _interleave(template, _fields(chunk, period, start + lo, rows))
         start += chunk.count
 
 
@@ -147,7 +154,7 @@ def _head(sp, json_head: bool) -> tuple[bytes, Iterator[Setpoints]]:
 
 
 def trajectory_yaml(sp, period: float) -> Iterator[bytes]:
-    """The JointTrajectory as YAML, in consecutive pieces of UTF-8 (one per chunk).
+    """The JointTrajectory as YAML, in consecutive pieces of UTF-8 (one per block of rows).
 
     Parameters
     ----------
@@ -162,7 +169,7 @@ def trajectory_yaml(sp, period: float) -> Iterator[bytes]:
 
 def trajectory_json(sp, period: float) -> Iterator[bytes]:
     """The JointTrajectory as JSON (one point per line), in consecutive pieces
-    of UTF-8 (one per chunk); parameters as :func:`trajectory_yaml`'s."""
+    of UTF-8 (one per block of rows); parameters as :func:`trajectory_yaml`'s."""
     head, chunks = _head(sp, json_head=True)
     yield head
     pending = None  # the previous chunk's points: the last one's comma waits
