@@ -143,10 +143,15 @@ def _copy_member(zf, name: str, count: int, spool, sink: _Sink) -> Iterator[byte
     spool.close()  # (its disk space back before the next column)
 
 
-def parse_npz(data: bytes, name: str) -> tuple[dict[str, np.ndarray], dict]:
-    """Read a setpoint ``.npz``: ({column: (N,) array}, metadata), as the CSV reader's."""
+def parse_npz(data, name: str) -> tuple[dict[str, np.ndarray], dict]:
+    """Read a setpoint ``.npz``: ({column: (N,) array}, metadata), as the CSV reader's.
+
+    ``data``: the archive's bytes, or its path (read member by member: only
+    the arrays are held, not the file's bytes as well).
+    """
+    source = io.BytesIO(data) if isinstance(data, bytes | bytearray) else data
     try:
-        with np.load(io.BytesIO(data), allow_pickle=False) as z:
+        with np.load(source, allow_pickle=False) as z:
             arrays = {key: z[key] for key in z.files}
     except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
         raise InputError(
