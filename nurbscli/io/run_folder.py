@@ -71,8 +71,8 @@ def write_run_folder(result, out_dir, *, plots: bool = True, fmt: str = "png", d
         if plots:
             from nurbscli.plotting import render_plots
 
-            render_plots(
-                interp.setpoints,
+            render_plots(  # the rows chunk by chunk: a long run is not joined
+                interp.rows,
                 interp.meta,
                 tmp / "plots",
                 fmt=fmt,

@@ -11,7 +11,9 @@ atomically, into the output folder: a failure leaves no half-written file.
 
 Long runs are drawn through :func:`decimate_minmax`, which keeps the minimum
 and the maximum of every pixel column, so no peak (a jerk spike, a chord-error
-excursion) is lost however many setpoints there are.
+excursion) is lost however many setpoints there are; a run given chunk by
+chunk and longer than ``reduce.WHOLE_ROWS`` is never joined: only the rows
+its figures draw are gathered (:func:`plot_rows`).
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ from nurbscli.plotting.figures import (
     path_figure,
 )
 from nurbscli.plotting.metadata import check_columns, check_dpi, check_format, job_title
+from nurbscli.plotting.reduce import plot_rows
 from nurbscli.plotting.style import (
     COLORS,
     FIGSIZE,
@@ -49,6 +52,7 @@ __all__ = [
     "decimate_minmax",
     "default_plot_dir",
     "plot_inputs",
+    "plot_rows",
     "render_plots",
 ]
 
@@ -60,16 +64,37 @@ def default_plot_dir(input_path: str) -> Path:
     return Path(input_path).parent / "plots"
 
 
-def plot_inputs(setpoints, meta) -> tuple[Mapping, dict]:
+def plot_inputs(setpoints, meta, n_columns: int | None = None) -> tuple[Mapping, dict]:
     """Columns and metadata from a :class:`~nurbscli.plan.Setpoints` and a
     :class:`~nurbscli.plan.setpoints.SetpointMeta` (or a column dict and a
-    metadata dict read from a setpoint file)."""
-    columns = setpoints.columns() if hasattr(setpoints, "columns") else setpoints
+    metadata dict read from a setpoint file, or the run chunk by chunk: an
+    object with ``chunks()`` and ``count``, joined when it is short, else
+    reduced to the rows the figures of ``n_columns`` pixel columns draw,
+    :func:`nurbscli.plotting.reduce.plot_rows`)."""
     meta_dict = meta.to_dict() if hasattr(meta, "to_dict") else dict(meta or {})
+    if hasattr(setpoints, "chunks"):
+        setpoints, meta_dict = _stream_inputs(setpoints, meta_dict, n_columns)
+    columns = setpoints.columns() if hasattr(setpoints, "columns") else setpoints
     if hasattr(setpoints, "joint_names") and setpoints.q is not None:
         meta_dict["joint_names"] = list(setpoints.joint_names)
         meta_dict["joint_units"] = list(setpoints.joint_units)
     return columns, meta_dict
+
+
+def _stream_inputs(stream, meta: dict, n_columns: int | None):
+    """A run chunk by chunk as Setpoints (short, or not binned) or its plot rows."""
+    from nurbscli.plotting.reduce import WHOLE_ROWS
+
+    reduced = None
+    if n_columns is not None and stream.count > WHOLE_ROWS:
+        reduced = plot_rows(stream, meta, n_columns)
+    if reduced is None:
+        return stream.setpoints, meta
+    columns, meta = reduced
+    first = next(iter(stream.chunks()))
+    if first.q is not None:
+        meta["joint_names"], meta["joint_units"] = list(first.joint_names), list(first.joint_units)
+    return columns, meta
 
 
 def render_plots(
@@ -84,8 +109,10 @@ def render_plots(
 ) -> list[Path]:
     """Render the plots of one setpoint run into ``out_dir`` (created).
 
-    ``columns`` is a :class:`~nurbscli.plan.Setpoints` value or the column
-    dict of :func:`nurbscli.io.setpoint_csv.read_setpoints` (SI), ``meta``
+    ``columns`` is a :class:`~nurbscli.plan.Setpoints` value, the run chunk
+    by chunk (``chunks()``, ``count``: a long one is never joined, see
+    :func:`plot_inputs`) or the column dict of
+    :func:`nurbscli.io.setpoint_csv.read_setpoints` (SI), ``meta``
     its metadata (a SetpointMeta or a dict: limits, waypoints, control
     points; any key may be missing or null), ``comparison`` optionally a
     constant-feed run of the same curve (the same kinds), drawn against the adaptive run in
@@ -98,7 +125,8 @@ def render_plots(
     """
     fmt = check_format(fmt)
     dpi = check_dpi(dpi)
-    columns, meta = plot_inputs(columns, meta)
+    n_columns = pixel_columns(fmt, dpi)
+    columns, meta = plot_inputs(columns, meta, n_columns)
     cols = check_columns(columns, "setpoints")
     comp = None
     if comparison is not None:
@@ -108,7 +136,6 @@ def render_plots(
     if out.exists() and not out.is_dir():
         raise InputError("is not a folder", expected="a folder for the plots", file=str(out))
     title = job_title(job, meta)
-    n_columns = pixel_columns(fmt, dpi)
 
     rendered: list[tuple[Path, bytes]] = []
     with plot_style():
@@ -134,7 +161,8 @@ def build_figures(
     For inspection and tests; the figures are built under the plot style.
     """
     dpi = check_dpi(dpi)
-    columns, meta = plot_inputs(columns, meta)
+    n_columns = pixel_columns("png", dpi)
+    columns, meta = plot_inputs(columns, meta, n_columns)
     cols = check_columns(columns, "setpoints")
     comp = (
         None
@@ -146,9 +174,7 @@ def build_figures(
     with plot_style():
         return {
             name: build()
-            for name, build in _figure_builders(
-                cols, meta, comp, job_title(job, meta), pixel_columns("png", dpi)
-            )
+            for name, build in _figure_builders(cols, meta, comp, job_title(job, meta), n_columns)
         }
 
 

@@ -10,6 +10,7 @@ from nurbscli.plotting.metadata import (
     meta_list,
     meta_points,
     positive_limit,
+    setpoint_counts,
 )
 from nurbscli.plotting.style import (
     COLORS,
@@ -33,8 +34,9 @@ def path_figure(cols: dict, meta: dict, job: str):
     xyz = np.column_stack([cols["x"], cols["y"], cols["z"]]) * 1e3
     extent = [xyz]
     rows = approach_rows(meta, len(xyz))
+    total, approach = setpoint_counts(meta, len(xyz), rows)
     if rows:  # the tool point during the approach, then the path from its end
-        label = f"approach (joint space, {rows} setpoints)"
+        label = f"approach (joint space, {approach} setpoints)"
         ax.plot(*xyz[: rows + 1].T, color=COLORS["approach"], ls=":", lw=1.6, label=label)
         start, xyz = xyz[0], xyz[rows:]
     n = len(xyz)
@@ -44,9 +46,8 @@ def path_figure(cols: dict, meta: dict, job: str):
             np.append(np.linspace(0, n - 1, PATH_MAX_POINTS).round().astype(int), n - 1)
         )
         drawn = xyz[idx]
-    ax.plot(
-        *drawn.T, color=COLORS["main"], lw=1.8, zorder=2, label=f"interpolated path ({n} setpoints)"
-    )
+    label = f"interpolated path ({total - approach} setpoints)"
+    ax.plot(*drawn.T, color=COLORS["main"], lw=1.8, zorder=2, label=label)
     ctrl = meta_points(meta, "control_points")
     if ctrl is not None:
         ctrl = ctrl * 1e3
@@ -218,7 +219,8 @@ def feedrate_figure(cols: dict, meta: dict, job: str, n_columns: int):
         add_legend(ax)
     axes[-1].set_xlabel("time t [s]")
     axes[-1].set_xlim(t[0], t[-1])
-    fig.suptitle(f"{job}: feedrate, acceleration and jerk ({len(t)} setpoints)")
+    total = setpoint_counts(meta, len(t), 0)[0]
+    fig.suptitle(f"{job}: feedrate, acceleration and jerk ({total} setpoints)")
     return fig
 
 

@@ -112,3 +112,13 @@ def approach_rows(meta: dict, n: int) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or not 0 < value < n:
         return 0
     return value
+
+
+def setpoint_counts(meta: dict, n: int, rows: int) -> tuple[int, int]:
+    """(setpoints, approach setpoints) of the run whose ``n`` plotted rows hold
+    ``rows`` approach rows: a long run's own counts (metadata ``setpoint_rows``,
+    :mod:`nurbscli.plotting.reduce`) when given, else n and rows."""
+    counts = meta.get("setpoint_rows")
+    if isinstance(counts, dict) and {"total", "approach"} <= set(counts):
+        return int(counts["total"]), int(counts["approach"])
+    return n, rows

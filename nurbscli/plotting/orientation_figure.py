@@ -5,18 +5,24 @@ from __future__ import annotations
 import numpy as np
 
 from nurbscli.plotting.metadata import approach_rows, positive_limit
+from nurbscli.plotting.reduce import RPY_KEYS
 from nurbscli.plotting.style import COLORS, add_legend, draw_limits, draw_line, fmt_g, new_figure
 
 _RPY_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c")
 
 
-def rpy_degrees(quat: np.ndarray) -> np.ndarray:
-    """(N, 3) [deg] roll, pitch, yaw of R = Rz(yaw) Ry(pitch) Rx(roll) from
-    [w, x, y, z] rows, each unwrapped along the run (no 360 deg jumps)."""
+def rpy_radians(quat: np.ndarray) -> np.ndarray:
+    """(N, 3) [rad] roll, pitch, yaw of R = Rz(yaw) Ry(pitch) Rx(roll) from
+    [w, x, y, z] rows (N, 4), each in (-pi, pi]."""
     from scipy.spatial.transform import Rotation
 
-    rpy = Rotation.from_quat(quat[:, [1, 2, 3, 0]]).as_euler("xyz")
-    return np.degrees(np.unwrap(rpy, axis=0))
+    return Rotation.from_quat(quat[:, [1, 2, 3, 0]]).as_euler("xyz")
+
+
+def rpy_degrees(quat: np.ndarray) -> np.ndarray:
+    """(N, 3) [deg] roll, pitch, yaw of [w, x, y, z] rows (N, 4), each unwrapped
+    along the run (no 360 deg jumps)."""
+    return np.degrees(np.unwrap(rpy_radians(quat), axis=0))
 
 
 def orientation_figure(cols: dict, meta: dict, job: str, n_columns: int):
@@ -24,8 +30,10 @@ def orientation_figure(cols: dict, meta: dict, job: str, n_columns: int):
     fig = new_figure()
     top, bottom = fig.subplots(2, 1, sharex=True)
     t = cols["t"]
-    quat = np.column_stack([cols[f"quat_{c}"] for c in "wxyz"])
-    rpy = rpy_degrees(quat)
+    if all(k in cols for k in RPY_KEYS):  # a long run's plot rows: unwrapped over the run
+        rpy = np.column_stack([cols[k] for k in RPY_KEYS])
+    else:
+        rpy = rpy_degrees(np.column_stack([cols[f"quat_{c}"] for c in "wxyz"]))
     for k, (name, color) in enumerate(zip(("roll", "pitch", "yaw"), _RPY_COLORS, strict=True)):
         draw_line(top, t, rpy[:, k], n_columns, color=color, label=name)
     top.set_ylabel("angle [deg]")
