@@ -146,8 +146,8 @@ def _copy_member(zf, name: str, count: int, spool, sink: _Sink) -> Iterator[byte
 def parse_npz(data, name: str) -> tuple[dict[str, np.ndarray], dict]:
     """Read a setpoint ``.npz``: ({column: (N,) array}, metadata), as the CSV reader's.
 
-    ``data``: the archive's bytes, or its path (read member by member: only
-    the arrays are held, not the file's bytes as well).
+    ``data``: the archive's bytes, or an open binary file (read member by
+    member: only the arrays are held, not the file's bytes as well).
     """
     source = io.BytesIO(data) if isinstance(data, bytes | bytearray) else data
     try:

@@ -88,10 +88,10 @@ def load_setpoints(path: str) -> tuple[dict, dict]:
         if not p.is_file():  # the text reader says what is wrong with it
             return parse_setpoints(*read_text(path))
         try:
-            with open(p, "rb") as f:
-                is_npz = f.read(len(NPZ_MAGIC)) == NPZ_MAGIC
-            if is_npz:  # read member by member, not as one byte string first
-                return parse_npz(str(p), name)
+            with open(p, "rb") as f:  # (closed here: np.load leaks a path's on a bad zip)
+                if f.read(len(NPZ_MAGIC)) == NPZ_MAGIC:  # member by member, not as bytes first
+                    f.seek(0)
+                    return parse_npz(f, name)
             data = p.read_bytes()
         except OSError as exc:
             raise InputError(
