@@ -125,9 +125,14 @@ def _max_exponent(ax: np.ndarray) -> int:
     return int(np.floor(np.log10(top))) + 1 if top > 0 else 0
 
 
-# Each style is a pair (width(x), render(x, chars, mask) -> bad rows): width
-# is the column's character budget, from its extremes only, so the whole
-# row's matrix can be allocated first and every style writes into its slice.
+# Each style is a pair (width(x), render(x, out) -> bad rows): width is the
+# column's character budget, from its extremes only, and render writes each
+# value's text right-aligned into its row of ``out`` (N, width) uint8, the
+# places before it NUL (dropped when the rows are joined). A wider budget
+# than a column's own changes no text, so columns of one style are rendered
+# together, as one flat array.
+
+_NUL = 0  # the byte of a place a value does not fill (never in a CSV's text)
 
 
 def _fixed_width(x: np.ndarray, decimals: int) -> int:
@@ -138,22 +143,25 @@ def _fixed_width(x: np.ndarray, decimals: int) -> int:
     return 1 + max(_max_exponent(ax), 1) + 1 + 1 + decimals
 
 
-def _fixed(x: np.ndarray, decimals: int, chars: np.ndarray, mask: np.ndarray) -> np.ndarray:
-    width_int = chars.shape[1] - 2 - decimals
+def _fixed(x: np.ndarray, decimals: int, out: np.ndarray) -> np.ndarray:
+    width_int = out.shape[1] - 2 - decimals
     ax = np.abs(x)
     with np.errstate(over="ignore", invalid="ignore"):
         bad = ~np.isfinite(x) | (ax * _P10[decimals] >= _INT64_SAFE)
     m = _scaled_integer(np.where(bad, 0.0, ax), _P10[decimals])
-    n_int = _int_digit_count(m // _INT_P10[decimals])
-    digits = _digits(m, width_int + decimals)
-    chars[:, 0] = ord("-")
-    chars[:, 1 : 1 + width_int] = digits[:, :width_int]
-    chars[:, 1 + width_int] = ord(".")
-    chars[:, 2 + width_int :] = digits[:, width_int:]
-    mask[:, 0] = np.signbit(x)
-    mask[:, 1 : 1 + width_int] = np.arange(width_int)[None, :] >= (width_int - n_int)[:, None]
-    mask[:, 1 + width_int :] = decimals > 0
-    return bad | (n_int > width_int)
+    places = width_int + decimals
+    if places < len(_INT_P10):  # (m < 2^62 < 10^19 always fits 19 places)
+        bad |= m >= _INT_P10[places]
+    digits = _digits(m, places)
+    out[:, 0] = np.signbit(x).view(np.uint8) * np.uint8(ord("-"))
+    out[:, 1 : 1 + width_int] = digits[:, :width_int]
+    out[:, 1 + width_int] = ord(".") if decimals else _NUL  # (%.0f has no point)
+    out[:, 2 + width_int :] = digits[:, width_int:]
+    # the integer part's leading zeros (all but its units place) are dropped
+    lead = out[:, 1:width_int]
+    if lead.shape[1]:
+        lead *= np.logical_or.accumulate(lead != ord("0"), axis=1)
+    return bad
 
 
 def _exponent_of(ax: np.ndarray) -> np.ndarray:
@@ -204,25 +212,26 @@ def _sig_width(x: np.ndarray, digits: int) -> int:
     return digits + 6
 
 
-def _sig(x: np.ndarray, digits: int, chars: np.ndarray, mask: np.ndarray) -> np.ndarray:
+_EXPONENT = np.array(  # "e+00".."e+99", then "e-00".."e-99" (exponent e at 100 * (e < 0) + |e|)
+    [f"e{sign}{k:02d}".encode() for sign in "+-" for k in range(100)], dtype="S4"
+).view(np.uint32)
+
+
+def _sig(x: np.ndarray, digits: int, out: np.ndarray) -> np.ndarray:
     ax = np.abs(x)
     bad = ~np.isfinite(x)
     m, e, _, ok = _significand(np.where(bad, 0.0, ax), digits)
-    zero = m == 0
-    e = np.where(zero, 0, e)
+    e[m == 0] = 0
     bad |= ~ok | (np.abs(e) > 99)
-    m = np.where(bad, 0, m)
+    m[bad] = 0
+    e[bad] = 0
     ds = _digits(m, digits)
     tail = 2 + digits
-    chars[:, 0] = ord("-")
-    chars[:, 1] = ds[:, 0]
-    chars[:, 2] = ord(".")
-    chars[:, 3:tail] = ds[:, 1:]
-    chars[:, tail] = ord("e")
-    chars[:, tail + 1] = np.where(e < 0, ord("-"), ord("+"))
-    chars[:, tail + 2 :] = _LUT4[np.abs(e)].view(np.uint8).reshape(len(x), 4)[:, 2:]
-    mask[:, 0] = np.signbit(x)
-    mask[:, 1:] = True
+    out[:, 0] = np.signbit(x).view(np.uint8) * np.uint8(ord("-"))
+    out[:, 1] = ds[:, 0]
+    out[:, 2] = ord(".")
+    out[:, 3:tail] = ds[:, 1:]
+    out[:, tail:] = _EXPONENT[np.where(e < 0, 100 - e, e)].view(np.uint8).reshape(len(x), 4)
     return bad
 
 
@@ -238,8 +247,9 @@ def _roundtrip_width(x: np.ndarray) -> int:
     return 1 + max(e_top, 1) + 1 + max(d - 1 - e_low, 0)
 
 
-def _roundtrip(x: np.ndarray, chars: np.ndarray, mask: np.ndarray) -> np.ndarray:
+def _roundtrip(x: np.ndarray, chars: np.ndarray) -> np.ndarray:
     d = _ROUNDTRIP_DIGITS
+    mask = np.empty(chars.shape, dtype=bool)
     ax = np.abs(x)
     bad = ~np.isfinite(x)
     m, e, exact, ok = _significand(np.where(bad, 0.0, ax), d)
@@ -278,6 +288,7 @@ def _roundtrip(x: np.ndarray, chars: np.ndarray, mask: np.ndarray) -> np.ndarray
     mask[:, 1:point] = np.arange(width_int - 1, -1, -1)[None, :] <= np.maximum(e, 0)[:, None]
     mask[:, point] = keep > 0
     mask[:, point + 1 :] = np.arange(1, width_frac + 1)[None, :] <= keep[:, None]
+    chars *= mask
     return bad
 
 
@@ -296,25 +307,55 @@ def printf_format(style: tuple) -> str:
     return _PRINTF[kind].format(*args)
 
 
+def _groups(styles: list[tuple]) -> dict[tuple, list[int]]:
+    """The columns of each fixed and sig style (rendered together), and each round-trip one alone."""
+    groups: dict[tuple, list[int]] = {}
+    for j, style in enumerate(styles):
+        groups.setdefault(style if style[0] != "roundtrip" else (*style, j), []).append(j)
+    return groups
+
+
+def _render_group(data: np.ndarray, style: tuple, cols: list[int]):
+    """(text (N, k, width + 1) uint8 of the columns ``cols``, each field
+    followed by a ',', bad rows (N,))."""
+    kind, *args = style
+    width_of, render = _STYLES[kind]
+    if kind == "roundtrip":
+        args = []  # (the column's index, kept only to keep it apart)
+    x = data[:, cols]
+    width = width_of(x, *args)
+    n, k = x.shape
+    text = np.empty((n, k, width + 1), dtype=np.uint8)
+    text[:, :, width] = ord(",")
+    bad = render(x.reshape(-1), *args, text[:, :, :width].reshape(n * k, width))
+    return text, bad.reshape(n, k).any(axis=1)
+
+
 def _format_chunk(data: np.ndarray, styles: list[tuple], row_format: str) -> bytes:
     n = len(data)
-    widths = [_STYLES[kind][0](data[:, j], *args) for j, (kind, *args) in enumerate(styles)]
-    total = sum(widths) + len(widths)  # a separator after each field
-    chars = np.empty((n, total), dtype=np.uint8)
-    mask = np.empty((n, total), dtype=bool)
+    rendered = {}  # column -> (its group's text, its place in the group)
     bad = np.zeros(n, dtype=bool)
-    at = 0
-    for j, ((kind, *args), w) in enumerate(zip(styles, widths, strict=True)):
-        bad |= _STYLES[kind][1](data[:, j], *args, chars[:, at : at + w], mask[:, at : at + w])
-        at += w
-        chars[:, at] = ord(",") if j < len(styles) - 1 else ord("\n")
-        mask[:, at] = True
-        at += 1
-    blob = chars[mask].tobytes()
+    for style, cols in _groups(styles).items():
+        text, group_bad = _render_group(data, style, cols)
+        bad |= group_bad
+        rendered.update({j: (text, i) for i, j in enumerate(cols)})
+    total = sum(rendered[j][0].shape[2] for j in range(len(styles)))
+    chars = np.empty((n, total), dtype=np.uint8)
+    at, j = 0, 0
+    while j < len(styles):  # runs of consecutive columns of one group: one copy each
+        text, i = rendered[j]
+        run = 1
+        while j + run < len(styles) and rendered[j + run][0] is text:
+            run += 1
+        w = run * text.shape[2]
+        chars[:, at : at + w] = text[:, i : i + run].reshape(n, w)
+        at, j = at + w, j + run
+    chars[:, -1] = ord("\n")
+    blob = chars.tobytes().replace(b"\0", b"")
     if not bad.any():
         return blob
     # rows the vectorized styles cannot render exactly: Python's printf
-    ends = np.cumsum(mask.sum(axis=1))
+    ends = np.cumsum(np.count_nonzero(chars, axis=1))
     pieces, at = [], 0
     for i in np.flatnonzero(bad):
         start = int(ends[i - 1]) if i else 0
