@@ -86,17 +86,23 @@ class Windows:
         return window, skip, first
 
 
-def joint_mask_rows(q: np.ndarray, robot, period: float, first: int, done: int, final: bool):
-    """:func:`nurbscli.robot.joint_limits.joint_masks` on a window of rows from ``first``:
-    (speed mask of its rows from ``done``, acceleration mask of the rows from ``done``
-    that have a row after them in the window, all of them when ``final``)."""
+def joint_differences(q: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray]:
+    """|first| / T and |second differences| / T^2 of a window's joints (the
+    summary's maxima and its binding masks both read them: computed once)."""
+    return np.abs(np.diff(q, axis=0)) / period, np.abs(np.diff(q, 2, axis=0)) / period**2
+
+
+def joint_mask_rows(fd: tuple, rows: int, robot, first: int, done: int, final: bool):
+    """:func:`nurbscli.robot.joint_limits.joint_masks` on a window of ``rows``
+    rows from ``first``, from its :func:`joint_differences` ``fd``: (speed mask of its
+    rows from ``done``, acceleration mask of the rows from ``done`` that have
+    a row after them in the window, all of them when ``final``)."""
     near = 1.0 - BIND_FRACTION
-    fd_dq = np.abs(np.diff(q, axis=0)) / period
-    fd_ddq = np.abs(np.diff(q, 2, axis=0)) / period**2
+    fd_dq, fd_ddq = fd
     v = np.concatenate([[False], (fd_dq >= near * robot.vmax[None, :]).any(axis=1)])
     a = np.concatenate([[False], (fd_ddq >= near * robot.amax[None, :]).any(axis=1), [False]])
-    a = a[: len(q)]
-    end = len(q) if final else len(q) - 1
+    a = a[:rows]
+    end = rows if final else rows - 1
     return v, a[done - first : end]
 
 
@@ -159,23 +165,23 @@ class Figures:
         self._max("fluct", fluctuation(self.curve, window, self.limits, split=True))
 
     def _joints(self, window, skip: int, first: int) -> None:
-        T = self.limits.period
         q, new = window.q, slice(skip, None)
+        fd = joint_differences(q, self.limits.period)
         for key, value in (
             ("q_min", -q[new]),
             ("q_max", q[new]),
             ("dq", np.abs(window.dq[new])),
             ("ddq", np.abs(window.ddq[new])),
-            ("fd_dq", np.abs(np.diff(q, axis=0)) / T),
-            ("fd_ddq", np.abs(np.diff(q, 2, axis=0)) / T**2),
+            ("fd_dq", fd[0]),
+            ("fd_ddq", fd[1]),
         ):
             if len(value):
                 top = value.max(axis=0)
                 self.joints[key] = np.maximum(self.joints.get(key, top), top)
-        self._joint_masks(window, skip, first, final=False)
+        self._joint_masks(fd, len(q), skip, first, final=False)
 
-    def _joint_masks(self, window, skip, first, final) -> None:
-        v, a = joint_mask_rows(window.q, self.robot, self.limits.period, first, self.a_done, final)
+    def _joint_masks(self, fd, rows, skip, first, final) -> None:
+        v, a = joint_mask_rows(fd, rows, self.robot, first, self.a_done, final)
         self.joint_runs["joint_vmax"].add(v[skip:])
         self.joint_runs["joint_amax"].add(a)
         self.a_done += len(a)
@@ -184,7 +190,8 @@ class Figures:
         window = self.win.tail
         first = self.win.rows - (0 if window is None else window.count)
         if self.last is not None and self.last.q is not None:
-            self._joint_masks(window, window.count, first, final=True)
+            fd = joint_differences(window.q, self.limits.period)
+            self._joint_masks(fd, window.count, window.count, first, final=True)
         if self.ori is not None:
             self.ori.finish(window, first)
 
