@@ -344,41 +344,40 @@ def _groups(styles: list[tuple]) -> dict[tuple, list[int]]:
     return groups
 
 
-def _render_group(data: np.ndarray, style: tuple, cols: list[int]):
-    """(text (N, k, width + 1) uint8 of the columns ``cols``, each field
-    followed by a ',', bad rows (N,))."""
+def _render_group(columns: list, style: tuple, cols: list[int], unsigned_zero: bool):
+    """(text (k, N, width + 1) uint8 of the k columns ``cols``, each field
+    followed by a ',', bad rows (N,)): the columns one after another in one
+    flat array (contiguous copies), rendered at once."""
     kind, *args = style
     width_of, render = _STYLES[kind]
     if kind == "roundtrip":
         args = []  # (the column's index, kept only to keep it apart)
-    x = data[:, cols]
+    x = np.concatenate([columns[j] for j in cols])
+    if unsigned_zero:
+        x += 0.0  # -0.0 (a joint at rest) becomes 0.0, which prints without a sign
     width = width_of(x, *args)
-    n, k = x.shape
-    text = np.empty((n, k, width + 1), dtype=np.uint8)
+    k, n = len(cols), len(columns[cols[0]])
+    text = np.empty((k, n, width + 1), dtype=np.uint8)
     text[:, :, width] = ord(",")
-    bad = render(x.reshape(-1), *args, text[:, :, :width].reshape(n * k, width))
-    return text, bad.reshape(n, k).any(axis=1)
+    bad = render(x, *args, text[:, :, :width].reshape(k * n, width))
+    return text, bad.reshape(k, n).any(axis=0)
 
 
-def _format_chunk(data: np.ndarray, styles: list[tuple], row_format: str) -> bytes:
-    n = len(data)
+def _format_chunk(columns: list, styles: list[tuple], row_format: str, unsigned_zero: bool):
+    n = len(columns[0]) if columns else 0
     rendered = {}  # column -> (its group's text, its place in the group)
     bad = np.zeros(n, dtype=bool)
     for style, cols in _groups(styles).items():
-        text, group_bad = _render_group(data, style, cols)
+        text, group_bad = _render_group(columns, style, cols, unsigned_zero)
         bad |= group_bad
         rendered.update({j: (text, i) for i, j in enumerate(cols)})
     total = sum(rendered[j][0].shape[2] for j in range(len(styles)))
     chars = np.empty((n, total), dtype=np.uint8)
-    at, j = 0, 0
-    while j < len(styles):  # runs of consecutive columns of one group: one copy each
+    at = 0
+    for j in range(len(styles)):
         text, i = rendered[j]
-        run = 1
-        while j + run < len(styles) and rendered[j + run][0] is text:
-            run += 1
-        w = run * text.shape[2]
-        chars[:, at : at + w] = text[:, i : i + run].reshape(n, w)
-        at, j = at + w, j + run
+        chars[:, at : at + text.shape[2]] = text[i]
+        at += text.shape[2]
     chars[:, -1] = ord("\n")
     blob = chars.tobytes().replace(b"\0", b"")
     if not bad.any():
@@ -388,7 +387,8 @@ def _format_chunk(data: np.ndarray, styles: list[tuple], row_format: str) -> byt
     pieces, at = [], 0
     for i in np.flatnonzero(bad):
         start = int(ends[i - 1]) if i else 0
-        pieces += [blob[at:start], (row_format % tuple(data[i].tolist())).encode()]
+        row = tuple(float(c[i]) + 0.0 if unsigned_zero else float(c[i]) for c in columns)
+        pieces += [blob[at:start], (row_format % row).encode()]
         at = int(ends[i])
     pieces.append(blob[at:])
     return b"".join(pieces)
@@ -412,11 +412,28 @@ def format_pieces(data: np.ndarray, styles: list[tuple]) -> list[bytes]:
     data = np.asarray(data, dtype=float)
     if data.ndim != 2 or data.shape[1] != len(styles):
         raise ValueError(f"data of shape {data.shape} for {len(styles)} styles")
+    return format_columns(list(data.T), styles)
+
+
+def format_columns(columns: list, styles: list[tuple], *, unsigned_zero: bool = False):
+    """:func:`format_pieces` of the columns (N,) each, as they are (no (N, ncol)
+    matrix is built); ``unsigned_zero``: -0.0 is written as 0.0.
+
+    Returns
+    -------
+    list of bytes, the rows in consecutive pieces
+    """
+    columns = [np.asarray(c, dtype=float) for c in columns]
+    if len(columns) != len(styles) or any(c.shape != columns[0].shape for c in columns):
+        raise ValueError(f"{len(columns)} columns of unequal lengths for {len(styles)} styles")
     for kind, *args in styles:
         if kind == "fixed" and not 0 <= args[0] <= 18 or kind == "sig" and not 2 <= args[0] <= 18:
             raise ValueError(f"style {(kind, *args)} is outside the supported range")
     row_format = ",".join(printf_format(s) for s in styles) + "\n"
+    n = len(columns[0]) if columns else 0
     return [
-        _format_chunk(data[start : start + _CHUNK_ROWS], styles, row_format)
-        for start in range(0, len(data), _CHUNK_ROWS)
+        _format_chunk(
+            [c[lo : lo + _CHUNK_ROWS] for c in columns], styles, row_format, unsigned_zero
+        )
+        for lo in range(0, n, _CHUNK_ROWS)
     ]

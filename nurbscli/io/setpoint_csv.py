@@ -15,7 +15,7 @@ import numpy as np
 from nurbscli.constants import MAX_COORDINATE
 from nurbscli.errors import InputError
 from nurbscli.io.atomic import read_text, write_output
-from nurbscli.io.numformat import format_pieces
+from nurbscli.io.numformat import format_columns, format_pieces
 from nurbscli.plan.setpoints import SetpointMeta, Setpoints
 
 SETPOINTS_FORMAT = "nurbs-setpoints/1"
@@ -66,6 +66,12 @@ def setpoint_table(sp: Setpoints) -> tuple[list[str], list[tuple], np.ndarray]:
     return names, [_style(n) for n in names], data
 
 
+def _chunk_rows(sp: Setpoints, styles: list[tuple]) -> list[bytes]:
+    """A chunk's rows as :func:`setpoint_table`'s matrix would print, from its
+    columns as they are (-0.0 written as 0.0 there too)."""
+    return format_columns(list(sp.columns().values()), styles, unsigned_zero=True)
+
+
 def format_setpoints(sp: Setpoints, meta: SetpointMeta | dict) -> bytes:
     """The whole CSV as UTF-8; rows are formatted in bulk, not one by one."""
     return b"".join(setpoint_pieces(sp, meta))
@@ -80,7 +86,8 @@ def setpoint_pieces(sp, meta: SetpointMeta | dict) -> Iterator[bytes]:
     """
     chunks = iter(sp.chunks()) if hasattr(sp, "chunks") else iter([sp])
     first = next(chunks)
-    names, styles, data = setpoint_table(first)
+    names = list(first.columns())
+    styles = [_style(n) for n in names]
     doc = metadata_document(first, meta)
     head = [f"# format: {doc.pop('format')}"]
     for key, value in doc.items():
@@ -89,9 +96,9 @@ def setpoint_pieces(sp, meta: SetpointMeta | dict) -> Iterator[bytes]:
         else:
             head.append(f"# {key}: {json.dumps(value, separators=(',', ':'))}")
     yield "".join(["\n".join(head), "\n", ",".join(names), "\n"]).encode("utf-8")
-    yield from format_rows(data, styles)
+    yield from _chunk_rows(first, styles)
     for chunk in chunks:
-        yield from format_rows(setpoint_table(chunk)[2], styles)
+        yield from _chunk_rows(chunk, styles)
 
 
 def metadata_document(sp: Setpoints, meta: SetpointMeta | dict) -> dict:
