@@ -164,39 +164,10 @@ def _fixed(x: np.ndarray, decimals: int, out: np.ndarray) -> np.ndarray:
     return bad
 
 
-_LOG10_2_Q18 = 78913  # floor(log10(2) 2^18): (b * it) >> 18 is floor(b log10 2) for |b| <= 1100
-_POW10_LOW = -308  # the smallest decimal exponent of a normal double
-# 10^k, k = -307..309, correctly rounded (float's parser): the exponent's one comparison
-_POW10 = np.array([float(f"1e{k}") for k in range(_POW10_LOW + 1, 310)])
-# Within this relative distance of a power of ten log10 may round across the
-# integer (its error is under 1e-13 of the value, log10 <= 309 times an ulp):
-# there the exponent is log10's, as before, so every digit stays the same.
-_NEAR_POWER = 1e-11
-_NEAR_BELOW = _POW10 * (1.0 - _NEAR_POWER)  # index e - _POW10_LOW: just under 10^(e+1)
-_NEAR_ABOVE = np.concatenate([[0.0], _POW10[:-1]]) * (1.0 + _NEAR_POWER)  # just over 10^e
-
-
-def _log10_exponent(ax: np.ndarray) -> np.ndarray:
+def _exponent_of(ax: np.ndarray) -> np.ndarray:
     with np.errstate(divide="ignore"):
         e = np.floor(np.log10(np.where(ax > 0, ax, 1.0)))
     return e.astype(np.int64)
-
-
-def _exponent_of(ax: np.ndarray) -> np.ndarray:
-    """floor(log10(ax)) of finite ax >= 0 (0 for 0), as log10 finds it, without
-    a logarithm on most values: 2^b <= ax < 2^(b+1) puts it at floor(b log10 2)
-    or one more, told by one comparison with a power of ten. Values near a
-    power of ten, zeros and subnormals (exponent field 0) take log10."""
-    b = ((np.ascontiguousarray(ax, dtype=np.float64).view(np.int64) >> 52) & 0x7FF) - 1023
-    e = (b * _LOG10_2_Q18) >> 18
-    at = e - _POW10_LOW
-    e += ax >= _POW10[at]
-    at = e - _POW10_LOW
-    odd = (b == -1023) | (ax >= _NEAR_BELOW[np.minimum(at, len(_POW10) - 1)])
-    odd = np.flatnonzero(odd | (ax <= _NEAR_ABOVE[at]))
-    if odd.size:
-        e[odd] = _log10_exponent(ax[odd])
-    return e
 
 
 def _scale_to_digits(ax: np.ndarray, e: np.ndarray, digits: int) -> tuple[np.ndarray, np.ndarray]:
