@@ -28,7 +28,9 @@ from __future__ import annotations
 
 import numpy as np
 
-_CHUNK_ROWS = 16384
+_CHUNK_ROWS = (
+    4096  # rows formatted at once: a style's temporaries (17 columns of them) stay in cache
+)
 _P10 = 10.0 ** np.arange(23)  # exact doubles
 _INT_P10 = 10 ** np.arange(19, dtype=np.int64)
 _LUT4 = np.array([f"{i:04d}".encode() for i in range(10_000)], dtype="S4").view(np.uint32)
