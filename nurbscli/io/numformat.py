@@ -2,8 +2,10 @@
 
 Python's ``%`` costs about 0.5 us a number, and a long setpoint file has
 millions of them. Here every column is turned into exact decimal digits
-with whole-array integer arithmetic and a 4-digit lookup table, laid out in
-a character matrix, and the rows are compacted with one boolean mask.
+with whole-array integer arithmetic and a 4-digit lookup table (the columns
+of one style together, as one flat array), each value right-aligned in its
+field with NUL before it; the fields are laid out row by row in a character
+matrix and the NULs dropped from its bytes in one pass.
 
 Three styles, each exact where it claims to be:
 
@@ -28,9 +30,9 @@ from __future__ import annotations
 
 import numpy as np
 
-_CHUNK_ROWS = (
-    4096  # rows formatted at once: a style's temporaries (17 columns of them) stay in cache
-)
+# Rows formatted at once: a style's temporaries (the 17 sig columns of a
+# setpoint chunk, 0.56 MB each) stay in cache; 16384 rows were ~20 % slower.
+_CHUNK_ROWS = 4096
 _P10 = 10.0 ** np.arange(23)  # exact doubles
 _INT_P10 = 10 ** np.arange(19, dtype=np.int64)
 _LUT4 = np.array([f"{i:04d}".encode() for i in range(10_000)], dtype="S4").view(np.uint32)
