@@ -30,98 +30,21 @@ from __future__ import annotations
 
 import numpy as np
 
+from nurbscli.io.exact_decimal import (
+    INT_P10,
+    P10,
+    ascii_digits,
+    scaled_integer,
+    trailing_zeros,
+)
+
 # Rows formatted at once: a style's temporaries (the 17 sig columns of a
 # setpoint chunk, 0.56 MB each) stay in cache; 16384 rows were ~20 % slower.
 _CHUNK_ROWS = 4096
-_P10 = 10.0 ** np.arange(23)  # exact doubles
-_INT_P10 = 10 ** np.arange(19, dtype=np.int64)
-_LUT4 = np.array([f"{i:04d}".encode() for i in range(10_000)], dtype="S4").view(np.uint32)
-# trailing zeros of each 4-digit word (4 for 0000)
-_TZ4 = np.array([4] + [len(str(i)) - len(str(i).rstrip("0")) for i in range(1, 10_000)])
 _PRINTF = {"fixed": "%.{}f", "sig": "%.{}e", "roundtrip": "%.17g"}
 _ROUNDTRIP_DIGITS = 17
 _ROUNDTRIP_MIN_EXP = -6  # 10^(16 - e) must stay an exact double (<= 1e22)
 _INT64_SAFE = 2.0**62
-
-
-def _split(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    c = 134217729.0 * a  # 2^27 + 1: Dekker's splitter for 53-bit doubles
-    hi = c - (c - a)
-    return hi, a - hi
-
-
-def _scaled_integer(ax: np.ndarray, scale) -> np.ndarray:
-    """round(ax * scale) as int64, exactly (ties to even, as printf), for exact double scales.
-
-    The product p rounds to r = rint(p) unless it is an integer (other than
-    0) or exactly halfway: rounding to doubles is monotone, so the exact
-    product lies on p's side of every half-integer, which are doubles where
-    p is not an integer. Only those few points take the two-product
-    (:func:`_scaled_integer_exact`).
-    """
-    p = ax * scale
-    r = np.rint(p)
-    half = p - r  # exact
-    m = r.astype(np.int64)
-    hard = np.flatnonzero(((half == 0) & (p != 0)) | (np.abs(half) == 0.5))
-    if hard.size:
-        s = scale[hard] if np.ndim(scale) else scale
-        m[hard] = _scaled_integer_exact(ax[hard], s)
-    return m
-
-
-def _scaled_integer_exact(ax: np.ndarray, scale) -> np.ndarray:
-    """:func:`_scaled_integer` at any point, from the exact product.
-
-    The product is p + err exactly (two-product). Where p is not an integer
-    (p < 2^52, so |err| < 1/4) it rounds to r = rint(p), except that exactly
-    halfway the sign of err decides. Where p is an integer, err may exceed
-    one unit (p > 2^53): r + err is rounded from err's floor and fraction.
-    """
-    p = ax * scale
-    a_hi, a_lo = _split(ax)
-    s_hi, s_lo = _split(scale)
-    err = ((a_hi * s_hi - p) + a_hi * s_lo + a_lo * s_hi) + a_lo * s_lo
-    r = np.rint(p)
-    half = p - r  # exact
-    m = r.astype(np.int64)
-    halfway = np.where(half == 0.5, err > 0, 0) - np.where(half == -0.5, err < 0, 0)
-    whole = np.floor(err)
-    frac = err - whole  # in [0, 1] (1 only by rounding, which rounds up to the same value)
-    base = m + whole.astype(np.int64)
-    up = (frac > 0.5) | ((frac == 0.5) & (base & 1 == 1))
-    return np.where(half == 0, base + up, m + halfway)
-
-
-def _digits(m: np.ndarray, width: int) -> np.ndarray:
-    """ASCII decimal digits of m >= 0, most significant first, (N, width) uint8 (zero-padded)."""
-    words = -(-width // 4)
-    out = np.empty((len(m), words), dtype=np.uint32)
-    x = m
-    for w in range(words - 1, -1, -1):
-        q = x // 10_000
-        out[:, w] = _LUT4[x - q * 10_000]
-        x = q
-    return out.view(np.uint8).reshape(len(m), 4 * words)[:, 4 * words - width :]
-
-
-def _trailing_zeros(m: np.ndarray, limit: int) -> np.ndarray:
-    """Trailing decimal zeros of m > 0, at most `limit`, (N,) (limit for m = 0)."""
-    out = np.zeros(len(m), dtype=np.int64)
-    x = m
-    live = np.ones(len(m), dtype=bool)
-    for _ in range(-(-limit // 4)):
-        q = x // 10_000
-        word = x - q * 10_000
-        out += np.where(live, _TZ4[word], 0)
-        live &= word == 0
-        x = q
-    return np.minimum(out, limit)
-
-
-def _int_digit_count(v: np.ndarray) -> np.ndarray:
-    """Decimal digits of v >= 0 (1 for 0), (N,)."""
-    return np.maximum(np.searchsorted(_INT_P10, v, side="right"), 1)
 
 
 def _max_exponent(ax: np.ndarray) -> int:
@@ -143,7 +66,7 @@ def _fixed_width(x: np.ndarray, decimals: int) -> int:
     # sign, integer digits, a spare one (9.9999999999999964 rounds up to
     # 10.000...), point, decimals; values printf will write do not count
     ax = np.abs(x[np.isfinite(x)])
-    ax = ax[ax < _INT64_SAFE / _P10[decimals]]
+    ax = ax[ax < _INT64_SAFE / P10[decimals]]
     return 1 + max(_max_exponent(ax), 1) + 1 + 1 + decimals
 
 
@@ -151,12 +74,12 @@ def _fixed(x: np.ndarray, decimals: int, out: np.ndarray) -> np.ndarray:
     width_int = out.shape[1] - 2 - decimals
     ax = np.abs(x)
     with np.errstate(over="ignore", invalid="ignore"):
-        bad = ~np.isfinite(x) | (ax * _P10[decimals] >= _INT64_SAFE)
-    m = _scaled_integer(np.where(bad, 0.0, ax), _P10[decimals])
+        bad = ~np.isfinite(x) | (ax * P10[decimals] >= _INT64_SAFE)
+    m = scaled_integer(np.where(bad, 0.0, ax), P10[decimals])
     places = width_int + decimals
-    if places < len(_INT_P10):  # (m < 2^62 < 10^19 always fits 19 places)
-        bad |= m >= _INT_P10[places]
-    digits = _digits(m, places)
+    if places < len(INT_P10):  # (m < 2^62 < 10^19 always fits 19 places)
+        bad |= m >= INT_P10[places]
+    digits = ascii_digits(m, places)
     out[:, 0] = np.signbit(x).view(np.uint8) * np.uint8(ord("-"))
     out[:, 1 : 1 + width_int] = digits[:, :width_int]
     out[:, 1 + width_int] = ord(".") if decimals else _NUL  # (%.0f has no point)
@@ -179,7 +102,7 @@ def _scale_to_digits(ax: np.ndarray, e: np.ndarray, digits: int) -> tuple[np.nda
     k = digits - 1 - e
     exact = (k >= 0) & (k <= 22)
     with np.errstate(invalid="ignore", over="ignore"):
-        m = _scaled_integer(ax, _P10[np.clip(k, 0, 22)])
+        m = scaled_integer(ax, P10[np.clip(k, 0, 22)])
         far = np.flatnonzero(~exact)
         if far.size:  # two inexact scalings, off by ~1e-16 relative
             kf = k[far]
@@ -197,15 +120,15 @@ def _significand(
     m, exact = _scale_to_digits(ax, e, digits)
     positive = ax > 0
     # log10 can be one off near powers of ten, and rounding can carry into a new digit
-    off = np.flatnonzero(positive & ((m < _INT_P10[digits - 1]) | (m >= _INT_P10[digits])))
+    off = np.flatnonzero(positive & ((m < INT_P10[digits - 1]) | (m >= INT_P10[digits])))
     for _ in range(2):
         if off.size == 0:
             break
         mo = m[off]
-        e[off] += (mo >= _INT_P10[digits]).astype(np.int64) - (mo < _INT_P10[digits - 1])
+        e[off] += (mo >= INT_P10[digits]).astype(np.int64) - (mo < INT_P10[digits - 1])
         m[off], exact[off] = _scale_to_digits(ax[off], e[off], digits)
         mo = m[off]
-        off = off[(mo < _INT_P10[digits - 1]) | (mo >= _INT_P10[digits])]
+        off = off[(mo < INT_P10[digits - 1]) | (mo >= INT_P10[digits])]
     ok = np.ones(len(ax), dtype=bool)
     ok[off] = False
     return np.where(positive, m, 0), e, exact, ok
@@ -229,7 +152,7 @@ def _sig(x: np.ndarray, digits: int, out: np.ndarray) -> np.ndarray:
     bad |= ~ok | (np.abs(e) > 99)
     m[bad] = 0
     e[bad] = 0
-    ds = _digits(m, digits)
+    ds = ascii_digits(m, digits)
     tail = 2 + digits
     out[:, 0] = np.signbit(x).view(np.uint8) * np.uint8(ord("-"))
     out[:, 1] = ds[:, 0]
@@ -261,9 +184,9 @@ def _roundtrip(x: np.ndarray, chars: np.ndarray) -> np.ndarray:
     bad |= ~zero & (~exact | ~ok | (e < _ROUNDTRIP_MIN_EXP) | (e >= d))
     e = np.where(zero | bad, 0, e)
     m = np.where(bad, 0, m)
-    ds = _digits(m, d)
+    ds = ascii_digits(m, d)
     # digits after the point, trailing zeros dropped
-    keep = np.where(zero, 0, np.maximum(d - 1 - e - _trailing_zeros(m, d), 0))
+    keep = np.where(zero, 0, np.maximum(d - 1 - e - trailing_zeros(m, d), 0))
     width = chars.shape[1]
     width_int = max(1, min(int(e.max(initial=0)) + 1, width - 2))
     width_frac = width - 2 - width_int
