@@ -148,3 +148,27 @@ def test_products_that_are_integers_or_ties_are_rounded_as_printf():
     rows = parse(format_table(np.column_stack([x, x]), [("sig", 9), ("fixed", 11)]))
     assert [r[0] for r in rows] == [f"{v:.8e}" for v in x]
     assert [r[1] for r in rows] == [f"{v:.11f}" for v in x]
+
+
+def test_columns_equal_the_matrix_and_unsigned_zero_drops_the_sign():
+    """format_columns (the writer's path, no (N, ncol) matrix) is format_table
+    of the stacked columns; with unsigned_zero, of the columns + 0.0 (-0.0 is
+    0.0), the rows printf writes included."""
+    from nurbscli.io.numformat import format_columns
+
+    rng = np.random.default_rng(17)
+    data = rng.normal(size=(9000, 5)) * [1.0, 1e3, 1e-3, 1.0, 1.0]
+    data[::7, 1:] = -0.0
+    data[5] = [math.nan, -0.0, 1.0, -0.0, 2.0]
+    styles = [*STYLES, ("fixed", 11), ("sig", 9)]
+    columns = [data[:, j] for j in range(5)]
+    assert b"".join(format_columns(columns, styles)) == format_table(data, styles)
+    unsigned = b"".join(format_columns(columns, styles, unsigned_zero=True))
+    assert unsigned == format_table(data + 0.0, styles)
+    assert parse(unsigned)[5] == [
+        "nan",
+        "0.00000000000",
+        "1.00000000e+00",
+        "0.00000000000",
+        "2.00000000e+00",
+    ]
