@@ -154,7 +154,7 @@ def test_columns_equal_the_matrix_and_unsigned_zero_drops_the_sign():
     """format_columns (the writer's path, no (N, ncol) matrix) is format_table
     of the stacked columns; with unsigned_zero, of the columns + 0.0 (-0.0 is
     0.0), the rows printf writes included."""
-    from nurbscli.io.numformat import format_columns
+    from nurbscli.io import format_columns
 
     rng = np.random.default_rng(17)
     data = rng.normal(size=(9000, 5)) * [1.0, 1e3, 1e-3, 1.0, 1.0]

@@ -20,7 +20,7 @@ The contract of the package:
 * the run folder: :func:`write_run_folder`, :func:`check_run_folder`;
 * atomic output: :func:`write_text`, :func:`write_output`, :func:`write_bytes`,
   :func:`read_text`, :func:`display_path`; safe YAML: :func:`load_yaml`, :func:`check_keys`;
-  numbers: :func:`format_table`; the curve file's bulk text:
+  numbers: :func:`format_table`, :func:`format_columns`; the curve file's bulk text:
   :func:`curve_text_yaml`, :func:`curve_text_json` (what ``safe_dump`` and
   ``json.dumps(indent=1)`` write, byte for byte).
 """
@@ -36,7 +36,7 @@ from nurbscli.io.curve_file import (
 from nurbscli.io.curve_text import json_text as curve_text_json
 from nurbscli.io.curve_text import yaml_text as curve_text_yaml
 from nurbscli.io.job_file import Job, load_job
-from nurbscli.io.numformat import format_table
+from nurbscli.io.numformat import format_columns, format_table
 from nurbscli.io.robot_file import load_robot, parse_robot
 from nurbscli.io.ros_trajectory import time_from_start, trajectory_json, trajectory_yaml
 from nurbscli.io.run_folder import check_run_folder, write_run_folder
@@ -86,6 +86,7 @@ __all__ = [
     "curve_text_yaml",
     "display_path",
     "dump_curve",
+    "format_columns",
     "format_setpoints",
     "format_table",
     "load_curve",
