@@ -2,8 +2,10 @@
 
 Python's ``%`` costs about 0.5 us a number, and a long setpoint file has
 millions of them. Here every column is turned into exact decimal digits
-with whole-array integer arithmetic and a 4-digit lookup table, laid out in
-a character matrix, and the rows are compacted with one boolean mask.
+with whole-array integer arithmetic and a 4-digit lookup table (the columns
+of one style together, as one flat array), each value right-aligned in its
+field with NUL before it; the fields are laid out row by row in a character
+matrix and the NULs dropped from its bytes in one pass.
 
 Three styles, each exact where it claims to be:
 
@@ -28,96 +30,21 @@ from __future__ import annotations
 
 import numpy as np
 
-_CHUNK_ROWS = 16384
-_P10 = 10.0 ** np.arange(23)  # exact doubles
-_INT_P10 = 10 ** np.arange(19, dtype=np.int64)
-_LUT4 = np.array([f"{i:04d}".encode() for i in range(10_000)], dtype="S4").view(np.uint32)
-# trailing zeros of each 4-digit word (4 for 0000)
-_TZ4 = np.array([4] + [len(str(i)) - len(str(i).rstrip("0")) for i in range(1, 10_000)])
+from nurbscli.io.exact_decimal import (
+    INT_P10,
+    P10,
+    ascii_digits,
+    scaled_integer,
+    trailing_zeros,
+)
+
+# Rows formatted at once: a style's temporaries (the 17 sig columns of a
+# setpoint chunk, 0.56 MB each) stay in cache; 16384 rows were ~20 % slower.
+_CHUNK_ROWS = 4096
 _PRINTF = {"fixed": "%.{}f", "sig": "%.{}e", "roundtrip": "%.17g"}
 _ROUNDTRIP_DIGITS = 17
 _ROUNDTRIP_MIN_EXP = -6  # 10^(16 - e) must stay an exact double (<= 1e22)
 _INT64_SAFE = 2.0**62
-
-
-def _split(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    c = 134217729.0 * a  # 2^27 + 1: Dekker's splitter for 53-bit doubles
-    hi = c - (c - a)
-    return hi, a - hi
-
-
-def _scaled_integer(ax: np.ndarray, scale) -> np.ndarray:
-    """round(ax * scale) as int64, exactly (ties to even, as printf), for exact double scales.
-
-    The product p rounds to r = rint(p) unless it is an integer (other than
-    0) or exactly halfway: rounding to doubles is monotone, so the exact
-    product lies on p's side of every half-integer, which are doubles where
-    p is not an integer. Only those few points take the two-product
-    (:func:`_scaled_integer_exact`).
-    """
-    p = ax * scale
-    r = np.rint(p)
-    half = p - r  # exact
-    m = r.astype(np.int64)
-    hard = np.flatnonzero(((half == 0) & (p != 0)) | (np.abs(half) == 0.5))
-    if hard.size:
-        s = scale[hard] if np.ndim(scale) else scale
-        m[hard] = _scaled_integer_exact(ax[hard], s)
-    return m
-
-
-def _scaled_integer_exact(ax: np.ndarray, scale) -> np.ndarray:
-    """:func:`_scaled_integer` at any point, from the exact product.
-
-    The product is p + err exactly (two-product). Where p is not an integer
-    (p < 2^52, so |err| < 1/4) it rounds to r = rint(p), except that exactly
-    halfway the sign of err decides. Where p is an integer, err may exceed
-    one unit (p > 2^53): r + err is rounded from err's floor and fraction.
-    """
-    p = ax * scale
-    a_hi, a_lo = _split(ax)
-    s_hi, s_lo = _split(scale)
-    err = ((a_hi * s_hi - p) + a_hi * s_lo + a_lo * s_hi) + a_lo * s_lo
-    r = np.rint(p)
-    half = p - r  # exact
-    m = r.astype(np.int64)
-    halfway = np.where(half == 0.5, err > 0, 0) - np.where(half == -0.5, err < 0, 0)
-    whole = np.floor(err)
-    frac = err - whole  # in [0, 1] (1 only by rounding, which rounds up to the same value)
-    base = m + whole.astype(np.int64)
-    up = (frac > 0.5) | ((frac == 0.5) & (base & 1 == 1))
-    return np.where(half == 0, base + up, m + halfway)
-
-
-def _digits(m: np.ndarray, width: int) -> np.ndarray:
-    """ASCII decimal digits of m >= 0, most significant first, (N, width) uint8 (zero-padded)."""
-    words = -(-width // 4)
-    out = np.empty((len(m), words), dtype=np.uint32)
-    x = m
-    for w in range(words - 1, -1, -1):
-        q = x // 10_000
-        out[:, w] = _LUT4[x - q * 10_000]
-        x = q
-    return out.view(np.uint8).reshape(len(m), 4 * words)[:, 4 * words - width :]
-
-
-def _trailing_zeros(m: np.ndarray, limit: int) -> np.ndarray:
-    """Trailing decimal zeros of m > 0, at most `limit`, (N,) (limit for m = 0)."""
-    out = np.zeros(len(m), dtype=np.int64)
-    x = m
-    live = np.ones(len(m), dtype=bool)
-    for _ in range(-(-limit // 4)):
-        q = x // 10_000
-        word = x - q * 10_000
-        out += np.where(live, _TZ4[word], 0)
-        live &= word == 0
-        x = q
-    return np.minimum(out, limit)
-
-
-def _int_digit_count(v: np.ndarray) -> np.ndarray:
-    """Decimal digits of v >= 0 (1 for 0), (N,)."""
-    return np.maximum(np.searchsorted(_INT_P10, v, side="right"), 1)
 
 
 def _max_exponent(ax: np.ndarray) -> int:
@@ -125,35 +52,43 @@ def _max_exponent(ax: np.ndarray) -> int:
     return int(np.floor(np.log10(top))) + 1 if top > 0 else 0
 
 
-# Each style is a pair (width(x), render(x, chars, mask) -> bad rows): width
-# is the column's character budget, from its extremes only, so the whole
-# row's matrix can be allocated first and every style writes into its slice.
+# Each style is a pair (width(x), render(x, out) -> bad rows): width is the
+# column's character budget, from its extremes only, and render writes each
+# value's text right-aligned into its row of ``out`` (N, width) uint8, the
+# places before it NUL (dropped when the rows are joined). A wider budget
+# than a column's own changes no text, so columns of one style are rendered
+# together, as one flat array.
+
+_NUL = 0  # the byte of a place a value does not fill (never in a CSV's text)
 
 
 def _fixed_width(x: np.ndarray, decimals: int) -> int:
     # sign, integer digits, a spare one (9.9999999999999964 rounds up to
     # 10.000...), point, decimals; values printf will write do not count
     ax = np.abs(x[np.isfinite(x)])
-    ax = ax[ax < _INT64_SAFE / _P10[decimals]]
+    ax = ax[ax < _INT64_SAFE / P10[decimals]]
     return 1 + max(_max_exponent(ax), 1) + 1 + 1 + decimals
 
 
-def _fixed(x: np.ndarray, decimals: int, chars: np.ndarray, mask: np.ndarray) -> np.ndarray:
-    width_int = chars.shape[1] - 2 - decimals
+def _fixed(x: np.ndarray, decimals: int, out: np.ndarray) -> np.ndarray:
+    width_int = out.shape[1] - 2 - decimals
     ax = np.abs(x)
     with np.errstate(over="ignore", invalid="ignore"):
-        bad = ~np.isfinite(x) | (ax * _P10[decimals] >= _INT64_SAFE)
-    m = _scaled_integer(np.where(bad, 0.0, ax), _P10[decimals])
-    n_int = _int_digit_count(m // _INT_P10[decimals])
-    digits = _digits(m, width_int + decimals)
-    chars[:, 0] = ord("-")
-    chars[:, 1 : 1 + width_int] = digits[:, :width_int]
-    chars[:, 1 + width_int] = ord(".")
-    chars[:, 2 + width_int :] = digits[:, width_int:]
-    mask[:, 0] = np.signbit(x)
-    mask[:, 1 : 1 + width_int] = np.arange(width_int)[None, :] >= (width_int - n_int)[:, None]
-    mask[:, 1 + width_int :] = decimals > 0
-    return bad | (n_int > width_int)
+        bad = ~np.isfinite(x) | (ax * P10[decimals] >= _INT64_SAFE)
+    m = scaled_integer(np.where(bad, 0.0, ax), P10[decimals])
+    places = width_int + decimals
+    if places < len(INT_P10):  # (m < 2^62 < 10^19 always fits 19 places)
+        bad |= m >= INT_P10[places]
+    digits = ascii_digits(m, places)
+    out[:, 0] = np.signbit(x).view(np.uint8) * np.uint8(ord("-"))
+    out[:, 1 : 1 + width_int] = digits[:, :width_int]
+    out[:, 1 + width_int] = ord(".") if decimals else _NUL  # (%.0f has no point)
+    out[:, 2 + width_int :] = digits[:, width_int:]
+    # the integer part's leading zeros (all but its units place) are dropped
+    lead = out[:, 1:width_int]
+    if lead.shape[1]:
+        lead *= np.logical_or.accumulate(lead != ord("0"), axis=1)
+    return bad
 
 
 def _exponent_of(ax: np.ndarray) -> np.ndarray:
@@ -167,7 +102,7 @@ def _scale_to_digits(ax: np.ndarray, e: np.ndarray, digits: int) -> tuple[np.nda
     k = digits - 1 - e
     exact = (k >= 0) & (k <= 22)
     with np.errstate(invalid="ignore", over="ignore"):
-        m = _scaled_integer(ax, _P10[np.clip(k, 0, 22)])
+        m = scaled_integer(ax, P10[np.clip(k, 0, 22)])
         far = np.flatnonzero(~exact)
         if far.size:  # two inexact scalings, off by ~1e-16 relative
             kf = k[far]
@@ -185,15 +120,15 @@ def _significand(
     m, exact = _scale_to_digits(ax, e, digits)
     positive = ax > 0
     # log10 can be one off near powers of ten, and rounding can carry into a new digit
-    off = np.flatnonzero(positive & ((m < _INT_P10[digits - 1]) | (m >= _INT_P10[digits])))
+    off = np.flatnonzero(positive & ((m < INT_P10[digits - 1]) | (m >= INT_P10[digits])))
     for _ in range(2):
         if off.size == 0:
             break
         mo = m[off]
-        e[off] += (mo >= _INT_P10[digits]).astype(np.int64) - (mo < _INT_P10[digits - 1])
+        e[off] += (mo >= INT_P10[digits]).astype(np.int64) - (mo < INT_P10[digits - 1])
         m[off], exact[off] = _scale_to_digits(ax[off], e[off], digits)
         mo = m[off]
-        off = off[(mo < _INT_P10[digits - 1]) | (mo >= _INT_P10[digits])]
+        off = off[(mo < INT_P10[digits - 1]) | (mo >= INT_P10[digits])]
     ok = np.ones(len(ax), dtype=bool)
     ok[off] = False
     return np.where(positive, m, 0), e, exact, ok
@@ -204,25 +139,26 @@ def _sig_width(x: np.ndarray, digits: int) -> int:
     return digits + 6
 
 
-def _sig(x: np.ndarray, digits: int, chars: np.ndarray, mask: np.ndarray) -> np.ndarray:
+_EXPONENT = np.array(  # "e+00".."e+99", then "e-00".."e-99" (exponent e at 100 * (e < 0) + |e|)
+    [f"e{sign}{k:02d}".encode() for sign in "+-" for k in range(100)], dtype="S4"
+).view(np.uint32)
+
+
+def _sig(x: np.ndarray, digits: int, out: np.ndarray) -> np.ndarray:
     ax = np.abs(x)
     bad = ~np.isfinite(x)
     m, e, _, ok = _significand(np.where(bad, 0.0, ax), digits)
-    zero = m == 0
-    e = np.where(zero, 0, e)
+    e[m == 0] = 0
     bad |= ~ok | (np.abs(e) > 99)
-    m = np.where(bad, 0, m)
-    ds = _digits(m, digits)
+    m[bad] = 0
+    e[bad] = 0
+    ds = ascii_digits(m, digits)
     tail = 2 + digits
-    chars[:, 0] = ord("-")
-    chars[:, 1] = ds[:, 0]
-    chars[:, 2] = ord(".")
-    chars[:, 3:tail] = ds[:, 1:]
-    chars[:, tail] = ord("e")
-    chars[:, tail + 1] = np.where(e < 0, ord("-"), ord("+"))
-    chars[:, tail + 2 :] = _LUT4[np.abs(e)].view(np.uint8).reshape(len(x), 4)[:, 2:]
-    mask[:, 0] = np.signbit(x)
-    mask[:, 1:] = True
+    out[:, 0] = np.signbit(x).view(np.uint8) * np.uint8(ord("-"))
+    out[:, 1] = ds[:, 0]
+    out[:, 2] = ord(".")
+    out[:, 3:tail] = ds[:, 1:]
+    out[:, tail:] = _EXPONENT[np.where(e < 0, 100 - e, e)].view(np.uint8).reshape(len(x), 4)
     return bad
 
 
@@ -238,8 +174,9 @@ def _roundtrip_width(x: np.ndarray) -> int:
     return 1 + max(e_top, 1) + 1 + max(d - 1 - e_low, 0)
 
 
-def _roundtrip(x: np.ndarray, chars: np.ndarray, mask: np.ndarray) -> np.ndarray:
+def _roundtrip(x: np.ndarray, chars: np.ndarray) -> np.ndarray:
     d = _ROUNDTRIP_DIGITS
+    mask = np.empty(chars.shape, dtype=bool)
     ax = np.abs(x)
     bad = ~np.isfinite(x)
     m, e, exact, ok = _significand(np.where(bad, 0.0, ax), d)
@@ -247,9 +184,9 @@ def _roundtrip(x: np.ndarray, chars: np.ndarray, mask: np.ndarray) -> np.ndarray
     bad |= ~zero & (~exact | ~ok | (e < _ROUNDTRIP_MIN_EXP) | (e >= d))
     e = np.where(zero | bad, 0, e)
     m = np.where(bad, 0, m)
-    ds = _digits(m, d)
+    ds = ascii_digits(m, d)
     # digits after the point, trailing zeros dropped
-    keep = np.where(zero, 0, np.maximum(d - 1 - e - _trailing_zeros(m, d), 0))
+    keep = np.where(zero, 0, np.maximum(d - 1 - e - trailing_zeros(m, d), 0))
     width = chars.shape[1]
     width_int = max(1, min(int(e.max(initial=0)) + 1, width - 2))
     width_frac = width - 2 - width_int
@@ -278,6 +215,7 @@ def _roundtrip(x: np.ndarray, chars: np.ndarray, mask: np.ndarray) -> np.ndarray
     mask[:, 1:point] = np.arange(width_int - 1, -1, -1)[None, :] <= np.maximum(e, 0)[:, None]
     mask[:, point] = keep > 0
     mask[:, point + 1 :] = np.arange(1, width_frac + 1)[None, :] <= keep[:, None]
+    chars *= mask
     return bad
 
 
@@ -296,29 +234,59 @@ def printf_format(style: tuple) -> str:
     return _PRINTF[kind].format(*args)
 
 
-def _format_chunk(data: np.ndarray, styles: list[tuple], row_format: str) -> bytes:
-    n = len(data)
-    widths = [_STYLES[kind][0](data[:, j], *args) for j, (kind, *args) in enumerate(styles)]
-    total = sum(widths) + len(widths)  # a separator after each field
-    chars = np.empty((n, total), dtype=np.uint8)
-    mask = np.empty((n, total), dtype=bool)
+def _groups(styles: list[tuple]) -> dict[tuple, list[int]]:
+    """The columns of each fixed and sig style (rendered together), and each round-trip one alone."""
+    groups: dict[tuple, list[int]] = {}
+    for j, style in enumerate(styles):
+        groups.setdefault(style if style[0] != "roundtrip" else (*style, j), []).append(j)
+    return groups
+
+
+def _render_group(columns: list, style: tuple, cols: list[int], unsigned_zero: bool):
+    """(text (k, N, width + 1) uint8 of the k columns ``cols``, each field
+    followed by a ',', bad rows (N,)): the columns one after another in one
+    flat array (contiguous copies), rendered at once."""
+    kind, *args = style
+    width_of, render = _STYLES[kind]
+    if kind == "roundtrip":
+        args = []  # (the column's index, kept only to keep it apart)
+    x = np.concatenate([columns[j] for j in cols])
+    if unsigned_zero:
+        x += 0.0  # -0.0 (a joint at rest) becomes 0.0, which prints without a sign
+    width = width_of(x, *args)
+    k, n = len(cols), len(columns[cols[0]])
+    text = np.empty((k, n, width + 1), dtype=np.uint8)
+    text[:, :, width] = ord(",")
+    bad = render(x, *args, text[:, :, :width].reshape(k * n, width))
+    return text, bad.reshape(k, n).any(axis=0)
+
+
+def _format_chunk(columns: list, styles: list[tuple], row_format: str, unsigned_zero: bool):
+    n = len(columns[0]) if columns else 0
+    rendered = {}  # column -> (its group's text, its place in the group)
     bad = np.zeros(n, dtype=bool)
+    for style, cols in _groups(styles).items():
+        text, group_bad = _render_group(columns, style, cols, unsigned_zero)
+        bad |= group_bad
+        rendered.update({j: (text, i) for i, j in enumerate(cols)})
+    total = sum(rendered[j][0].shape[2] for j in range(len(styles)))
+    chars = np.empty((n, total), dtype=np.uint8)
     at = 0
-    for j, ((kind, *args), w) in enumerate(zip(styles, widths, strict=True)):
-        bad |= _STYLES[kind][1](data[:, j], *args, chars[:, at : at + w], mask[:, at : at + w])
-        at += w
-        chars[:, at] = ord(",") if j < len(styles) - 1 else ord("\n")
-        mask[:, at] = True
-        at += 1
-    blob = chars[mask].tobytes()
+    for j in range(len(styles)):
+        text, i = rendered[j]
+        chars[:, at : at + text.shape[2]] = text[i]
+        at += text.shape[2]
+    chars[:, -1] = ord("\n")
+    blob = chars.tobytes().replace(b"\0", b"")
     if not bad.any():
         return blob
     # rows the vectorized styles cannot render exactly: Python's printf
-    ends = np.cumsum(mask.sum(axis=1))
+    ends = np.cumsum(np.count_nonzero(chars, axis=1))
     pieces, at = [], 0
     for i in np.flatnonzero(bad):
         start = int(ends[i - 1]) if i else 0
-        pieces += [blob[at:start], (row_format % tuple(data[i].tolist())).encode()]
+        row = tuple(float(c[i]) + 0.0 if unsigned_zero else float(c[i]) for c in columns)
+        pieces += [blob[at:start], (row_format % row).encode()]
         at = int(ends[i])
     pieces.append(blob[at:])
     return b"".join(pieces)
@@ -342,11 +310,28 @@ def format_pieces(data: np.ndarray, styles: list[tuple]) -> list[bytes]:
     data = np.asarray(data, dtype=float)
     if data.ndim != 2 or data.shape[1] != len(styles):
         raise ValueError(f"data of shape {data.shape} for {len(styles)} styles")
+    return format_columns(list(data.T), styles)
+
+
+def format_columns(columns: list, styles: list[tuple], *, unsigned_zero: bool = False):
+    """:func:`format_pieces` of the columns (N,) each, as they are (no (N, ncol)
+    matrix is built); ``unsigned_zero``: -0.0 is written as 0.0.
+
+    Returns
+    -------
+    list of bytes, the rows in consecutive pieces
+    """
+    columns = [np.asarray(c, dtype=float) for c in columns]
+    if len(columns) != len(styles) or any(c.shape != columns[0].shape for c in columns):
+        raise ValueError(f"{len(columns)} columns of unequal lengths for {len(styles)} styles")
     for kind, *args in styles:
         if kind == "fixed" and not 0 <= args[0] <= 18 or kind == "sig" and not 2 <= args[0] <= 18:
             raise ValueError(f"style {(kind, *args)} is outside the supported range")
     row_format = ",".join(printf_format(s) for s in styles) + "\n"
+    n = len(columns[0]) if columns else 0
     return [
-        _format_chunk(data[start : start + _CHUNK_ROWS], styles, row_format)
-        for start in range(0, len(data), _CHUNK_ROWS)
+        _format_chunk(
+            [c[lo : lo + _CHUNK_ROWS] for c in columns], styles, row_format, unsigned_zero
+        )
+        for lo in range(0, n, _CHUNK_ROWS)
     ]
