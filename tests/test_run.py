@@ -289,3 +289,19 @@ def test_run_replaces_its_own_previous_folder(tmp_path):
     assert sorted(p.name for p in out.iterdir()) == ["curve.yaml", "setpoints.csv", "summary.json"]
     assert oct(out.stat().st_mode & 0o777) != oct(0o700)
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
+
+
+def test_a_long_run_skips_the_constant_feed_comparison_and_says_so(capsys):
+    """The comparison is the paper's per-setpoint method: a 1 h program would
+    spend a minute and a GB on it, so past 2^18 setpoints it is skipped."""
+    from nurbscli.curve import fit_waypoints
+    from nurbscli.job import constant_feed_run
+    from nurbscli.plan import Limits
+
+    x = np.linspace(0.0, 600.0, 4)  # 600 m at 1 m/s, 2 ms: 3e5 steps
+    fit = fit_waypoints(np.column_stack([x, np.zeros(4), np.zeros(4)]))
+    assert constant_feed_run(fit, Limits(period=0.002, tol=2e-6, vmax=1.0)) is None
+    err = capsys.readouterr().err
+    assert "warning: the constant-feed comparison is skipped: 3e+05 setpoints" in err
+    short = constant_feed_run(fit, Limits(period=0.002, tol=2e-6, vmax=10.0))
+    assert short is not None and short.count > 3e4

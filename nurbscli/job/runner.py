@@ -35,7 +35,7 @@ class RunResult:
     job: Job
     fit: Fit
     interpolation: Interpolation
-    constant_feed: Setpoints
+    constant_feed: Setpoints | None  # None: skipped (a long run, see COMPARISON_MAX_SETPOINTS)
     summary: Summary
 
 
@@ -85,7 +85,8 @@ def run_job(job: Job) -> RunResult:
         constant = constant_feed_run(fit, limits, settings)
     except (ScheduleTooLarge, InputError) as exc:
         raise job.locate(exc) from None
-    summary = result.summary.named(job.name, constant_feed_summary(constant, limits))
+    compared = None if constant is None else constant_feed_summary(constant, limits)
+    summary = result.summary.named(job.name, compared)
     return RunResult(
         job=job, fit=fit, interpolation=result, constant_feed=constant, summary=summary
     )
@@ -132,17 +133,32 @@ def start_of(job: Job) -> dict:
     return start
 
 
+# The constant-feed comparison is the paper's method, a Python step per
+# setpoint (~40 us each, and the whole run in memory): past this many
+# setpoints (~10 s of it) a run skips it and says so.
+COMPARISON_MAX_SETPOINTS = 2**18
+
+
 def constant_feed_run(
     fit: Fit, limits: Limits, settings: PlannerSettings = DEFAULT_PLANNER
-) -> Setpoints:
+) -> Setpoints | None:
     """The paper's Fig. 7 comparison: the same path at constant feed vmax, piece
-    by piece between its stops (the paper's method has none)."""
+    by piece between its stops (the paper's method has none); None, with a
+    warning, for a path of more than COMPARISON_MAX_SETPOINTS steps of vmax T."""
+    from nurbscli.errors import warn
     from nurbscli.plan.lookahead import grid_spacing
     from nurbscli.plan.paper import interpolate_paper
     from nurbscli.plan.path_plan import join_runs
     from nurbscli.plan.stops import corner_knots, path_pieces, turn_backs
 
     curve = fit.curve
+    steps = curve.length / (limits.vmax * limits.period)
+    if steps > COMPARISON_MAX_SETPOINTS:
+        warn(
+            f"the constant-feed comparison is skipped: {steps:.3g} setpoints at constant feed "
+            f"(over {COMPARISON_MAX_SETPOINTS}; the paper's method steps them one by one)"
+        )
+        return None
     plain = Limits(period=limits.period, tol=limits.tol, vmax=limits.vmax)
     detected = np.union1d(
         corner_knots(curve), turn_backs(curve, grid_spacing(curve.length, limits))
