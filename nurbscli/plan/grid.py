@@ -98,26 +98,46 @@ def refined(grid: PathGrid, s_new: np.ndarray) -> PathGrid:
 # (halving an interval divides the quintic's error by ~64); what is left
 # after them is inverted exactly.
 MAP_SPLIT_ROUNDS = 3
+# An interval is split only where the map check can see a truncation error:
+# MAP_CHECK * h above this many times the arc's round-off from u's last bit
+# (|C'| eps |u|). Below it (sub-micron intervals next to a near-cusp) a miss
+# is round-off, halving cannot mend it, and the interval is inverted exactly.
+MAP_ROUNDOFF_MARGIN = 64.0
 
 
 def _settle_map(grid: PathGrid, check: np.ndarray) -> PathGrid:
     """The grid with the intervals ``check`` (indices) whose Hermite map
     misses the exact arc split at their midpoints, up to MAP_SPLIT_ROUNDS
-    times, and those still missing it flagged singular (inverted exactly)."""
+    times, and those still missing it (or too short for a split to help)
+    flagged singular (inverted exactly)."""
+    exact = []  # left ends [m] of the intervals to invert exactly
     for round_ in range(MAP_SPLIT_ROUNDS + 1):
         if grid.singular is not None:
             check = check[~grid.singular[check]]
         bad = check[_inexact_intervals(grid, check)]
+        split = _truncation_visible(grid, bad) if round_ < MAP_SPLIT_ROUNDS else bad < 0
+        exact.append(grid.s[bad[~split]])
+        bad = bad[split]
         if bad.size == 0:
-            return grid
-        if round_ == MAP_SPLIT_ROUNDS:
             break
         mid = 0.5 * (grid.s[bad] + grid.s[bad + 1])
         grid = _split(grid, mid)
         check = _next_to(np.searchsorted(grid.s, mid), len(grid.s))
+    at = np.searchsorted(grid.s, np.concatenate(exact))
+    if at.size == 0:
+        return grid
     flags = np.zeros(len(grid.s) - 1, dtype=bool) if grid.singular is None else grid.singular.copy()
-    flags[bad] = True
+    flags[at] = True
     return replace(grid, singular=flags)
+
+
+def _truncation_visible(grid: PathGrid, at: np.ndarray) -> np.ndarray:
+    """Whether the map check of each interval ``at`` resolves more than the
+    arc's round-off (MAP_ROUNDOFF_MARGIN), (K,) bool."""
+    h = grid.s[at + 1] - grid.s[at]
+    u = np.maximum(np.abs(grid.u[at]), np.abs(grid.u[at + 1]))
+    speed = np.linalg.norm(grid.d1[at], axis=1)
+    return MAP_CHECK * h > MAP_ROUNDOFF_MARGIN * np.finfo(float).eps * speed * u
 
 
 def _next_to(nodes: np.ndarray, m: int) -> np.ndarray:
