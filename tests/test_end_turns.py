@@ -19,11 +19,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
+from turn_helpers import job_file, run
 
 from nurbscli.curve import FitOptions
 from nurbscli.errors import InfeasibleError
-from nurbscli.io import load_job, load_robot
-from nurbscli.job import fit_file, interpolate, run_job
+from nurbscli.io import load_robot
+from nurbscli.job import fit_file, interpolate
 from nurbscli.modes import JointLimitPolicy
 from nurbscli.plan import DEFAULT_PLANNER, AngularLimits, Limits, fd_rates, trapezoid_time
 
@@ -54,7 +55,6 @@ INTERIOR = [
     "-450,-300,250,180,0,180",
     "-450,-200,250,180,0,180",
 ]
-_RUNS: dict = {}
 
 
 def _csv(rows, dwell: float | None = None) -> str:
@@ -62,32 +62,6 @@ def _csv(rows, dwell: float | None = None) -> str:
         return HEADER.format(extra="") + "\n".join(rows) + "\n"
     cells = [r + (f",{dwell}" if k == 0 else ",") for k, r in enumerate(rows)]
     return HEADER.format(extra=",dwell") + "\n".join(cells) + "\n"
-
-
-def _job(tmp: Path, name: str, csv: str, **keys) -> Path:
-    (tmp / f"{name}.csv").write_text(csv)
-    lines = [
-        f"name: {name}",
-        f"waypoints: {name}.csv",
-        "units: mm",
-        "angle_units: deg",
-        "period: 2ms",
-        "tol: 2um",
-        "vmax: 250mm/s",
-        "amax: 2m/s^2",
-        *(f"{k}: {v}" for k, v in keys.items()),
-    ]
-    path = tmp / f"{name}.yaml"
-    path.write_text("\n".join(lines) + "\n")
-    return path
-
-
-def run(tmp_path_factory, name: str, csv: str, **keys):
-    key = (name, csv, tuple(sorted(keys.items())))
-    if key not in _RUNS:
-        tmp = tmp_path_factory.mktemp(name)
-        _RUNS[key] = run_job(load_job(str(_job(tmp, name, csv, **keys))))
-    return _RUNS[key]
 
 
 def _down(yaw_deg: float) -> np.ndarray:
@@ -272,7 +246,7 @@ def test_joint_limits_error_reports_a_turn_too_fast_for_a_joint(tmp_path):
 
 def test_joint_limits_error_on_a_turn_is_the_paths_one_line_exit_1(tmp_path):
     for name, rows in (("start", START), ("interior", INTERIOR)):
-        job = _job(tmp_path, name, _csv(rows), robot=str(UR5), joint_limits="error")
+        job = job_file(tmp_path, name, _csv(rows), robot=str(UR5), joint_limits="error")
         job.write_text(job.read_text() + "wmax: 1000deg/s\nalphamax: 20000deg/s^2\n")
         done = subprocess.run(
             [sys.executable, "-m", "nurbscli", "run", str(job), "-o", str(tmp_path / name)],

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from stream_helpers import Stream
 
 from nurbscli.plan import Setpoints
 from nurbscli.plotting import FIGSIZE, build_figures, decimate_minmax, plot_rows
@@ -37,26 +38,6 @@ def _run(rng) -> Setpoints:
     )  # fmt: skip
 
 
-class Stream:
-    """Rows handed out in uneven chunks, as often as asked."""
-
-    def __init__(self, sp: Setpoints, cuts) -> None:
-        self.setpoints, self.count = sp, sp.count
-        self.bounds = list(zip([0, *cuts], [*cuts, sp.count], strict=True))
-
-    def chunks(self):
-        for lo, hi in self.bounds:
-            yield Setpoints(
-                **{k: getattr(self.setpoints, k)[lo:hi] for k in _ROW_FIELDS},
-                joint_names=self.setpoints.joint_names,
-                joint_units=self.setpoints.joint_units,
-            )
-
-
-_ROW_FIELDS = (
-    "t", "u", "s", "xyz", "feed", "accel", "accel_normal", "jerk", "chord_error",
-    "quat", "omega", "q", "dq", "ddq",
-)  # fmt: skip
 META = {"name": "long", "approach_rows": APPROACH, "tol": 2e-6, "vmax": 1.0}
 
 

@@ -16,16 +16,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
+from turn_helpers import run
 
-from nurbscli.io import load_job, load_robot, load_setpoints, write_setpoint_file
-from nurbscli.job import run_job
+from nurbscli.io import load_robot, load_setpoints, write_setpoint_file
 from nurbscli.plan import DEFAULT_WMAX, fd_rates, rest_to_rest, trapezoid_time
 from nurbscli.robot import fk
 
 REPO = Path(__file__).resolve().parents[1]
 UR5 = REPO / "configs" / "robots" / "ur5.yaml"
 PERIOD = 0.002
-_RUNS: dict = {}
 
 # A pick with the gripper down, two waypoints 0.1 um apart at y = -200 mm
 # taught 90 deg apart about the vertical: merged into one stop with a turn.
@@ -47,33 +46,6 @@ x,y,z,roll,pitch,yaw
 -350,-200,250,,,
 -250,-200,250,,,
 """
-
-
-def _job(tmp: Path, name: str, csv: str, **keys) -> Path:
-    (tmp / f"{name}.csv").write_text(csv)
-    lines = [
-        "format: nurbs-job/1",
-        f"name: {name}",
-        f"waypoints: {name}.csv",
-        "units: mm",
-        "angle_units: deg",
-        "period: 2ms",
-        "tol: 2um",
-        "vmax: 250mm/s",
-        "amax: 2m/s^2",
-        *(f"{k}: {v}" for k, v in keys.items()),
-    ]
-    path = tmp / f"{name}.yaml"
-    path.write_text("\n".join(lines) + "\n")
-    return path
-
-
-def run(tmp_path_factory, name: str, csv: str, **keys):
-    key = (name, tuple(sorted(keys.items())))
-    if key not in _RUNS:
-        tmp = tmp_path_factory.mktemp(name)
-        _RUNS[key] = run_job(load_job(str(_job(tmp, name, csv, **keys))))
-    return _RUNS[key]
 
 
 def _turn_span(result) -> tuple[int, int]:

@@ -17,6 +17,7 @@ import zipfile
 
 import numpy as np
 import pytest
+from stream_helpers import Stream
 
 from nurbscli.io import npz_pieces, parse_npz, setpoint_file_pieces
 from nurbscli.modes import SetpointFormat
@@ -76,24 +77,6 @@ def _setpoints(rng, n: int, joints: int = 2, scale: float = 1e3) -> Setpoints:
 
 def _reference() -> Setpoints:
     return _setpoints(np.random.default_rng(180), 3)
-
-
-class Stream:
-    """Setpoints handed out in chunks at the given row boundaries, as often as asked."""
-
-    def __init__(self, sp: Setpoints, cuts) -> None:
-        self.sp, self.count = sp, sp.count
-        self.bounds = list(zip([0, *cuts], [*cuts, sp.count], strict=True))
-
-    def chunks(self):
-        for lo, hi in self.bounds:
-            yield _rows(self.sp, lo, hi)
-
-
-def _rows(sp: Setpoints, lo: int, hi: int) -> Setpoints:
-    cols = ("t", "u", "s", "xyz", "feed", "accel", "accel_normal", "jerk", "chord_error")
-    arrays = {k: getattr(sp, k)[lo:hi] for k in (*cols, "q", "dq", "ddq")}
-    return Setpoints(**arrays, joint_names=sp.joint_names, joint_units=sp.joint_units)
 
 
 def _bytes(fmt, sp, meta=META) -> bytes:

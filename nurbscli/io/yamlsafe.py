@@ -231,20 +231,27 @@ def item_lines(text: str, key: str) -> list[int]:
     return sequence_item_lines(_top_mapping(text), key)
 
 
-def check_keys(
-    doc: dict, known: set[str], name: str, what: str = "key", lines: dict | None = None
-) -> None:
-    """Warn about unknown keys (newer formats may add some) and go on; suggest a near miss."""
+def _unknown_keys(doc: dict, known: set[str]):
+    """(key, its repr shortened for a message, the nearest known key or None)
+    of each key of ``doc`` not in ``known``."""
     import difflib
 
     for key in doc:
         if key not in known:
             near = difflib.get_close_matches(str(key), sorted(known), n=1)
-            hint = f" (did you mean {near[0]!r}?)" if near else ""
-            line = (lines or {}).get(str(key))
-            where = f"{name}:{line}" if line else name
             shown = repr(key) if len(repr(key)) <= 60 else f"{repr(key)[:57]}..."
-            warn(f"{where}: unknown {what} {shown} ignored{hint}")
+            yield key, shown, near[0] if near else None
+
+
+def check_keys(
+    doc: dict, known: set[str], name: str, what: str = "key", lines: dict | None = None
+) -> None:
+    """Warn about unknown keys (newer formats may add some) and go on; suggest a near miss."""
+    for key, shown, near in _unknown_keys(doc, known):
+        hint = f" (did you mean {near!r}?)" if near else ""
+        line = (lines or {}).get(str(key))
+        where = f"{name}:{line}" if line else name
+        warn(f"{where}: unknown {what} {shown} ignored{hint}")
 
 
 def reject_unknown_keys(
@@ -252,24 +259,19 @@ def reject_unknown_keys(
 ) -> None:
     """An InputError (exit 2) at the first unknown key, at its line, with a near miss
     suggested: where a misspelt key would drop a limit silently (job files)."""
-    import difflib
-
-    for key in doc:
-        if key not in known:
-            near = difflib.get_close_matches(str(key), sorted(known), n=1)
-            shown = repr(key) if len(repr(key)) <= 60 else f"{repr(key)[:57]}..."
-            hint = f" (did you mean {near[0]!r}?)" if near else ""
-            expected = (
-                f"{near[0]!r} or another key of a {kind}"
-                if near
-                else f"a key of a {kind}: " + ", ".join(sorted(known))
-            )
-            raise InputError(
-                f"unknown key {shown}{hint}",
-                expected=expected,
-                file=name,
-                line=(lines or {}).get(str(key)),
-            )
+    for key, shown, near in _unknown_keys(doc, known):
+        hint = f" (did you mean {near!r}?)" if near else ""
+        expected = (
+            f"{near!r} or another key of a {kind}"
+            if near
+            else f"a key of a {kind}: " + ", ".join(sorted(known))
+        )
+        raise InputError(
+            f"unknown key {shown}{hint}",
+            expected=expected,
+            file=name,
+            line=(lines or {}).get(str(key)),
+        )
 
 
 _FILE_KINDS = {

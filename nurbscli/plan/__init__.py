@@ -93,7 +93,7 @@ from nurbscli.plan.reorientation import (
     rest_to_rest,
     trapezoid_time,
 )
-from nurbscli.plan.rows import SetpointRows
+from nurbscli.plan.rows import SetpointRows, take_rows
 from nurbscli.plan.setpoints import Setpoints
 from nurbscli.plan.settings import DEFAULT_PLANNER, JerkSettings, PlannerSettings
 from nurbscli.plan.topp import (
@@ -171,6 +171,7 @@ __all__ = [
     "profile_from_speed",
     "setpoint_estimate",
     "shortest_duration",
+    "take_rows",
     "time_optimal_bound",
     "variable_min_filter",
     "double_s",

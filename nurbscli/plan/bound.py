@@ -52,15 +52,17 @@ def time_optimal_bound(
         window = (float(ends[k]), float(ends[k + 1]))
         offset = 0.0 if k == 0 else float(curve.arc_length(ends[k : k + 1])[0] - s0)
         outer = (k == 0, k == len(ends) - 2)
-        total += _window_bound(curve, limits, window, offset, outer, sources, feeds, settings)
+        where = (window, offset, outer, spacing)
+        total += _window_bound(curve, limits, where, sources, feeds, settings)
     return total
 
 
-def _window_bound(curve, limits, window, offset, outer, sources, feeds, settings) -> float:
-    """The bound [s] of the stretch ``window`` (u0, u1) starting ``offset`` [m]
-    into its piece (the sources see the piece's arc length); with bounded
-    accelerations at rest at its ends that are the piece's (``outer``)."""
-    spacing = grid_spacing(curve.length, limits, settings) / settings.bound_grid_refine
+def _window_bound(curve, limits, where, sources, feeds, settings) -> float:
+    """The bound [s] of one window, ``where`` = (its (u0, u1), its offset [m]
+    into its piece (the sources see the piece's arc length), whether each
+    end is the piece's (at rest there with bounded accelerations), the grid
+    spacing [m])."""
+    window, offset, outer, spacing = where
     grid = build_grid(curve, spacing, settings, window)
     cons = PathConstraints(speeds=feed_limits(grid, feeds))
     # the sources see the piece's arc length; the plan keeps the window's own
